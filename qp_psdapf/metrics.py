@@ -44,6 +44,8 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
 __all__ = [
+    "AVOIDABLE_VALUES",
+    "EMPTY_WHEN_NAN",
     "FALL_BACK_RELEASE",
     "FALL_BACK_RISE",
     "FALL_BACK_WINDOW",
@@ -56,6 +58,7 @@ __all__ = [
     "GoalOutcome",
     "MetricsRow",
     "SummaryRow",
+    "contact_closing_speed",
     "distance_rise",
     "distance_to_goal",
     "ee_speed",
@@ -139,6 +142,12 @@ class MetricsRow(TypedDict):
         tick_median_us: Median wall time of the control tick [µs].
         tick_p99_us: 99th percentile of the wall time of the control tick [µs].
         qp_fallbacks: :func:`qp_fallbacks`, ticks whose command was a fallback.
+        avoidable: For an episode that went below ``d_min``: ``"true"`` when the
+            evasion oracle (:class:`~qp_psdapf.safety.oracle.EvasionOracle`) found
+            a motion of this arm that would have kept it, ``"false"`` when it found
+            none, ``"unknown"`` when it was not run; empty when the floor held.
+        contact_closing_speed: :func:`contact_closing_speed` [m/s]; empty (NaN)
+            when the floor held.
     """
 
     scenario: str
@@ -159,7 +168,16 @@ class MetricsRow(TypedDict):
     tick_median_us: float
     tick_p99_us: float
     qp_fallbacks: int
+    avoidable: str
+    contact_closing_speed: float
 
+
+#: Columns written empty (not ``nan``) when their value is NaN: they only have a
+#: value for episodes that went below ``d_min``.
+EMPTY_WHEN_NAN = frozenset({"contact_closing_speed"})
+
+#: The values of the ``avoidable`` column.
+AVOIDABLE_VALUES = ("true", "false", "unknown", "")
 
 METRICS_COLUMNS: tuple[str, ...] = tuple(MetricsRow.__annotations__)
 """The ``metrics.csv`` columns, in order (DESIGN.md, "The public contract")."""
@@ -182,6 +200,8 @@ class SummaryRow(TypedDict):
         mean_sharp_turns: Mean ``sharp_turns``.
         mean_fall_backs: Mean ``fall_backs``.
         min_separation_m: Smallest ``min_separation_m`` over the episodes [m].
+        episodes_avoidable: Episodes below ``d_min`` that the oracle found avoidable.
+        max_contact_closing_speed: Largest ``contact_closing_speed`` [m/s] (NaN: none).
     """
 
     method: str
@@ -194,6 +214,8 @@ class SummaryRow(TypedDict):
     mean_sharp_turns: float
     mean_fall_backs: float
     min_separation_m: float
+    episodes_avoidable: int
+    max_contact_closing_speed: float
 
 
 SUMMARY_COLUMNS: tuple[str, ...] = tuple(SummaryRow.__annotations__)
@@ -226,6 +248,11 @@ def _finite(values: npt.ArrayLike) -> FloatArray:
 def _nanmin(values: npt.ArrayLike) -> float:
     finite = _finite(values)
     return float(finite.min()) if finite.size else math.nan
+
+
+def _nanmax(values: npt.ArrayLike) -> float:
+    finite = _finite(values)
+    return float(finite.max()) if finite.size else math.nan
 
 
 def _nanmean(values: npt.ArrayLike) -> float:
@@ -842,13 +869,39 @@ def qp_fallbacks(fallback: npt.ArrayLike) -> int:
 _REQUIRED_META = ("scenario", "seed", "method", "d_min", "goal_tolerance")
 
 
-def episode_metrics(log: EpisodeLog) -> dict[str, Any]:
+def contact_closing_speed(
+    separation: npt.ArrayLike, closing_speed: npt.ArrayLike, d_min: float
+) -> float:
+    """The robot's closing speed at the smallest separation below ``d_min`` [m/s].
+
+    The velocity of the robot's witness point of the closest pair along the unit
+    normal towards the person (positive = closing), at the tick of the smallest
+    separation, when that separation is below ``d_min``; NaN when the floor held.
+    ISO/TS 15066 speed and separation monitoring asks for <= 0 at contact.
+    """
+    sep = np.asarray(separation, dtype=float)
+    closing = np.asarray(closing_speed, dtype=float)
+    if sep.shape != closing.shape:
+        raise ValueError("separation and closing_speed must have the same shape")
+    finite = np.isfinite(sep)
+    if not finite.any():
+        return math.nan
+    k = int(np.nanargmin(np.where(finite, sep, np.inf)))
+    if not sep[k] < d_min:
+        return math.nan
+    return float(closing[k])
+
+
+def episode_metrics(log: EpisodeLog, avoidable: bool | str | None = "unknown") -> dict[str, Any]:
     """All the ``metrics.csv`` columns of one episode, in contract order.
 
     Args:
         log: The episode; its ``meta`` must hold ``scenario``, ``seed``,
             ``method``, ``d_min`` [m] and ``goal_tolerance`` [m] (``dt`` [s]
             too, else the median tick spacing is used).
+        avoidable: The evasion oracle's verdict for the episode (``True``,
+            ``False``), or ``"unknown"`` when it was not run; ignored (empty) when
+            the floor held.
 
     Returns:
         The row, keys in :data:`METRICS_COLUMNS` order.
@@ -888,7 +941,22 @@ def episode_metrics(log: EpisodeLog) -> dict[str, Any]:
         tick_median_us=tick_percentile(log.tick_us, 50.0),
         tick_p99_us=tick_percentile(log.tick_us, 99.0),
         qp_fallbacks=qp_fallbacks(log.fallback),
+        avoidable=_avoidable_label(log.separation, float(meta["d_min"]), avoidable),
+        contact_closing_speed=contact_closing_speed(
+            log.separation, log.closing_speed, float(meta["d_min"])
+        ),
     )
+
+
+def _avoidable_label(separation: npt.ArrayLike, d_min: float, verdict: bool | str | None) -> str:
+    below = bool(np.any(np.asarray(separation, dtype=float) < d_min))
+    if not below:
+        return ""
+    if isinstance(verdict, (bool, np.bool_)):
+        return "true" if verdict else "false"
+    if verdict in ("true", "false", "unknown"):
+        return str(verdict)
+    return "unknown"
 
 
 # --- metrics.csv -------------------------------------------------------------------------
@@ -898,8 +966,14 @@ _FALSE = {"false", "0", "no"}
 
 
 def _format_cell(value: Any, kind: type, column: str) -> str:
+    if column == "avoidable":
+        if str(value) not in AVOIDABLE_VALUES:
+            raise ValueError(f"column avoidable: {value!r} is not one of {AVOIDABLE_VALUES}")
+        return str(value)
     if kind is str:
         return str(value)
+    if column in EMPTY_WHEN_NAN and isinstance(value, (float, np.floating)) and math.isnan(value):
+        return ""
     if kind is bool:
         if isinstance(value, (bool, np.bool_)) or value in (0, 1):
             return "True" if bool(value) else "False"
@@ -947,10 +1021,17 @@ def write_metrics_csv(rows: Iterable[Mapping[str, Any]], path: str | Path) -> Pa
     return path
 
 
-def _parse_cell(text: str, kind: type) -> Any:
+def _parse_cell(text: str, kind: type, column: str = "") -> Any:
     """Parse one cell; ValueError with the reason when it does not parse."""
+    if column == "avoidable":
+        value = text.strip().lower()
+        if value not in AVOIDABLE_VALUES:
+            raise ValueError(f"{text!r} is not one of true, false, unknown or empty")
+        return value
     if kind is str:
         return text
+    if column in EMPTY_WHEN_NAN and not text.strip():
+        return math.nan
     stripped = text.strip()
     if kind is bool:
         lowered = stripped.lower()
@@ -1029,7 +1110,7 @@ def read_metrics_csv(path: str | Path) -> list[dict[str, Any]]:
                 values: dict[str, Any] = {}
                 for column, (name, text) in enumerate(zip(names, cells, strict=True), start=1):
                     try:
-                        values[name] = _parse_cell(text, METRICS_TYPES[name])
+                        values[name] = _parse_cell(text, METRICS_TYPES[name], name)
                     except ValueError as error:
                         raise InputFileError(
                             path, f"column {name}: {error}", line, column
@@ -1085,6 +1166,8 @@ def summarise(rows: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
                 mean_sharp_turns=_nanmean(column("sharp_turns")),
                 mean_fall_backs=_nanmean(column("fall_backs")),
                 min_separation_m=_nanmin(column("min_separation_m")),
+                episodes_avoidable=sum(str(r.get("avoidable", "")) == "true" for r in group),
+                max_contact_closing_speed=_nanmax(column("contact_closing_speed")),
             )
         )
     return summary

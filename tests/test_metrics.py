@@ -59,6 +59,12 @@ def make_log(ee: np.ndarray, dt: float = 0.01, **overrides: Any) -> EpisodeLog:
         "active": np.zeros(n, dtype=np.int64),
         "fallback": np.zeros(n, dtype=bool),
         "tick_us": np.full(n, 50.0),
+        "qvel": np.zeros((n, 8)),
+        "reference": np.zeros((n, 8)),
+        "elbow": np.tile([0.86, -0.2, 0.8], (n, 1)),
+        "hand_measured_t": np.arange(n) * dt,
+        "hand_velocity_measured": np.zeros((n, 3)),
+        "closing_speed": np.zeros(n),
     }
     values.update(overrides)
     return EpisodeLog(**values, meta=meta)
@@ -460,7 +466,7 @@ def test_episode_metrics_row() -> None:
     row = mt.episode_metrics(episode_log())
     assert tuple(row) == mt.METRICS_COLUMNS
     assert mt.METRICS_COLUMNS[:4] == ("scenario", "seed", "method", "success")
-    assert len(mt.METRICS_COLUMNS) == 18
+    assert len(mt.METRICS_COLUMNS) == 20
     assert (row["scenario"], row["seed"], row["method"]) == ("facial", 7, "qp_psdapf")
     assert row["success"] is True
     # the goal is the last point; within 1 cm from the tick ~1 cm before it
@@ -479,8 +485,47 @@ def test_episode_metrics_row() -> None:
     assert row["tick_median_us"] == pytest.approx(50.0)
     assert row["tick_p99_us"] == pytest.approx(50.0)
     assert row["qp_fallbacks"] == 2
+    assert row["avoidable"] == "unknown"  # below d_min, oracle not run
+    assert row["contact_closing_speed"] == 0.0
     for name, kind in mt.METRICS_TYPES.items():
         assert isinstance(row[name], kind), name
+
+
+def test_contact_closing_speed_is_taken_at_the_smallest_separation_below_dmin() -> None:
+    separation = np.array([0.3, 0.06, 0.04, 0.02, 0.03, 0.2])
+    closing = np.array([0.5, 0.4, 0.1, -0.3, 0.2, 0.0])
+    assert mt.contact_closing_speed(separation, closing, 0.05) == pytest.approx(-0.3)
+    # the floor held: no value
+    assert math.isnan(mt.contact_closing_speed(separation + 0.1, closing, 0.05))
+    assert math.isnan(mt.contact_closing_speed(np.full(3, np.nan), np.zeros(3), 0.05))
+    with pytest.raises(ValueError):
+        mt.contact_closing_speed(separation, closing[:3], 0.05)
+
+
+def test_avoidable_column_follows_the_verdict_and_the_floor() -> None:
+    below = episode_log()  # goes to 0.04 m
+    assert mt.episode_metrics(below, True)["avoidable"] == "true"
+    assert mt.episode_metrics(below, False)["avoidable"] == "false"
+    assert mt.episode_metrics(below)["avoidable"] == "unknown"
+    held = episode_log()
+    held.separation = np.full(len(below.t), 0.3)
+    row = mt.episode_metrics(held, True)
+    assert row["avoidable"] == ""
+    assert math.isnan(row["contact_closing_speed"])
+
+
+def test_empty_cells_when_the_floor_held_round_trip(tmp_path: Path) -> None:
+    log = episode_log()
+    log.separation = np.full(len(log.t), 0.3)
+    held = mt.episode_metrics(log)
+    path = mt.write_metrics_csv([held], tmp_path / "m.csv")
+    header, line = path.read_text().splitlines()
+    cells = dict(zip(header.split(","), line.split(","), strict=True))
+    assert cells["avoidable"] == "" and cells["contact_closing_speed"] == ""
+    back = mt.read_metrics_csv(path)[0]
+    assert back["avoidable"] == "" and math.isnan(back["contact_closing_speed"])
+    with pytest.raises(ValueError, match="avoidable"):
+        mt.write_metrics_csv([dict(held, avoidable="maybe")], tmp_path / "bad.csv")
 
 
 def test_episode_metrics_needs_the_meta_it_uses() -> None:
@@ -586,7 +631,7 @@ def test_malformed_csv_names_line_and_column(tmp_path: Path) -> None:
     [
         (lambda ls: [ls[0].replace("fall_backs", "fallbacks"), *ls[1:]], 1, "missing column"),
         (lambda ls: [ls[0] + ",extra", *ls[1:]], 1, "unknown column"),
-        (lambda ls: [ls[0], ls[1] + ",1"], 2, "expected 18 cells, found 19"),
+        (lambda ls: [ls[0], ls[1] + ",1"], 2, "expected 20 cells, found 21"),
         (lambda ls: [ls[0], ls[1].replace(",True,", ",maybe,", 1)], 2, "not a boolean"),
         (lambda ls: [ls[0], ls[1].replace(",7,", ",7.5,", 1)], 2, "not an integer"),
         (lambda ls: [], None, "empty file"),

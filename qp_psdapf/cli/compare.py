@@ -10,9 +10,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ._sim_args import add_perception_arguments, sim_config
+
 HELP = "Run every method on one scenario and seed; write metrics.csv, logs and figures."
 
-SCENARIOS = ("facial", "head_turn", "pick_place", "replay", "random")
+SCENARIOS = ("facial", "head_turn", "pick_place", "replay", "random", "strike")
+DIRECTIONS = ("person", "above", "below", "left", "right", "behind_above", "headon", "chase")
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -47,6 +50,20 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument(
         "--duration", type=float, default=None, metavar="S", help="episode length [s]"
     )
+    strike = parser.add_argument_group("the strike scenario (a hand that comes at the arm)")
+    strike.add_argument(
+        "--direction",
+        choices=DIRECTIONS,
+        default="person",
+        help="where the hand comes from (default person)",
+    )
+    strike.add_argument(
+        "--aim",
+        choices=("gripper", "path"),
+        default="gripper",
+        help="through the parked gripper, or through the moving arm's path (default gripper)",
+    )
+    add_perception_arguments(parser)
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     return parser
 
@@ -64,7 +81,10 @@ def run(args: argparse.Namespace) -> int:
         hand_data=args.hand_data,
         hand_speed=args.hand_speed,
         duration=args.duration,
+        direction=args.direction,
+        aim=args.aim,
     )
+    sim = sim_config(args)
     out = args.out or Path("results") / args.scenario
     with progress_bar(len(methods), f"compare {args.scenario}") as bar:
         started: list[str] = []
@@ -81,8 +101,10 @@ def run(args: argparse.Namespace) -> int:
             seed=args.seed,
             methods=methods,
             options=options,
+            sim=sim,
             figures=not args.no_figures,
             progress=progress,
+            oracle=not args.no_oracle,
         )
         bar.update(1)
     columns = [c for c in METRICS_COLUMNS if c not in ("scenario", "seed")]

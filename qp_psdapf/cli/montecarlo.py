@@ -11,6 +11,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ._sim_args import add_perception_arguments, sim_config
+
 HELP = "Randomised episodes across processes; one metrics row each and a summary."
 
 
@@ -40,6 +42,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument(
         "--duration", type=float, default=None, metavar="S", help="episode length [s]"
     )
+    parser.add_argument(
+        "--scenario",
+        choices=("random", "strike"),
+        default="random",
+        help="random: a random person and task; strike: a random strike (direction, aim, "
+        "speed 0.5-2.0 m/s, one perception fault per episode) (default random)",
+    )
+    add_perception_arguments(parser)
     return parser
 
 
@@ -56,7 +66,8 @@ def run(args: argparse.Namespace) -> int:
     methods = parse_methods(args.methods, MONTECARLO_METHODS)
     jobs = args.jobs or os.cpu_count() or 1
     options = ScenarioOptions(hand_speed=args.hand_speed, duration=args.duration)
-    with progress_bar(args.episodes, "montecarlo") as bar:
+    sim = sim_config(args)
+    with progress_bar(args.episodes, f"montecarlo {args.scenario}") as bar:
         rows, summary, csv = run_montecarlo(
             args.episodes,
             args.out,
@@ -64,7 +75,10 @@ def run(args: argparse.Namespace) -> int:
             methods=methods,
             first_seed=args.seed,
             options=options,
+            sim=sim,
             progress=lambda done, total: bar.update(1),
+            scenario=args.scenario,
+            oracle=not args.no_oracle,
         )
     print(format_table(summary, list(summary[0].keys()) if summary else []))
     print(f"metrics: {csv}")

@@ -22,12 +22,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import mujoco
+import numpy as np
+
+from .. import metrics as mt
 from .._atomic import write_text
 from ..exceptions import ConfigError
+from ..safety.oracle import EvasionOracle, OracleVerdict
 from .log import EpisodeLog
 from .methods import METHOD_NAMES, make_method
-from .runner import SimConfig, run_episode
-from .scenarios import ScenarioOptions, build_scenario, scenario_model
+from .runner import EpisodeSpec, SimConfig, random_faults, run_episode
+from .scenarios import ScenarioOptions, build_scenario, random_strike_options, scenario_model
 
 DEFAULT_METHODS: tuple[str, ...] = ("apf", "sdapf", "psdapf", "qp_psdapf", "mink_ca")
 MONTECARLO_METHODS: tuple[str, ...] = ("qp_psdapf", "mink_ca")
@@ -79,6 +84,7 @@ def run_comparison(
     sim: SimConfig | None = None,
     figures: bool = True,
     progress: Callable[[str], None] | None = None,
+    oracle: bool = True,
 ) -> ComparisonResult:
     """Run every method on one scenario and seed; write metrics, logs and figures.
 
@@ -91,24 +97,25 @@ def run_comparison(
         sim: Simulation settings.
         figures: Draw the figures (needs matplotlib).
         progress: Called with each method's name before it runs.
+        oracle: Run the evasion oracle on episodes that went below ``d_min``
+            (``avoidable`` column; ``unknown`` without it).
     """
-    from .. import metrics as mt
-
     out = Path(out)
     (out / "logs").mkdir(parents=True, exist_ok=True)
     model = scenario_model()
     logs: dict[str, EpisodeLog] = {}
     rows = []
+    verdicts: dict[str, dict[str, Any]] = {}
     for name in methods:
         if progress is not None:
             progress(name)
         spec = build_scenario(scenario, seed, options)
-        log = run_episode(
-            model, spec, make_method(model, name, (sim or SimConfig()).control_dt), sim
-        )
+        log, row, verdict = run_and_score(model, spec, name, sim, oracle)
         log.save(out / "logs" / f"{name}.npz")
         logs[name] = log
-        rows.append(mt.episode_metrics(log))
+        rows.append(row)
+        if verdict is not None:
+            verdicts[name] = verdict_record(verdict)
     metrics_csv = mt.write_metrics_csv(rows, out / "metrics.csv")
     written: list[Path] = []
     if figures:
@@ -120,6 +127,8 @@ def run_comparison(
             "seed": seed,
             "methods": list(methods),
             "options": None if options is None else options.to_dict(),
+            "perception": (sim or SimConfig()).faults(),
+            "oracle": verdicts,
         },
     )
     return ComparisonResult(out, rows, logs, Path(metrics_csv), written)
@@ -142,20 +151,62 @@ def _figures(logs: list[EpisodeLog], folder: Path) -> list[Path]:
     return [Path(p) for p in paths]
 
 
-def _montecarlo_episode(
-    args: tuple[int, tuple[str, ...], ScenarioOptions | None, SimConfig | None],
-) -> list[dict[str, Any]]:
-    from .. import metrics as mt
+def run_and_score(
+    model: mujoco.MjModel,
+    spec: EpisodeSpec,
+    method: str,
+    sim: SimConfig | None = None,
+    oracle: bool = True,
+) -> tuple[EpisodeLog, dict[str, Any], OracleVerdict | None]:
+    """Run one method through one episode; its metrics row and the oracle's verdict.
 
-    seed, methods, options, sim = args
+    The oracle runs only when the separation went below ``d_min`` (and ``oracle``).
+    """
+    cfg = sim or SimConfig()
+    log = run_episode(model, spec, make_method(model, method, cfg.control_dt), cfg)
+    verdict = None
+    if oracle and bool(np.any(log.separation < float(log.meta["d_min"]))):
+        verdict = _oracle(model).evaluate(log)
+    avoidable: bool | str | None = "unknown" if verdict is None else verdict.avoidable
+    return log, mt.episode_metrics(log, avoidable), verdict
+
+
+def verdict_record(verdict: OracleVerdict) -> dict[str, Any]:
+    """The oracle's verdict as JSON-friendly values (for ``run.json``)."""
+    return {
+        "avoidable": verdict.avoidable,
+        "escape": verdict.escape,
+        "fire_time": verdict.fire_time,
+        "events": verdict.events,
+        "reason": verdict.reason,
+    }
+
+
+_ORACLES: dict[int, EvasionOracle] = {}
+
+
+def _oracle(model: mujoco.MjModel) -> EvasionOracle:
+    """One oracle per model and process (building it solves the safe poses' IK)."""
+    key = id(model)
+    if key not in _ORACLES:
+        _ORACLES[key] = EvasionOracle(model)
+    return _ORACLES[key]
+
+
+def _montecarlo_episode(
+    args: tuple[int, str, tuple[str, ...], ScenarioOptions | None, SimConfig | None, bool],
+) -> list[dict[str, Any]]:
+    seed, scenario, methods, options, sim, oracle = args
     model = scenario_model()
+    base = sim or SimConfig()
+    if scenario == "strike":
+        options = random_strike_options(seed, options)
+        base = random_faults(seed, base)
     rows = []
     for name in methods:
-        spec = build_scenario("random", seed, options)
-        log = run_episode(
-            model, spec, make_method(model, name, (sim or SimConfig()).control_dt), sim
-        )
-        rows.append(mt.episode_metrics(log))
+        spec = build_scenario(scenario, seed, options)
+        _, row, _ = run_and_score(model, spec, name, base, oracle)
+        rows.append(row)
     return rows
 
 
@@ -169,15 +220,32 @@ def run_montecarlo(
     options: ScenarioOptions | None = None,
     sim: SimConfig | None = None,
     progress: Callable[[int, int], None] | None = None,
+    scenario: str = "random",
+    oracle: bool = True,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], Path]:
-    """Randomised ``random`` episodes, ``jobs`` processes; one row per episode and method.
+    """Randomised episodes, ``jobs`` processes; one row per episode and method.
+
+    Args:
+        episodes: Number of episodes (seeds ``first_seed`` ...).
+        out: Output folder.
+        jobs: Worker processes (default: the cores).
+        methods: Method names.
+        first_seed: Seed of the first episode.
+        options: Scenario options (fixed for every episode).
+        sim: Simulation settings.
+        progress: Called with ``(done, total)`` after each episode.
+        scenario: ``"random"`` (a random person and task) or ``"strike"`` (a random
+            strike: direction, aim, speed 0.5–2.0 m/s and one perception fault
+            drawn per seed, :func:`~qp_psdapf.sim.strike.random_strike_options`,
+            :func:`~qp_psdapf.sim.strike.random_faults`).
+        oracle: Run the evasion oracle on episodes below ``d_min``.
 
     Returns:
-        ``(rows, summary, metrics_csv)``; ``summary.csv`` and ``summary.json`` are
-        written beside ``metrics.csv``.
+        ``(rows, summary, metrics_csv)``; ``summary.json`` is written beside
+        ``metrics.csv``.
     """
-    from .. import metrics as mt
-
+    if scenario not in ("random", "strike"):
+        raise ConfigError(f"montecarlo scenario must be 'random' or 'strike', got {scenario!r}")
     if episodes < 1:
         raise ConfigError("montecarlo needs at least one episode")
     jobs = jobs or os.cpu_count() or 1
@@ -185,7 +253,9 @@ def run_montecarlo(
         raise ConfigError("--jobs must be >= 1")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    tasks = [(first_seed + i, tuple(methods), options, sim) for i in range(episodes)]
+    tasks = [
+        (first_seed + i, scenario, tuple(methods), options, sim, oracle) for i in range(episodes)
+    ]
     rows: list[dict[str, Any]] = []
     done = 0
     if jobs == 1:

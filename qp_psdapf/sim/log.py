@@ -60,6 +60,14 @@ class EpisodeLog:
         active: Number of active constraints, (N,).
         fallback: Whether the method's command was a fallback (not its solution), (N,).
         tick_us: Wall time of the method's whole control tick [µs], (N,).
+        qvel: Joint velocities [m/s, rad/s], (N, 8).
+        reference: The position servos' reference at the start of the tick (the
+            physics state's ``ctrl``) [m, rad], (N, 8).
+        elbow: True elbow [m], (N, 3): the forearm runs from ``hand`` to it.
+        hand_measured_t: Capture time of ``hand_measured`` [s], (N,).
+        hand_velocity_measured: Hand velocity as the perception delivered it [m/s], (N, 3).
+        closing_speed: The robot's speed towards the person at the closest pair,
+            along its unit normal (positive = closing) [m/s], (N,).
         meta: Scenario, seed, method, ``dt``, ``d_min`` and anything else worth
             keeping (JSON-serialisable).
     """
@@ -89,6 +97,12 @@ class EpisodeLog:
     active: IntArray
     fallback: BoolArray
     tick_us: FloatArray
+    qvel: FloatArray
+    reference: FloatArray
+    elbow: FloatArray
+    hand_measured_t: FloatArray
+    hand_velocity_measured: FloatArray
+    closing_speed: FloatArray
     meta: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -109,6 +123,10 @@ class EpisodeLog:
         n = len(self.t)
         widths = {
             "q": 8,
+            "qvel": 8,
+            "reference": 8,
+            "elbow": 3,
+            "hand_velocity_measured": 3,
             "ee": 3,
             "goal": 3,
             "hand": 3,
@@ -146,14 +164,33 @@ class EpisodeLog:
         path = Path(path)
         try:
             with np.load(path, allow_pickle=False) as archive:
-                missing = [n for n in (*cls.array_fields(), "meta_json") if n not in archive.files]
+                required = [n for n in cls.array_fields() if n not in _ADDED_FIELDS]
+                missing = [n for n in (*required, "meta_json") if n not in archive.files]
                 if missing:
                     raise InputFileError(path, f"not an episode log: missing {', '.join(missing)}")
-                values = {name: archive[name] for name in cls.array_fields()}
+                n = len(archive["t"])
+                values = {
+                    name: archive[name]
+                    if name in archive.files
+                    else np.full((n, *_ADDED_FIELDS[name]), np.nan)
+                    for name in cls.array_fields()
+                }
                 meta = json.loads(str(archive["meta_json"]))
         except (OSError, ValueError) as error:
             raise InputFileError(path, f"cannot read episode log: {error}") from error
         return cls(**values, meta=meta)
+
+
+#: Fields added after the first logs were written, with their widths: an older log
+#: reads with them filled with NaN.
+_ADDED_FIELDS: dict[str, tuple[int, ...]] = {
+    "qvel": (8,),
+    "reference": (8,),
+    "elbow": (3,),
+    "hand_measured_t": (),
+    "hand_velocity_measured": (3,),
+    "closing_speed": (),
+}
 
 
 def _jsonable(value: Any) -> Any:

@@ -22,7 +22,7 @@ method.
 
 from __future__ import annotations
 
-import copy
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -35,17 +35,14 @@ from ..exceptions import ConfigError
 from ..human import FaceState, OpenFaceFrame
 from ..qp import Observation, TrackedPoint
 from ..qp.controller import _x_axis_to
-from ..qp.limits import human_geoms, robot_collision_geoms
 from ..qp.separation import ProtectiveSeparation
 from ..robot import GRIPPER_SITE
+from ..safety.meter import SEPARATION_CAP, SeparationMeter
+from ..servo import ServoReference
 from .log import EpisodeLog
 from .methods import FACE_METHODS, Method
 
 FloatArray = npt.NDArray[np.float64]
-
-#: Separation reported when no robot–human pair is within this distance [m].
-SEPARATION_CAP = 0.6
-
 
 @dataclass(frozen=True)
 class SimConfig:
@@ -61,6 +58,15 @@ class SimConfig:
             joints to the targets directly (``False``, faster, for tests).
         max_reference_lag: Largest distance the servos' reference may run ahead of
             the measured joints [rad, m].
+        dropout: Length of a tracker dropout [s] (0: none): camera frames captured
+            in ``[dropout_start, dropout_start + dropout)`` are never delivered, so
+            the robot keeps the last measurement from before it.
+        dropout_start: Start of the dropout [s]; ``None``: :data:`DROPOUT_DELAY`
+            after the scenario's hazard starts (a strike's onset: the tracker is lost
+            while the hand is on its way), else at 0.
+        outlier_rate: Probability that a camera frame's hand measurement is a
+            phantom [-]: half of the phantoms sit on the robot's gripper (the worst
+            place for a false alarm), half anywhere within 0.5 m of the true hand.
     """
 
     control_dt: float = 0.01
@@ -70,13 +76,77 @@ class SimConfig:
     velocity_filter: float = 0.08
     physics: bool = True
     max_reference_lag: float = 0.1
+    dropout: float = 0.0
+    dropout_start: float | None = None
+    outlier_rate: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("control_dt", "camera_rate", "velocity_filter"):
-            if not getattr(self, name) > 0.0:
-                raise ConfigError(f"SimConfig.{name} must be > 0")
-        if self.latency < 0.0 or self.position_noise < 0.0:
-            raise ConfigError("SimConfig.latency and position_noise must be >= 0")
+        for name in ("control_dt", "camera_rate", "velocity_filter", "max_reference_lag"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f"SimConfig.{name} must be > 0, got {value!r}")
+        for name, flag in (
+            ("latency", "--latency"),
+            ("position_noise", "--noise"),
+            ("dropout", "--dropout"),
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ConfigError(f"{flag} must be >= 0, got {value!r}")
+        if self.dropout_start is not None and not (
+            math.isfinite(self.dropout_start) and self.dropout_start >= 0.0
+        ):
+            raise ConfigError(f"dropout start must be >= 0 s, got {self.dropout_start!r}")
+        if not (math.isfinite(self.outlier_rate) and 0.0 <= self.outlier_rate <= 1.0):
+            raise ConfigError(f"--outliers must be in [0, 1], got {self.outlier_rate!r}")
+
+    def faults(self) -> dict[str, float | None]:
+        """The perception faults and settings, for the log's metadata."""
+        return {
+            "camera_rate": self.camera_rate,
+            "latency": self.latency,
+            "noise": self.position_noise,
+            "dropout": self.dropout,
+            "dropout_start": self.dropout_start,
+            "outliers": self.outlier_rate,
+        }
+
+
+#: A dropout without a start of its own begins this long after the scenario's hazard [s].
+DROPOUT_DELAY = 0.2
+
+#: The perception faults a random strike episode draws from, with their ranges.
+RANDOM_FAULTS: dict[str, tuple[float, float]] = {
+    "dropout": (0.2, 0.6),
+    "latency": (0.066, 0.15),
+    "noise": (0.005, 0.015),
+    "outliers": (0.02, 0.1),
+}
+
+
+def random_faults(seed: int, base: SimConfig) -> SimConfig:
+    """``base`` with one perception fault drawn from ``seed`` (or none, one time in five).
+
+    The fault is uniform over none and :data:`RANDOM_FAULTS`, its size uniform in
+    its range: a dropout [s] starting at the hazard, a latency [s], a noise [m] or
+    an outlier rate [-]. Faults already set in ``base`` are kept.
+    """
+    rng = np.random.default_rng([seed, 6])
+    kinds = (None, *RANDOM_FAULTS)
+    kind = kinds[int(rng.integers(len(kinds)))]
+    if kind is None:
+        return base
+    value = float(rng.uniform(*RANDOM_FAULTS[kind]))
+    field = {
+        "dropout": "dropout",
+        "latency": "latency",
+        "noise": "position_noise",
+        "outliers": "outlier_rate",
+    }[kind]
+    defaults = SimConfig()
+    if getattr(base, field) != getattr(defaults, field):
+        return base
+    return dataclasses.replace(base, **{field: value})  # type: ignore[arg-type]
 
 
 class Perception:
@@ -84,20 +154,47 @@ class Perception:
 
     A measurement taken at camera frame time :math:`t_c` is delivered at
     :math:`t_c + \text{latency}`; the controller always has the latest delivered
-    one, stamped with :math:`t_c`.
+    one, stamped with :math:`t_c`. Faults (:class:`SimConfig`): frames captured
+    during a dropout are lost, and a frame's hand may be a phantom (an outlier).
+
+    Args:
+        person: The person (``sample(t)``).
+        config: Rates, latency, noise and faults.
+        rng: Draws the measurement noise.
+        fault_rng: Draws the outliers (a separate stream, so a run with outliers
+            has the same noise as one without).
+        dropout_start: Start of the dropout when ``config.dropout_start`` is ``None`` [s].
     """
 
-    def __init__(self, person: object, config: SimConfig, rng: np.random.Generator) -> None:
+    def __init__(
+        self,
+        person: object,
+        config: SimConfig,
+        rng: np.random.Generator,
+        fault_rng: np.random.Generator | None = None,
+        dropout_start: float = 0.0,
+    ) -> None:
         self.person = person
         self.config = config
         self.rng = rng
+        self.fault_rng = fault_rng or np.random.default_rng(0)
+        start = config.dropout_start if config.dropout_start is not None else dropout_start
+        self.dropout = (start, start + config.dropout) if config.dropout > 0.0 else None
         self._frame = -1
         self._latest: dict[str, FloatArray] = {}
         self._velocity = {"hand": np.zeros(3), "head": np.zeros(3)}
         self._t_capture = -math.inf
+        self.outliers = 0
 
-    def observe(self, t: float) -> tuple[float, dict[str, FloatArray], dict[str, FloatArray]]:
-        """``(capture time, positions, velocities)`` of the latest delivered measurement."""
+    def observe(
+        self, t: float, gripper: FloatArray | None = None
+    ) -> tuple[float, dict[str, FloatArray], dict[str, FloatArray]]:
+        """``(capture time, positions, velocities)`` of the latest delivered measurement.
+
+        Args:
+            t: Current time [s].
+            gripper: Where the robot's gripper is [m]: where half the phantoms go.
+        """
         cfg = self.config
         frame = math.floor((t - cfg.latency) * cfg.camera_rate + 1e-9)
         if not self._latest:
@@ -107,11 +204,18 @@ class Perception:
             t_capture = self._frame / cfg.camera_rate
             sample = self.person.sample(max(t_capture, 0.0))  # type: ignore[attr-defined]
             noise = self.rng.normal(0.0, cfg.position_noise, size=(3, 3))
+            if self._latest and self.dropout is not None:
+                lost_from, lost_to = self.dropout
+                if lost_from <= t_capture < lost_to:
+                    continue  # the tracker lost the person: nothing is delivered
             measured = {
                 "hand": sample.hand + noise[0],
                 "elbow": sample.elbow + noise[1],
                 "head": sample.head + noise[2],
             }
+            if cfg.outlier_rate > 0.0 and self.fault_rng.random() < cfg.outlier_rate:
+                measured["hand"] = self._phantom(sample.hand, gripper)
+                self.outliers += 1
             if self._latest:
                 dt = t_capture - self._t_capture
                 alpha = dt / (cfg.velocity_filter + dt)
@@ -122,43 +226,14 @@ class Perception:
             self._t_capture = t_capture
         return self._t_capture, self._latest, self._velocity
 
-
-class _SeparationMeter:
-    """True minimum surface distance between robot collision geoms and human geoms."""
-
-    def __init__(self, model: mujoco.MjModel) -> None:
-        robot = robot_collision_geoms(model)
-        people = human_geoms(model)
-        meter = copy.copy(model)
-        meter.geom_contype[:] = 0
-        meter.geom_conaffinity[:] = 0
-        meter.geom_margin[:] = 0.0
-        meter.geom_gap[:] = 0.0
-        meter.geom_contype[robot] = 1
-        meter.geom_conaffinity[people] = 1
-        meter.geom_margin[people] = SEPARATION_CAP
-        meter.body_contype[:] = 0
-        meter.body_conaffinity[:] = 0
-        meter.body_margin[:] = 0.0
-        for g in range(model.ngeom):
-            body = model.geom_bodyid[g]
-            meter.body_contype[body] |= meter.geom_contype[g]
-            meter.body_conaffinity[body] |= meter.geom_conaffinity[g]
-            meter.body_margin[body] = max(meter.body_margin[body], meter.geom_margin[g])
-        meter.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-        self.model = meter
-        self._data = mujoco.MjData(meter)
-
-    def __call__(self, qpos: FloatArray, mocap_pos: FloatArray, mocap_quat: FloatArray) -> float:
-        data = self._data
-        data.qpos[:] = qpos
-        data.mocap_pos[:] = mocap_pos
-        data.mocap_quat[:] = mocap_quat
-        mujoco.mj_kinematics(self.model, data)
-        mujoco.mj_collision(self.model, data)
-        if data.ncon == 0:
-            return SEPARATION_CAP
-        return float(data.contact.dist.min())
+    def _phantom(self, hand: FloatArray, gripper: FloatArray | None) -> FloatArray:
+        """A false hand measurement: on the gripper, or anywhere within 0.5 m of the hand."""
+        rng = self.fault_rng
+        if gripper is not None and rng.random() < 0.5:
+            return np.asarray(gripper, dtype=float) + rng.normal(0.0, 0.01, size=3)
+        direction = rng.normal(size=3)
+        direction /= max(float(np.linalg.norm(direction)), 1e-9)
+        return np.asarray(hand + direction * 0.5 * rng.random() ** (1.0 / 3.0))
 
 
 @dataclass(frozen=True)
@@ -179,6 +254,8 @@ class EpisodeSpec:
         attach: Optional callback ``(t, data, goal_index, reached) -> None`` moving
             scenery (a grasped object following the gripper, a cup in the hand).
         meta: Extra metadata recorded in the log.
+        hazard_start: When the scenario's hazard begins (a strike's onset) [s]; a
+            perception dropout with no start of its own begins here.
     """
 
     scenario: str
@@ -192,6 +269,7 @@ class EpisodeSpec:
     hold: float = 0.3
     attach: Callable[..., None] | None = None
     meta: dict[str, object] | None = None
+    hazard_start: float | None = None
 
 
 def run_episode(
@@ -221,11 +299,17 @@ def run_episode(
     data.ctrl[:8] = q0
     mujoco.mj_forward(model, data)
     method.reset(q0)
-    reference = q0.copy()
-    substeps = max(1, round(cfg.control_dt / model.opt.timestep))
+    servo = ServoReference(model, cfg.max_reference_lag)
+    servo.reset(q0)
     rng = np.random.default_rng([spec.seed, 1])
-    perception = Perception(spec.person, cfg, rng)
-    meter = _SeparationMeter(model)
+    perception = Perception(
+        spec.person,
+        cfg,
+        rng,
+        fault_rng=np.random.default_rng([spec.seed, 3]),
+        dropout_start=0.0 if spec.hazard_start is None else spec.hazard_start + DROPOUT_DELAY,
+    )
+    meter = SeparationMeter(model)
     hand_mocap = int(model.body_mocapid[model.body("human_hand").id])
     head_mocap = int(model.body_mocapid[model.body("human_head").id])
     ghost = int(model.body_mocapid[model.body("human_hand_predicted").id])
@@ -263,7 +347,7 @@ def run_episode(
         if spec.attach is not None:
             spec.attach(t, data, goal_index, reached_at is not None)
 
-        t_capture, measured, velocity = perception.observe(t)
+        t_capture, measured, velocity = perception.observe(t, ee)
         frames = spec.face.frames(face_t, t) if reads_face else []  # type: ignore[attr-defined]
         face_t = t
         face_frame: OpenFaceFrame | None = frames[-1] if frames else None
@@ -281,7 +365,7 @@ def run_episode(
         data.mocap_pos[ghost] = predicted if predicted is not None else (0.0, 0.0, -100.0)
 
         # True separation and the protective distance at this tick.
-        clearance = meter(data.qpos, data.mocap_pos, data.mocap_quat)
+        clearance, _, closing = meter.closest(data.qpos, data.mocap_pos, data.mocap_quat, data.qvel)
         ee_speed = float(np.linalg.norm(ee - ee_previous)) / cfg.control_dt if k else 0.0
         hand_speed = (
             0.0
@@ -294,13 +378,19 @@ def run_episode(
         log.append(
             t=t,
             q=data.qpos[:8],
+            qvel=data.qvel[:8],
+            reference=servo.value,
             ee=ee,
             goal=goal,
             hand=truth.hand,
+            elbow=truth.elbow,
             hand_measured=measured["hand"],
+            hand_measured_t=t_capture,
+            hand_velocity_measured=velocity["hand"],
             predicted_hand=predicted,
             head=truth.head,
             separation=clearance,
+            closing_speed=closing,
             protective=sep.distance(hand_speed, ee_speed),
             face=face,
             true_expression=int(truth.expression),
@@ -309,25 +399,10 @@ def run_episode(
             output=output,
         )
 
-        # The servos track an integrated reference: each tick moves it by the method's
-        # displacement, so the arm moves at the commanded speed despite the servo lag
-        # (a target of "measured q + dq" would only ever be dq ahead). The reference is
-        # pulled back to the measured joints if the arm is held back (contact).
-        lo, hi = model.actuator_ctrlrange[:8, 0], model.actuator_ctrlrange[:8, 1]
+        # The servos track an integrated reference (qp_psdapf.servo).
         dq = np.asarray(output.q_target, dtype=float) - observation.q
-        reference = np.clip(reference + dq, lo, hi)
-        lag = reference - data.qpos[:8]
-        too_far = np.abs(lag) > cfg.max_reference_lag
-        reference[too_far] = data.qpos[:8][too_far] + np.sign(lag[too_far]) * cfg.max_reference_lag
-        targets = reference
-        if cfg.physics:
-            data.ctrl[:8] = targets
-            for _ in range(substeps):
-                mujoco.mj_step(model, data)
-        else:
-            data.qpos[:8] = targets
-            data.qvel[:] = 0.0
-            mujoco.mj_forward(model, data)
+        servo.advance(dq, data.qpos[:8])
+        servo.step(data, cfg.control_dt, cfg.physics)
 
     meta = {
         "scenario": spec.scenario,
@@ -338,6 +413,9 @@ def run_episode(
         "goal_tolerance": spec.goal_tolerance,
         "goals": [g.tolist() for g in goals],
         "physics": cfg.physics,
+        "perception": cfg.faults(),
+        "hazard_start": spec.hazard_start,
+        "outliers_delivered": perception.outliers,
         "warnings": {
             mujoco.mjtWarning(i).name: int(data.warning[i].number)
             for i in range(len(data.warning))
@@ -358,13 +436,19 @@ class _Recorder:
         self.arrays: dict[str, np.ndarray] = {
             "t": np.zeros(n),
             "q": np.zeros((n, 8)),
+            "qvel": np.zeros((n, 8)),
+            "reference": np.zeros((n, 8)),
             "ee": z3(),
             "goal": z3(),
             "hand": z3(),
+            "elbow": z3(),
             "hand_measured": z3(),
+            "hand_measured_t": np.zeros(n),
+            "hand_velocity_measured": z3(),
             "predicted_hand": z3(),
             "head": z3(),
             "separation": np.zeros(n),
+            "closing_speed": np.zeros(n),
             "protective": np.zeros(n),
             "face_valid": np.zeros(n, dtype=bool),
             "expression": np.full(n, -1, dtype=np.int64),
@@ -388,13 +472,19 @@ class _Recorder:
         *,
         t: float,
         q: FloatArray,
+        qvel: FloatArray,
+        reference: FloatArray,
         ee: FloatArray,
         goal: FloatArray,
         hand: FloatArray,
+        elbow: FloatArray,
         hand_measured: FloatArray,
+        hand_measured_t: float,
+        hand_velocity_measured: FloatArray,
         predicted_hand: FloatArray | None,
         head: FloatArray,
         separation: float,
+        closing_speed: float,
         protective: float,
         face: FaceState | None,
         true_expression: int,
@@ -405,14 +495,20 @@ class _Recorder:
         a, k = self.arrays, self.k
         a["t"][k] = t
         a["q"][k] = q
+        a["qvel"][k] = qvel
+        a["reference"][k] = reference
         a["ee"][k] = ee
         a["goal"][k] = goal
         a["hand"][k] = hand
+        a["elbow"][k] = elbow
         a["hand_measured"][k] = hand_measured
+        a["hand_measured_t"][k] = hand_measured_t
+        a["hand_velocity_measured"][k] = hand_velocity_measured
         if predicted_hand is not None:
             a["predicted_hand"][k] = predicted_hand
         a["head"][k] = head
         a["separation"][k] = separation
+        a["closing_speed"][k] = closing_speed
         a["protective"][k] = protective
         if face is not None:
             a["face_valid"][k] = face.valid
@@ -441,4 +537,13 @@ class _Recorder:
         return log
 
 
-__all__ = ["EpisodeSpec", "Perception", "SimConfig", "run_episode"]
+__all__ = [
+    "DROPOUT_DELAY",
+    "RANDOM_FAULTS",
+    "SEPARATION_CAP",
+    "EpisodeSpec",
+    "Perception",
+    "SimConfig",
+    "random_faults",
+    "run_episode",
+]

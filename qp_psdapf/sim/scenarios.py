@@ -18,6 +18,9 @@ stands across the table facing the robot, so their left is world −y.
   (``--face-csv``) and a real hand trajectory (``--hand-data``) as the hand.
 * ``random``: a random person (:func:`~qp_psdapf.sim.person.random_person`) and a
   random task of two goals over the table (8 s), for Monte Carlo runs.
+* ``strike``: the adversarial case (:mod:`~qp_psdapf.sim.strike`): the hand comes
+  straight at the parked gripper, or at the arm's path, from ``--direction``, at a
+  peak speed of ``--hand-speed`` (default 1.0 m/s).
 
 ``--hand-speed`` [m/s] sets the peak speed of every scripted reach (movement time
 :math:`T = 1.875\,A / v_{peak}` for amplitude :math:`A`).
@@ -25,6 +28,7 @@ stands across the table facing the robot, so their left is world −y.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable
@@ -38,18 +42,38 @@ import numpy.typing as npt
 from ..exceptions import ConfigError
 from ..human import Expression, read_openface
 from ..robot import GRIPPER_SITE, READY_QPOS, TiagoOptions
+from ..safety.escapes import gripper_ik
 from ..scenes import load_scene
 from .face import ReplayedFace, SyntheticFace, face_truth
 from .hand_data import ReplayedPerson, read_hand_data, to_table_frame
 from .person import HeadTurn, MinimumJerkReach, ScriptedPerson, random_person
 from .runner import EpisodeSpec
+from .strike import (
+    STRIKE_AIMS,
+    STRIKE_DIRECTIONS,
+    plan_strike,
+    strike_goals,
+    strike_person,
+)
 
 FloatArray = npt.NDArray[np.float64]
 
-SCENARIO_NAMES: tuple[str, ...] = ("facial", "head_turn", "pick_place", "replay", "random")
+SCENARIO_NAMES: tuple[str, ...] = (
+    "facial",
+    "head_turn",
+    "pick_place",
+    "replay",
+    "random",
+    "strike",
+)
 
 #: Peak speed of the scripted reaches unless ``--hand-speed`` says otherwise [m/s].
 DEFAULT_HAND_SPEED = 0.6
+#: Peak speed of a strike unless ``--hand-speed`` says otherwise [m/s].
+DEFAULT_STRIKE_SPEED = 1.0
+#: The fastest hand a scenario accepts [m/s]: beyond the ISO 13855 approach speed
+#: (2.0 m/s), with room for the fastest recorded human reaches.
+MAX_HAND_SPEED = 5.0
 
 
 @functools.lru_cache(maxsize=1)
@@ -75,8 +99,12 @@ class ScenarioOptions:
         face_csv: An OpenFace CSV to replay as the face (``replay``; any scenario).
         hand_data: A real hand trajectory to replay as the hand (``replay``).
         hand_data_index: Which trajectory in a file that holds several.
-        hand_speed: Peak speed of the scripted reaches [m/s] (> 0).
+        hand_speed: Peak speed of the scripted reaches [m/s] (> 0, at most
+            :data:`MAX_HAND_SPEED`).
         duration: Episode length [s] (> 0), overriding the scenario's.
+        direction: Where a ``strike`` comes from (:data:`~qp_psdapf.sim.strike.STRIKE_DIRECTIONS`).
+        aim: What a ``strike`` goes through: ``"gripper"`` or ``"path"``.
+        strike_start: When a ``strike`` starts [s] (default: the scenario's timing).
     """
 
     face_csv: Path | None = None
@@ -84,12 +112,30 @@ class ScenarioOptions:
     hand_data_index: int = 0
     hand_speed: float | None = None
     duration: float | None = None
+    direction: str = "person"
+    aim: str = "gripper"
+    strike_start: float | None = None
 
     def __post_init__(self) -> None:
         if self.hand_speed is not None and not (
             math.isfinite(self.hand_speed) and self.hand_speed > 0
         ):
             raise ConfigError(f"--hand-speed must be > 0 m/s, got {self.hand_speed!r}")
+        if self.hand_speed is not None and self.hand_speed > MAX_HAND_SPEED:
+            raise ConfigError(
+                f"--hand-speed {self.hand_speed!r} m/s is beyond what a human hand does "
+                f"(at most {MAX_HAND_SPEED} m/s)"
+            )
+        if self.direction not in STRIKE_DIRECTIONS:
+            raise ConfigError(
+                f"--direction must be one of {', '.join(STRIKE_DIRECTIONS)}, got {self.direction!r}"
+            )
+        if self.aim not in STRIKE_AIMS:
+            raise ConfigError(f"--aim must be one of {', '.join(STRIKE_AIMS)}, got {self.aim!r}")
+        if self.strike_start is not None and not (
+            math.isfinite(self.strike_start) and self.strike_start >= 0
+        ):
+            raise ConfigError(f"strike_start must be >= 0 s, got {self.strike_start!r}")
         if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
             raise ConfigError(f"--duration must be > 0 s, got {self.duration!r}")
         for name in ("face_csv", "hand_data"):
@@ -105,6 +151,9 @@ class ScenarioOptions:
             "hand_data_index": self.hand_data_index,
             "hand_speed": self.hand_speed,
             "duration": self.duration,
+            "direction": self.direction,
+            "aim": self.aim,
+            "strike_start": self.strike_start,
         }
 
 
@@ -294,6 +343,58 @@ def random(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec
     return _spec("random", seed, person, face, goals, duration)
 
 
+def strike(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec:
+    """The adversarial strike: the hand comes straight at the arm (:mod:`~qp_psdapf.sim.strike`)."""
+    options = options or ScenarioOptions()
+    speed = options.hand_speed or DEFAULT_STRIKE_SPEED
+    # Seed 0 is the canonical strike; every other seed perturbs it (direction, aim, start).
+    jitter = np.random.default_rng([seed, 5]) if seed else None
+    plan = plan_strike(options.direction, options.aim, speed, options.strike_start, jitter)
+    goals = strike_goals(plan)
+    duration = options.duration or max(plan.end + 1.5, 4.0 if plan.aim == "path" else 3.0)
+    person = strike_person(plan, duration)
+    spec = _spec(
+        "strike",
+        seed,
+        person,
+        _face(person, seed, options),
+        goals,
+        duration,
+        meta={
+            "strike": {
+                "direction": plan.direction,
+                "aim": plan.aim,
+                "speed": plan.speed,
+                "start": plan.start,
+                "aim_point": list(plan.aim_point),
+            }
+        },
+    )
+    q0 = np.array(gripper_ik(scenario_model(), goals[0]))
+    return EpisodeSpec(**{**spec.__dict__, "q0": q0, "hazard_start": plan.start})
+
+
+#: Range of the peak hand speed of a random strike [m/s] (ISO 13855's 2.0 m/s at the top).
+RANDOM_STRIKE_SPEEDS = (0.5, 2.0)
+
+
+def random_strike_options(seed: int, options: ScenarioOptions | None = None) -> ScenarioOptions:
+    """A random strike for Monte Carlo runs: direction, aim and peak speed drawn from ``seed``.
+
+    Direction uniform over :data:`~qp_psdapf.sim.strike.STRIKE_DIRECTIONS`, aim
+    uniform over gripper and path, peak speed uniform in :data:`RANDOM_STRIKE_SPEEDS`
+    (unless ``options.hand_speed`` fixes it). Other fields come from ``options``.
+    """
+    options = options or ScenarioOptions()
+    rng = np.random.default_rng([seed, 4])
+    direction = STRIKE_DIRECTIONS[int(rng.integers(len(STRIKE_DIRECTIONS)))]
+    aim = STRIKE_AIMS[int(rng.integers(len(STRIKE_AIMS)))]
+    speed = float(rng.uniform(*RANDOM_STRIKE_SPEEDS))
+    return dataclasses.replace(
+        options, direction=direction, aim=aim, hand_speed=options.hand_speed or speed
+    )
+
+
 def _spec(
     name: str,
     seed: int,
@@ -321,6 +422,7 @@ BUILDERS: dict[str, Callable[[int, ScenarioOptions | None], EpisodeSpec]] = {
     "pick_place": pick_place,
     "replay": replay,
     "random": random,
+    "strike": strike,
 }
 
 

@@ -1,0 +1,325 @@
+r"""The evasion oracle: could this arm have kept ``d_min``?
+
+For an episode in which the true separation went below ``d_min``, the oracle
+searches escape motions of the same simulated arm (its servos, its joint
+position, velocity and acceleration limits: :mod:`~qp_psdapf.safety.escapes`)
+fired at the moments the controller could have fired them, and replays each
+against the person's *true* recorded motion in MuJoCo's physics. A case where any
+escape keeps the separation at or above ``d_min`` is **avoidable**: the
+controller did not, though it could have.
+
+**When an escape may fire** (seeing the hand as the controller saw it). For each
+*violation event* (a run of ticks below ``d_min``), the first sign of the
+approach is the first tick of the run of *threat* ticks that leads into it (gaps
+of up to ``merge_gap`` allowed), a threat being judged on the hand as perceived
+(the delivered measurement and velocity, with their latency and noise):
+
+.. math::
+
+    \text{threat}_k \iff d_k < d_{sign} \ \wedge\ n_k^\top (v_{r,k} - v_k) > v_{sign}
+
+with :math:`d_k` the distance from the perceived hand to the nearest robot geom,
+:math:`n_k` the unit normal from the robot to it, :math:`v_k` the perceived hand
+velocity and :math:`v_{r,k}` the velocity of the robot's witness point (the
+controller knows its own joints): the gap closing, whoever closes it. A hand at
+rest beside a still arm is no sign; the same hand starting to move is. Unknown
+means dangerous: a tracker that stops delivering (the measurement older than its
+usual age plus ``stale_after``) while the last perceived hand was within
+:math:`d_{sign}` is a threat too. Escapes
+fire at that tick and ``fire_delays`` after it (never after the event began). An
+event at the very first tick, or with no sign before it, is unavoidable: nothing
+seen could have prompted an escape.
+
+**What counts as kept.** The separation stays at or above ``d_min`` from the fire
+tick to ``settle`` after the event's last tick (the escape holds its end pose).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from ..exceptions import ConfigError
+from ..qp.controller import _x_axis_to
+from ..servo import ServoReference
+from .escapes import EscapeMotion, escape_library
+from .meter import SeparationMeter
+
+FloatArray = npt.NDArray[np.float64]
+
+_HAND_BODY = "human_hand"
+_HEAD_BODY = "human_head"
+
+
+class EpisodeRecord(Protocol):
+    """What the oracle reads of an episode (:class:`~qp_psdapf.sim.log.EpisodeLog` has it)."""
+
+    t: FloatArray
+    q: FloatArray
+    qvel: FloatArray
+    reference: FloatArray
+    hand: FloatArray
+    elbow: FloatArray
+    head: FloatArray
+    separation: FloatArray
+    hand_measured: FloatArray
+    hand_measured_t: FloatArray
+    hand_velocity_measured: FloatArray
+    meta: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class EscapeTrial:
+    """One escape tried: which, when, and the smallest true separation it kept.
+
+    Attributes:
+        escape: The escape's name.
+        fire_time: When it fired [s].
+        min_separation: Smallest true separation from the fire tick to the end of
+            the window [m].
+    """
+
+    escape: str
+    fire_time: float
+    min_separation: float
+
+
+@dataclass(frozen=True)
+class OracleVerdict:
+    """The oracle's answer for one episode.
+
+    Attributes:
+        avoidable: ``True`` if some escape kept ``d_min`` for some violation event,
+            ``False`` if none did, ``None`` if the floor held (nothing to decide).
+        escape: The escape that kept it (first avoidable event), or ``None``.
+        fire_time: When that escape fired [s], or ``None``.
+        events: Violation events found.
+        reason: A sentence saying why.
+        trials: Every escape tried, best first.
+    """
+
+    avoidable: bool | None
+    escape: str | None = None
+    fire_time: float | None = None
+    events: int = 0
+    reason: str = ""
+    trials: tuple[EscapeTrial, ...] = field(default=(), repr=False)
+
+    @property
+    def label(self) -> str:
+        """``"true"``, ``"false"`` or ``""`` (floor held), as ``metrics.csv`` writes it."""
+        if self.avoidable is None:
+            return ""
+        return "true" if self.avoidable else "false"
+
+
+class EvasionOracle:
+    """Decides whether keeping ``d_min`` was physically possible (module docstring).
+
+    Args:
+        model: The scene the episode ran in (with TIAGo's servos).
+        escapes: The escapes to try (default :func:`~.escapes.escape_library`).
+        sign_distance: :math:`d_{sign}` [m].
+        sign_speed: :math:`v_{sign}` [m/s].
+        merge_gap: Gaps in the threat run that still count as one approach [s].
+        stale_after: A measurement this much older than usual means the track is lost [s].
+        fire_delays: Delays after the first sign at which escapes also fire [s].
+        settle: How long after a violation event an escape must keep ``d_min`` [s].
+        max_reference_lag: The servos' reference lag bound [rad, m] (as the runner's).
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        escapes: tuple[EscapeMotion, ...] | None = None,
+        sign_distance: float = 0.6,
+        sign_speed: float = 0.25,
+        merge_gap: float = 0.1,
+        stale_after: float = 0.05,
+        fire_delays: tuple[float, ...] = (0.0, 0.03, 0.06, 0.1),
+        settle: float = 1.0,
+        max_reference_lag: float = 0.1,
+    ) -> None:
+        if not (sign_distance > 0 and sign_speed >= 0 and settle >= 0):
+            raise ConfigError("EvasionOracle distances, speeds and times must be >= 0")
+        self.model = model
+        self.escapes = escapes if escapes is not None else escape_library(model)
+        self.sign_distance = float(sign_distance)
+        self.sign_speed = float(sign_speed)
+        self.merge_gap = float(merge_gap)
+        self.stale_after = float(stale_after)
+        self.fire_delays = tuple(sorted(float(d) for d in fire_delays))
+        self.settle = float(settle)
+        self.max_reference_lag = float(max_reference_lag)
+        self._meter = SeparationMeter(model)
+        self._hand_mocap = int(model.body_mocapid[model.body(_HAND_BODY).id])
+        self._head_mocap = int(model.body_mocapid[model.body(_HEAD_BODY).id])
+
+    # -- the verdict ------------------------------------------------------------------
+
+    def evaluate(self, record: EpisodeRecord, d_min: float | None = None) -> OracleVerdict:
+        """The verdict for one episode.
+
+        Args:
+            record: The episode (its log).
+            d_min: The floor [m]; default the one in ``record.meta``.
+
+        Raises:
+            ConfigError: The record lacks what the oracle needs (an old log).
+        """
+        d_min = float(record.meta["d_min"] if d_min is None else d_min)
+        separation = np.asarray(record.separation, dtype=float)
+        if not np.all(np.isfinite(np.asarray(record.qvel))):
+            raise ConfigError("the episode log has no joint velocities (written by an old version)")
+        below = separation < d_min
+        if not below.any():
+            return OracleVerdict(None, reason="the floor held")
+        events = _runs(below)
+        dt = float(record.meta.get("dt", 0.01))
+        threat = self.threats(record)
+        trials: list[EscapeTrial] = []
+        reasons = []
+        for start, end in events:
+            if start == 0:
+                reasons.append(f"below d_min from the start (t = {record.t[0]:.2f} s)")
+                continue
+            sign = self._first_sign(threat, start, dt)
+            if sign is None:
+                reasons.append(f"no sign of an approach before t = {record.t[start]:.2f} s")
+                continue
+            window_end = min(len(separation), end + round(self.settle / dt))
+            event_trials = []
+            for delay in self.fire_delays:
+                fire = sign + round(delay / dt)
+                if fire >= start:
+                    break
+                for escape in self.escapes:
+                    kept = self.replay(record, escape, fire, window_end)
+                    event_trials.append(EscapeTrial(escape.name, float(record.t[fire]), kept))
+            trials.extend(event_trials)
+            winners = [trial for trial in event_trials if trial.min_separation >= d_min]
+            if winners:
+                best = max(winners, key=lambda trial: trial.min_separation)
+                ordered = tuple(sorted(trials, key=lambda trial: -trial.min_separation))
+                return OracleVerdict(
+                    True,
+                    best.escape,
+                    best.fire_time,
+                    len(events),
+                    f"{best.escape} fired at t = {best.fire_time:.2f} s kept "
+                    f"{best.min_separation * 100:.1f} cm",
+                    ordered,
+                )
+            best_kept = max((trial.min_separation for trial in event_trials), default=-math.inf)
+            reasons.append(
+                f"no escape fired from t = {record.t[sign]:.2f} s kept d_min "
+                f"(best {best_kept * 100:.1f} cm)"
+            )
+        ordered = tuple(sorted(trials, key=lambda trial: -trial.min_separation))
+        return OracleVerdict(False, events=len(events), reason="; ".join(reasons), trials=ordered)
+
+    # -- pieces -----------------------------------------------------------------------
+
+    def threats(self, record: EpisodeRecord) -> npt.NDArray[np.bool_]:
+        """Whether the perceived hand was a threat at each tick (module docstring)."""
+        model = self.model
+        n = len(record.t)
+        out = np.zeros(n, dtype=bool)
+        mocap_pos = np.zeros((model.nmocap, 3))
+        mocap_quat = np.tile([1.0, 0.0, 0.0, 0.0], (model.nmocap, 1))
+        mocap_pos[:] = (0.0, 0.0, -100.0)
+        qpos = np.zeros(model.nq)
+        qvel = np.zeros(model.nv)
+        age = np.asarray(record.t, dtype=float) - np.asarray(record.hand_measured_t, dtype=float)
+        usual = float(np.nanmedian(age)) if np.isfinite(age).any() else 0.0
+        for k in range(n):
+            hand = np.asarray(record.hand_measured[k], dtype=float)
+            if not np.all(np.isfinite(hand)):
+                continue
+            mocap_pos[self._hand_mocap] = hand
+            mocap_quat[self._hand_mocap] = _x_axis_to(record.elbow[k] - record.hand[k])
+            mocap_pos[self._head_mocap] = record.head[k]
+            qpos[: record.q.shape[1]] = record.q[k]
+            qvel[: record.q.shape[1]] = record.qvel[k]
+            pair = self._meter.closest(qpos, mocap_pos, mocap_quat, qvel)
+            hand_velocity = np.asarray(record.hand_velocity_measured[k], dtype=float)
+            closing = pair.closing_speed - float(pair.normal @ hand_velocity)
+            lost = bool(age[k] > usual + self.stale_after)
+            out[k] = pair.distance < self.sign_distance and (closing > self.sign_speed or lost)
+        return out
+
+    def _first_sign(self, threat: npt.NDArray[np.bool_], start: int, dt: float) -> int | None:
+        """First tick of the threat run leading into the event starting at ``start``."""
+        gap = max(1, round(self.merge_gap / dt))
+        k = start
+        last = None
+        misses = 0
+        while k >= 0:
+            if threat[k]:
+                last = k
+                misses = 0
+            else:
+                misses += 1
+                if last is not None and misses > gap:
+                    break
+                if last is None and start - k > gap:
+                    break
+            k -= 1
+        return last
+
+    def replay(self, record: EpisodeRecord, escape: EscapeMotion, fire: int, end: int) -> float:
+        """Smallest true separation over ticks ``[fire, end)`` with ``escape`` fired at ``fire``."""
+        model = self.model
+        dt = float(record.meta.get("dt", 0.01))
+        physics = bool(record.meta.get("physics", True))
+        data = mujoco.MjData(model)
+        n_joints = record.q.shape[1]
+        data.qpos[:n_joints] = record.q[fire]
+        data.qvel[:n_joints] = record.qvel[fire]
+        data.ctrl[:n_joints] = record.reference[fire]
+        servo = ServoReference(model, self.max_reference_lag, n_joints)
+        servo.reset(record.reference[fire])
+        ticks = end - fire
+        references = escape.references(
+            model,
+            np.asarray(record.q[fire], dtype=float),
+            np.asarray(record.reference[fire], dtype=float),
+            np.asarray(record.qvel[fire], dtype=float),
+            dt,
+            ticks,
+        )
+        lowest = math.inf
+        for i in range(ticks):
+            k = fire + i
+            data.mocap_pos[self._hand_mocap] = record.hand[k]
+            data.mocap_quat[self._hand_mocap] = _x_axis_to(record.elbow[k] - record.hand[k])
+            data.mocap_pos[self._head_mocap] = record.head[k]
+            if i == 0:
+                mujoco.mj_forward(model, data)
+            lowest = min(lowest, self._meter(data.qpos, data.mocap_pos, data.mocap_quat))
+            servo.track(references[i], data.qpos[:n_joints])
+            servo.step(data, dt, physics)
+        return lowest
+
+
+def _runs(mask: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
+    """``(first, last)`` tick of every run of ``True``."""
+    runs = []
+    start = None
+    for k, value in enumerate(mask.tolist()):
+        if value and start is None:
+            start = k
+        elif not value and start is not None:
+            runs.append((start, k - 1))
+            start = None
+    if start is not None:
+        runs.append((start, len(mask) - 1))
+    return runs
+
+
+__all__ = ["EpisodeRecord", "EscapeTrial", "EvasionOracle", "OracleVerdict"]

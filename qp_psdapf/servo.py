@@ -1,0 +1,73 @@
+"""TIAGo's position servos in simulation, driven by an integrated reference.
+
+Each control tick moves the servos' reference by the commanded joint
+displacement, so the arm moves at the commanded speed despite the servo lag (a
+target of "measured q + dq" would only ever be dq ahead). The reference stays in
+the actuators' control range and at most ``max_lag`` ahead of the measured
+joints (pulled back when the arm is held back, by contact). The closed-loop
+runner and the evasion oracle's escape motions drive the arm through the same
+servos, so both move the same physical arm.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from .exceptions import ConfigError
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class ServoReference:
+    """The integrated reference of the first ``n`` position actuators.
+
+    Args:
+        model: The scene, whose first ``n`` actuators are TIAGo's position servos.
+        max_lag: Largest distance the reference may run ahead of the joints [rad, m].
+        n: Number of controlled joints (8: torso lift and arm).
+    """
+
+    def __init__(self, model: mujoco.MjModel, max_lag: float = 0.1, n: int = 8) -> None:
+        if not max_lag > 0.0:
+            raise ConfigError(f"max_lag must be > 0, got {max_lag!r}")
+        self.model = model
+        self.n = n
+        self.max_lag = float(max_lag)
+        self.substeps = 1
+        self.lower = model.actuator_ctrlrange[:n, 0].copy()
+        self.upper = model.actuator_ctrlrange[:n, 1].copy()
+        self.value = np.zeros(n)
+
+    def reset(self, reference: npt.ArrayLike) -> None:
+        """Start from this reference [rad, m]."""
+        self.value = np.clip(np.asarray(reference, dtype=float), self.lower, self.upper)
+
+    def advance(self, dq: npt.ArrayLike, q: FloatArray) -> FloatArray:
+        """Move the reference by ``dq`` (clipped, at most ``max_lag`` ahead of ``q``)."""
+        return self.track(self.value + np.asarray(dq, dtype=float), q)
+
+    def track(self, target: npt.ArrayLike, q: FloatArray) -> FloatArray:
+        """Set the reference to ``target`` (clipped, at most ``max_lag`` ahead of ``q``)."""
+        reference = np.clip(np.asarray(target, dtype=float), self.lower, self.upper)
+        lag = reference - q
+        too_far = np.abs(lag) > self.max_lag
+        reference[too_far] = q[too_far] + np.sign(lag[too_far]) * self.max_lag
+        self.value = reference
+        return reference
+
+    def step(self, data: mujoco.MjData, control_dt: float, physics: bool = True) -> None:
+        """Apply the reference for one control period: physics steps, or set the joints."""
+        n = self.n
+        if physics:
+            data.ctrl[:n] = self.value
+            for _ in range(max(1, round(control_dt / self.model.opt.timestep))):
+                mujoco.mj_step(self.model, data)
+        else:
+            data.qpos[:n] = self.value
+            data.qvel[:] = 0.0
+            mujoco.mj_forward(self.model, data)
+
+
+__all__ = ["ServoReference"]
