@@ -110,5 +110,12 @@
       <geom name="human_hand_predicted_geom" type="sphere" size="0.045" contype="0"
             conaffinity="0" group="4" rgba="0.9 0.2 0.2 0.3"/>
     </body>
+    <!-- The hand's path over the next instants (a capsule from the hand to where its
+         tracked velocity takes it): another ghost, shaped and moved by the controller
+         in its own copy of the model. Parked out of the way until then. -->
+    <body name="human_hand_path" mocap="true" pos="0 0 -100">
+      <geom name="human_hand_path_geom" type="capsule" size="0.045 0.05" contype="0"
+            conaffinity="0" group="4" rgba="0.9 0.6 0.2 0.2"/>
+    </body>
   </worldbody>
 </mujoco>

@@ -68,7 +68,7 @@ def synthetic_log(method: str, seed: int = 3, n: int = 240, dt: float = 0.02) ->
         tick_us=rng.normal(60.0, 5.0, n),
         qvel=np.zeros((n, 8)),
         reference=np.zeros((n, 8)),
-        elbow=hand + [0.26, 0.0, 0.0],
+        elbow=hand + np.array([0.26, 0.0, 0.0]),
         hand_measured_t=t,
         hand_velocity_measured=np.zeros((n, 3)),
         closing_speed=np.zeros(n),

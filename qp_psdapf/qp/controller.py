@@ -54,15 +54,19 @@ from ..human import (
     HumanStateEstimator,
     OpenFaceFrame,
 )
+from ..human.tracking import HandTracker, TrackerConfig
 from ..planners import PsdapfConfig
 from ..robot import GRIPPER_SITE
 from .limits import (
     HAND_BODY,
+    HAND_PATH_BODY,
+    HAND_PATH_GEOM,
     HEAD_BODY,
     PREDICTED_HAND_BODY,
     EndEffectorMotionLimit,
     HandSeparationLimit,
     ScaledVelocityLimit,
+    capsule_pose,
     environment_geoms,
 )
 from .separation import ProtectiveSeparation
@@ -121,12 +125,23 @@ class ControllerConfig:
         arm_motion: The hand-motion model (:math:`P_{pre}`).
         human_frame: The person's left and up in the world.
         lost_face_radius: Radius of the predicted-hand sphere while the face is lost [m].
-        hand_radius: Radius of the predicted-hand sphere otherwise [m].
-        max_hand_age: A hand measurement older than this is stale [s].
-        extrapolate_hand: Move the measured hand (and forearm) forward to the tick's
-            time by the tracked velocity times the measurement's age: a 30 Hz
-            tracker with 33 ms latency delivers positions 33 to 66 ms old, 1.5 to 3 cm
-            behind a hand moving at 0.5 m/s.
+        hand_radius: Radius of the predicted-hand sphere otherwise, and of the hand's
+            path capsule [m].
+        tracker: The hand tracker (:class:`~qp_psdapf.human.tracking.HandTracker`: a
+            Kalman filter on the measured positions, outliers gated, a reachable set
+            growing at 2 m/s when the track is lost); ``None`` believes the
+            observation's positions and velocities as given (and holds still on a
+            stale or non-finite one).
+        path_horizon: How far ahead the hand's path capsule reaches, at the tracked
+            velocity [s]; 0: no path rows. 0.3 s: about the time the arm needs to
+            clear a hand's way at full speed (0.17 m sideways at 1 m/s) plus the
+            perception latency.
+        path_min_speed: Below this tracked hand speed there is no path capsule [m/s];
+            above the tracker's velocity noise for a still hand (about 0.07 m/s).
+        max_hand_age: Without a tracker: a hand measurement older than this is stale [s].
+        extrapolate_hand: Without a tracker: move the measured hand (and forearm)
+            forward to the tick's time by the tracked velocity times the
+            measurement's age (the tracker always does).
         max_face_age: Without a new face frame for this long the face counts as lost [s].
         prediction_hold: How long a prediction stays in force after the head/gaze
             turn that made it [s]. The paper's direction :math:`P_t - P_{t-1}` exists
@@ -159,6 +174,9 @@ class ControllerConfig:
     human_frame: HumanFrame = DEFAULT_HUMAN_FRAME
     lost_face_radius: float = 0.12
     hand_radius: float = 0.045
+    tracker: TrackerConfig | None = dc_field(default_factory=TrackerConfig)
+    path_horizon: float = 0.3
+    path_min_speed: float = 0.25
     max_hand_age: float = 0.25
     extrapolate_hand: bool = True
     max_face_age: float = 0.5
@@ -189,6 +207,10 @@ class ControllerConfig:
             "damping_cost",
             "smoothing_cost",
         ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ConfigError(f"ControllerConfig.{name} must be >= 0, got {value!r}")
+        for name in ("path_horizon", "path_min_speed"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"ControllerConfig.{name} must be >= 0, got {value!r}")
@@ -303,6 +325,9 @@ class Command(NamedTuple):
         status: The solver status.
         reached: Whether the gripper is within ``goal_tolerance`` of the goal.
         timing: Wall time of the tick's parts.
+        hand_state: The hand tracker's state: ``"tracking"``, ``"lost"`` (the
+            reachable set grows) or ``"none"`` (never seen: holding still).
+        hand_uncertainty: Radius of the hand's reachable set beyond the usual [m].
     """
 
     t: float
@@ -324,6 +349,8 @@ class Command(NamedTuple):
     status: str
     reached: bool
     timing: TickTiming
+    hand_state: str = "tracking"
+    hand_uncertainty: float = 0.0
 
 
 _ZERO3 = np.zeros(3)
@@ -374,9 +401,13 @@ class PsdapfController:
                 )
         self._mocap = {
             name: int(model.body_mocapid[model.body(name).id])
-            for name in (HAND_BODY, HEAD_BODY, PREDICTED_HAND_BODY)
+            for name in (HAND_BODY, HEAD_BODY, PREDICTED_HAND_BODY, HAND_PATH_BODY)
             if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name) >= 0
         }
+        has_path = (
+            HAND_PATH_BODY in self._mocap
+            and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, HAND_PATH_GEOM) >= 0
+        )
         self._hand_body = model.body(HAND_BODY).id
         self._head_body = (
             model.body(HEAD_BODY).id
@@ -387,6 +418,7 @@ class PsdapfController:
 
         self.configuration = mink.Configuration(model)
         self.estimator = HumanStateEstimator()
+        self.tracker = HandTracker(cfg.tracker) if cfg.tracker is not None else None
         self.attraction = GoalAttractionTask(model, cost=cfg.attraction_cost, k_att=cfg.k_att)
         reference = cfg.attraction_cost**2
         self.repulsion = DistanceRepulsionTask(model, cfg.repulsion_weight, reference)
@@ -427,7 +459,9 @@ class PsdapfController:
             environment=environment_geoms(model) if cfg.environment_rows > 0 else (),
             environment_clearance=cfg.environment_clearance,
             environment_rows=cfg.environment_rows,
+            hand_path=HAND_PATH_GEOM if has_path else None,
         )
+        self._path_body = self.separation_limit.path_body
         self.qp = PsdapfQP(
             model,
             tasks,
@@ -465,6 +499,14 @@ class PsdapfController:
             t=-math.inf, valid=False, e_x=1, attention=1, lost_reason="no face yet"
         )
         self.estimator.reset()
+        if self.tracker is not None:
+            self.tracker.reset()
+        self._hand_uncertainty = 0.0
+        self._path_uncertainty = 0.0
+        self._hand_heading = np.zeros(3)
+        self._hand_lost_for = 0.0
+        self._hand_state = "none"
+        self._forearm_quat: FloatArray | None = None
         if self.smoothing is not None:
             self.smoothing.set_previous(None)
         self.fallbacks = 0
@@ -520,21 +562,26 @@ class PsdapfController:
 
         # 3. Human bodies into our copy of the data, then kinematics.
         data = self.configuration.data
-        if self._hand_prev is None:
+        mocap = self._mocap
+        if self.tracker is not None:
+            hand, age = self._tracked_hand(obs_t)
+        elif self._hand_prev is None:
             hand, age = _PARKED, 0.0
         else:
             age = obs_t - self._hand_prev[0] if cfg.extrapolate_hand else 0.0
             hand = self._hand_prev[1]
             if age > 0.0:
                 hand = hand + self._hand_velocity * age
-        mocap = self._mocap
         data.mocap_pos[mocap[HAND_BODY]] = hand
         if observation.elbow is not None:
             elbow = _vector("elbow.position", observation.elbow.position, 3)
-            if _finite(elbow):
+            if _finite(elbow) and self._hand_state != "lost":
                 if age > 0.0:  # the forearm moves with the hand
                     elbow = elbow + self._hand_velocity * age
-                data.mocap_quat[mocap[HAND_BODY]] = _x_axis_to(elbow - hand)
+                self._forearm_quat = _x_axis_to(elbow - hand)
+        if self._forearm_quat is not None:
+            data.mocap_quat[mocap[HAND_BODY]] = self._forearm_quat
+        self._place_hand_path(hand)
         head_velocity = _ZERO3
         if observation.head is not None and HEAD_BODY in mocap:
             head = _vector("head.position", observation.head.position, 3)
@@ -544,7 +591,8 @@ class PsdapfController:
                 hv = _vector("head.velocity", observation.head.velocity, 3)
                 if _finite(hv):
                     head_velocity = hv
-        predicted = self._predict(face, hand, obs_t) if self._hand_prev is not None else None
+        known = self._hand_prev is not None if self.tracker is None else self._hand_state != "none"
+        predicted = self._predict(face, hand, obs_t) if known else None
         data.mocap_pos[mocap[PREDICTED_HAND_BODY]] = _PARKED if predicted is None else predicted[0]
         radius = cfg.hand_radius if face.valid else cfg.lost_face_radius
         if radius != self._predicted_radius:
@@ -572,7 +620,12 @@ class PsdapfController:
             self.posture.set_target(q)
         self.velocity_limit.scale = max(velocity_scale, 1e-6)
         self.ee_limit.speed, self.ee_limit.step_rate = ee_bound, self._step / f.t_m
-        self.separation_limit.set_body_velocity_by_id(self._hand_body, self._hand_velocity)
+        limit = self.separation_limit
+        limit.set_body_velocity_by_id(self._hand_body, self._hand_velocity)
+        limit.set_body_uncertainty(self._hand_body, self._hand_uncertainty)
+        if self._path_body >= 0:
+            limit.set_body_velocity_by_id(self._path_body, self._hand_velocity)
+            limit.set_body_uncertainty(self._path_body, self._path_uncertainty)
         if self._head_body >= 0:
             self.separation_limit.set_body_velocity_by_id(self._head_body, head_velocity)
 
@@ -625,6 +678,8 @@ class PsdapfController:
             status=status,
             reached=reached,
             timing=timing,
+            hand_state=self._hand_state,
+            hand_uncertainty=self._hand_uncertainty,
         )
 
     # -- pieces of the tick --------------------------------------------------------
@@ -650,9 +705,21 @@ class PsdapfController:
         return state
 
     def _update_hand(self, hand: TrackedPoint, now: float) -> str | None:
-        """Take the hand measurement; return why it is unusable, or ``None``."""
+        """Take the hand measurement; return why the arm must hold still, or ``None``.
+
+        With the tracker, a non-finite, stale or out-of-order measurement is only
+        not believed (the track coasts, then its reachable set grows); the arm holds
+        still only while no hand was ever seen.
+        """
         position = _vector("hand.position", hand.position, 3)
         t = float(hand.t)
+        if self.tracker is not None:
+            if t <= now + 1e-9:  # a measurement from the future is not believed either
+                self.tracker.update(t, position, now)
+            if not self.tracker.started:
+                self._hand_state = "none"
+                return "no hand measurement yet: holding still"
+            return None
         if not (_finite(position) and math.isfinite(t)):
             return "hand measurement is not finite: holding still"
         if now - t > self.config.max_hand_age:
@@ -668,6 +735,54 @@ class PsdapfController:
             self._hand_velocity = (position - previous[1]) * (1.0 / (t - previous[0]))
         self._hand_prev = (t, position.copy())
         return None
+
+    def _tracked_hand(self, now: float) -> tuple[FloatArray, float]:
+        """The tracker's hand at ``now``: ``(position, age)``; sets velocity and uncertainty."""
+        assert self.tracker is not None
+        estimate = self.tracker.estimate(now)
+        self._hand_state = estimate.state
+        if estimate.state == "none":
+            self._hand_velocity = np.zeros(3)
+            self._hand_uncertainty = 0.0
+            return _PARKED, 0.0
+        # A camera noisier than the separation's Z_d allows for (three sigma): the
+        # rest goes on the uncertainty.
+        noisy = max(3.0 * estimate.noise - self.config.separation.human_uncertainty, 0.0)
+        self._hand_velocity = estimate.velocity
+        self._hand_uncertainty = estimate.radius + noisy
+        self._hand_heading = estimate.heading
+        self._hand_lost_for = estimate.lost_for
+        self._path_uncertainty = (
+            estimate.radius - self.tracker.config.max_speed * estimate.lost_for + noisy
+        )
+        if estimate.state == "tracking":
+            # A perception later than usual lengthens the reaction time of the bound.
+            late = self.tracker.delay(now) - self.tracker.config.nominal_age
+            self.separation_limit.set_extra_delay(min(max(late, 0.0), 0.5))
+        return estimate.position, 0.0
+
+    def _place_hand_path(self, hand: FloatArray) -> None:
+        """The hand's path capsule, ``path_horizon`` ahead at the tracked velocity, or parked."""
+        if self._path_body < 0:
+            return
+        cfg = self.config
+        data = self.configuration.data
+        mocap = self._mocap[HAND_PATH_BODY]
+        # While lost, the way the hand was going: the path reaches on from where it was
+        # last seen, as far as the fastest hand could have gone since (plus the horizon).
+        lost = self._hand_state == "lost"
+        v = self._hand_heading if lost else self._hand_velocity
+        speed = math.sqrt(float(v @ v))
+        if cfg.path_horizon <= 0.0 or self._hand_state == "none" or speed < cfg.path_min_speed:
+            data.mocap_pos[mocap] = _PARKED
+            return
+        if lost and self.tracker is not None:
+            v = v * (self.tracker.config.max_speed / speed)
+        end = hand + v * (cfg.path_horizon + self._hand_lost_for)
+        self.separation_limit.set_hand_path(hand, end, cfg.hand_radius)
+        centre, quat = capsule_pose(hand, end)
+        data.mocap_pos[mocap] = centre
+        data.mocap_quat[mocap] = quat
 
     def _advance_speed_and_step(self, face: FaceState, dt: float) -> None:
         f = self.config.psdapf

@@ -19,6 +19,7 @@ qpsolvers back end can use them), and a fast path the persistent solver
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from typing import NamedTuple
@@ -28,6 +29,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from ..arm_limits import ArmLimits
 from ..exceptions import ConfigError
 from ..robot import COLLISION_GROUP, GRIPPER_SITE
 from .separation import ProtectiveSeparation
@@ -36,14 +38,20 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Geom of the predicted hand (the paper's :math:`P_{pre}`) in every scene.
 PREDICTED_HAND_GEOM = "human_hand_predicted_geom"
+#: Geom of the hand's path over the next instants (a capsule ahead of the hand).
+HAND_PATH_GEOM = "human_hand_path_geom"
 #: Prefix of the person's geoms in every scene.
 HUMAN_PREFIX = "human_"
 #: Bodies of the person that carry a tracked velocity.
 HAND_BODY = "human_hand"
 HEAD_BODY = "human_head"
 PREDICTED_HAND_BODY = "human_hand_predicted"
+HAND_PATH_BODY = "human_hand_path"
 
 _INF = 1e30  # "no bound" for solvers that dislike inf
+#: Largest uncertainty radius a body's rows take [m]: beyond it every pair is in
+#: reach anyway, and the detection distance stays finite.
+_MAX_UNCERTAINTY = 1.5
 _EMPTY = np.zeros(0)
 _EMPTY3 = np.zeros((0, 3))
 _EMPTY_INT = np.zeros(0, dtype=np.intp)
@@ -102,6 +110,35 @@ def environment_geoms(model: mujoco.MjModel) -> list[int]:
         for g in range(model.ngeom)
         if model.geom_contype[g] & 2 and model.geom_conaffinity[g] & 1 and g not in robot
     ]
+
+
+def _other(pair: Sequence[int], is_robot: Sequence[bool]) -> int:
+    """The non-robot geom of a contact pair."""
+    return int(pair[1]) if is_robot[pair[0]] else int(pair[0])
+
+
+def _distance3(a: npt.ArrayLike, b: npt.ArrayLike) -> float:
+    ax, ay, az = (float(v) for v in np.asarray(a).tolist())
+    bx, by, bz = (float(v) for v in np.asarray(b).tolist())
+    return math.sqrt((ax - bx) ** 2 + (ay - by) ** 2 + (az - bz) ** 2)
+
+
+def capsule_pose(start: npt.ArrayLike, end: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Centre and orientation (w, x, y, z) of a capsule whose local z runs ``start`` to ``end``."""
+    a = np.asarray(start, dtype=float)
+    b = np.asarray(end, dtype=float)
+    centre = 0.5 * (a + b)
+    d = b - a
+    norm = float(np.linalg.norm(d))
+    if norm < 1e-9:
+        return centre, np.array([1.0, 0.0, 0.0, 0.0])
+    dx, dy, dz = (d / norm).tolist()
+    if dz < -1.0 + 1e-9:  # opposite to +z: half a turn about x
+        return centre, np.array([0.0, 1.0, 0.0, 0.0])
+    # q = (1 + z.d, z x d) normalised, z x d = (-dy, dx, 0)
+    w, x, y = 1.0 + dz, -dy, dx
+    n = math.sqrt(w * w + x * x + y * y)
+    return centre, np.array([w / n, x / n, y / n, 0.0])
 
 
 def _geom_ids(model: mujoco.MjModel, geoms: Sequence[int | str]) -> list[int]:
@@ -164,8 +201,30 @@ class HandSeparationLimit(mink.Limit):
         \left(1 + \frac{\xi c_r}{\Delta t}\right) n^\top J_{p_r} \Delta q
             \le \xi\,(d - S_{static}) + n^\top v_h \Delta t
 
+    Only the robot's *closing* speed enters the ISO/TS 15066 robot term
+    (:math:`S_r + S_s` grows with :math:`\max(n^\top J \Delta q, 0)`): a robot
+    backing away must not shrink its own bound. The row is convex in
+    :math:`\Delta q` and, since it binds on the closing side only when
+    :math:`h \ge 0` and on the retreating side only when :math:`h < 0`, it is one
+    linear row with coefficient :math:`1 + \xi c_r/\Delta t` when :math:`h \ge 0`
+    and 1 otherwise.
+
+    The static part of the bound also holds the room the arm needs to *evade*: to
+    give way to a body approaching at :math:`v` the witness point must reach
+    :math:`v` along :math:`n`, which at the acceleration :math:`a_n` it can reach
+    along the normal takes :math:`v^2 / (2 a_n)` more room
+    (:meth:`~qp_psdapf.qp.separation.ProtectiveSeparation.evasion_term`), with
+    :math:`a_n = \sum_j |\partial d/\partial q_j|\, \ddot q_{max,j}` from the
+    joints' acceleration limits (:class:`~qp_psdapf.arm_limits.ArmLimits`). And a
+    body whose position is uncertain by :math:`r` (a lost track:
+    :meth:`set_body_uncertainty`) has :math:`r` added to its bound.
+
     Rows for the predicted hand (the paper's :math:`P_{pre}`) treat it as still
-    (:math:`v_h = 0`): it is where the hand is expected to be.
+    (:math:`v_h = 0`): it is where the hand is expected to be. The hand's *path*
+    (a capsule from the hand to where it will be ``horizon`` seconds on at its
+    tracked velocity, :meth:`set_hand_path`) is kept away from like a body: from
+    inside it, the distance gradient points out of the path, sideways, so the arm
+    clears the hand's way instead of backing along it.
 
     **Detection distance.** A row can only bind when the robot may close its gap by
     more than the row allows, i.e. when
@@ -207,6 +266,8 @@ class HandSeparationLimit(mink.Limit):
         human: Sequence[int | str] | None = None,
         predicted_hand: int | str | None = PREDICTED_HAND_GEOM,
         separation: ProtectiveSeparation | None = None,
+        hand_path: int | str | None = None,
+        acceleration: npt.ArrayLike | None = None,
         gain: float = 0.1,
         max_rows: int = 8,
         max_robot_speed: float = 1.0,
@@ -225,6 +286,11 @@ class HandSeparationLimit(mink.Limit):
             human: Human geoms (default :func:`human_geoms`).
             predicted_hand: Geom standing for the predicted hand, or ``None``.
             separation: ISO/TS 15066 parameters (defaults documented there).
+            hand_path: Capsule geom standing for the hand's path (:meth:`set_hand_path`),
+                or ``None``.
+            acceleration: Acceleration limit per degree of freedom, for the evasion
+                term [rad/s², m/s²] (default: :class:`~qp_psdapf.arm_limits.ArmLimits`
+                of the controlled joints, none for the others).
             gain: Damper gain :math:`\xi` in (0, 1].
             max_rows: Rows kept each tick (the closest pairs).
             max_robot_speed: Largest robot point speed [m/s], for the detection distance.
@@ -254,6 +320,8 @@ class HandSeparationLimit(mink.Limit):
             )
         self.model = model
         self.separation = separation or ProtectiveSeparation()
+        self._base_separation = self.separation
+        self.extra_delay = 0.0
         self.gain = float(gain)
         self.max_rows = int(max_rows)
         self.max_robot_speed = float(max_robot_speed)
@@ -273,7 +341,9 @@ class HandSeparationLimit(mink.Limit):
         self._predicted_geom = (
             -1 if predicted_hand is None else _geom_ids(model, [predicted_hand])[0]
         )
-        humans = people + ([self._predicted_geom] if self._predicted_geom >= 0 else [])
+        self._path_geom = -1 if hand_path is None else _geom_ids(model, [hand_path])[0]
+        ghosts = [g for g in (self._predicted_geom, self._path_geom) if g >= 0]
+        humans = people + ghosts
         scenery = _geom_ids(model, environment) if environment_rows else []
         if set(scenery) & (set(robot) | set(humans)):
             raise ConfigError("environment geoms must be neither robot nor human geoms")
@@ -291,6 +361,19 @@ class HandSeparationLimit(mink.Limit):
         self._human_bodies = sorted({int(model.geom_bodyid[g]) for g in humans})
         self._body_velocity = np.zeros((model.nbody, 3))
         self._body_speed = dict.fromkeys(self._human_bodies, 0.0)
+        self._body_uncertainty = [0.0] * model.nbody
+        if acceleration is None:
+            accel = np.zeros(model.nv)
+            try:
+                limits = ArmLimits.from_model(model)
+                accel[limits.dofs] = limits.acceleration
+            except ConfigError:
+                pass
+        else:
+            accel = np.asarray(acceleration, dtype=float)
+            if accel.shape != (model.nv,) or not np.all(accel >= 0.0):
+                raise ConfigError(f"acceleration limits must be {model.nv} numbers >= 0")
+        self.acceleration = accel
 
         # Reference narrow phase: every robot-human and robot-environment pair.
         pairs = [(r, h) for r in robot for h in (*humans, *scenery)]
@@ -334,7 +417,8 @@ class HandSeparationLimit(mink.Limit):
         self._human_body_ids = np.array(self._human_bodies, dtype=np.intp)
         self.detection_distance = -1.0
         self._fastest_seen = 0.0
-        self._set_detection_distance(self.required_detection_distance(0.05, 0.01))
+        self._base_detection = self.required_detection_distance(0.05, 0.01)
+        self._set_detection_distance(self._base_detection)
 
         nv = model.nv
         self.n_rows = self.max_rows + self.environment_rows
@@ -357,13 +441,16 @@ class HandSeparationLimit(mink.Limit):
         robot_step = (
             (1.0 + self.gain * sep.robot_speed_coefficient / dt) * self.max_robot_speed * dt
         )
-        binding = sep.static_part(v) + (robot_step + v * dt) / self.gain
+        binding = sep.static_part(v) + sep.evasion_cap + (robot_step + v * dt) / self.gain
         v_max = sep.max_human_speed
-        literal = sep.static_part(v_max) + (v_max + self.max_robot_speed) * dt
+        literal = (
+            sep.static_part(v_max) + sep.evasion_cap + (v_max + self.max_robot_speed) * dt
+        )
         return max(binding, literal if human_speed >= v_max else 0.0, sep.floor)
 
-    def _set_detection_distance(self, distance: float) -> None:
-        if abs(distance - self.detection_distance) < 0.01 and distance <= self.detection_distance:
+    def _set_detection_distance(self, distance: float, force: bool = False) -> None:
+        close = abs(distance - self.detection_distance) < 0.01
+        if not force and close and distance <= self.detection_distance:
             return  # within a centimetre below: keep the (larger) margin, skip the writes
         cm = self._collision_model
         cm.geom_margin[self._human_geom_ids] = distance
@@ -380,6 +467,64 @@ class HandSeparationLimit(mink.Limit):
         for model in (self.model, self._collision_model):
             model.geom_size[g, 0] = radius
             model.geom_rbound[g] = radius
+
+    def set_extra_delay(self, delay: float) -> None:
+        """Lengthen the reaction time :math:`T_r` by ``delay`` [s] (a slower perception).
+
+        The bound's human and robot terms and the detection distance grow with it;
+        changes under 5 ms are ignored.
+        """
+        delay = max(float(delay), 0.0)
+        if not math.isfinite(delay) or abs(delay - self.extra_delay) < 0.005:
+            return
+        self.extra_delay = delay
+        base = self._base_separation
+        self.separation = dataclasses.replace(base, reaction_time=base.reaction_time + delay)
+        self._fastest_seen = -1.0  # recompute the detection distance at the next rows
+
+    def set_body_uncertainty(self, body: int, radius: float) -> None:
+        """Add ``radius`` [m] to the bound of every row of a human body (0: none).
+
+        The reachable set of a hand the tracker lost: the bound grows with it, and
+        so does the detection distance.
+        """
+        radius = float(radius)
+        if not (radius >= 0.0):
+            raise ConfigError(f"uncertainty radius must be >= 0, got {radius!r}")
+        radius = min(radius, _MAX_UNCERTAINTY)
+        if radius == self._body_uncertainty[body]:
+            return
+        self._body_uncertainty[body] = radius
+        widest = max(self._body_uncertainty)
+        self._set_detection_distance(self._base_detection + widest, force=True)
+
+    def set_hand_path(self, start: FloatArray, end: FloatArray, radius: float) -> bool:
+        """Shape the hand-path capsule from ``start`` to ``end`` with ``radius`` [m].
+
+        Writes the capsule's size (and bounding volumes) into the model and the
+        private collision model; the caller moves its mocap body to
+        :func:`capsule_pose`. Returns ``False`` (and does nothing) without a path geom.
+        """
+        g = self._path_geom
+        if g < 0:
+            return False
+        half = 0.5 * _distance3(start, end)
+        for model in (self.model, self._collision_model):
+            model.geom_size[g, 0] = radius
+            model.geom_size[g, 1] = max(half, 1e-4)
+            model.geom_rbound[g] = radius + half
+            model.geom_aabb[g, 3:] = (radius, radius, radius + half)
+        return True
+
+    @property
+    def collision_model(self) -> mujoco.MjModel:
+        """The private model in which only robot–human and robot–environment pairs collide."""
+        return self._collision_model
+
+    @property
+    def path_body(self) -> int:
+        """Body of the hand-path capsule (-1 without one)."""
+        return int(self.model.geom_bodyid[self._path_geom]) if self._path_geom >= 0 else -1
 
     def set_body_velocity(self, velocities: Mapping[str, npt.ArrayLike]) -> None:
         """Set the world velocity of human bodies (others stay still) [m/s]."""
@@ -411,8 +556,9 @@ class HandSeparationLimit(mink.Limit):
         data = configuration.data
         fastest = max(self._body_speed.values(), default=0.0)
         if fastest > self._fastest_seen or fastest < self._fastest_seen - 0.1:
-            self._fastest_seen = fastest
-            self._set_detection_distance(self.required_detection_distance(fastest + 0.05, dt))
+            self._fastest_seen = max(fastest, 0.0)
+            self._base_detection = self.required_detection_distance(fastest + 0.05, dt)
+            self._set_detection_distance(self._base_detection + max(self._body_uncertainty))
         near = (
             self._near_pairs_collision(data)
             if self.narrowphase == "collision"
@@ -437,22 +583,29 @@ class HandSeparationLimit(mink.Limit):
         speed = self._body_velocity_list
         predicted_geom = self._predicted_geom
         dist, _g_robot, g_human, normal, _point = human
+        uncertainty = self._body_uncertainty
+        robot_coefficient = gain * sep.robot_speed_coefficient / dt
+        # The acceleration each row's witness point can reach along its normal.
+        reach = (np.abs(gradient[:count]) @ self.acceleration).tolist()
         bounds = []
         for row in range(count):
             other = g_human[row]
             n = normal[row]
+            body = geom_body[other]
             if other == predicted_geom:
                 closing = 0.0  # the predicted hand is where the hand will be: still
             else:
-                v = speed[geom_body[other]]
+                v = speed[body]
                 closing = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]  # > 0: moving away
             approach = -closing if -closing > speed_floor else speed_floor
-            bound = k_human * approach + constant
-            bound = max(bound, bound_floor)
+            bound = k_human * approach + constant + sep.evasion_term(approach, reach[row])
+            bound = max(bound, bound_floor) + uncertainty[body]
             bounds.append(bound)
-            h[row] = gain * (dist[row] - bound) + closing * dt
-        coefficient = 1.0 + gain * sep.robot_speed_coefficient / dt
-        np.multiply(gradient[:count], -coefficient, out=G[:count])
+            h_row = gain * (dist[row] - bound) + closing * dt
+            h[row] = h_row
+            # Only the robot's closing speed enlarges the bound (see the class docstring).
+            coefficient = 1.0 + robot_coefficient if h_row >= 0.0 else 1.0
+            np.multiply(gradient[row], -coefficient, out=G[row])
         G[count : self.max_rows] = 0.0
         h[count : self.max_rows] = _INF
         start = self.max_rows
@@ -483,6 +636,13 @@ class HandSeparationLimit(mink.Limit):
         if not self.n_active:
             return []
         pg = self._predicted_geom
+        return [i for i, g in enumerate(self._rows[2]) if g == pg]
+
+    def path_rows(self) -> list[int]:
+        """Indices of the active rows that belong to the hand's path capsule."""
+        if not self.n_active or self._path_geom < 0:
+            return []
+        pg = self._path_geom
         return [i for i, g in enumerate(self._rows[2]) if g == pg]
 
     def min_measured_distance(self) -> float:
@@ -543,7 +703,18 @@ class HandSeparationLimit(mink.Limit):
         room_h, room_e = self.max_rows, self.environment_rows
         chosen_h: list[int] = []
         chosen_e: list[int] = []
-        for row in sorted(range(nefc), key=efc_dist.__getitem__):
+        # The most binding pairs first: a body whose position is uncertain (a lost
+        # track) binds at its distance less its uncertainty.
+        if any(self._body_uncertainty):
+            uncertainty, body_of = self._body_uncertainty, self._geom_body
+            key = [
+                efc_dist[r] - uncertainty[body_of[_other(geoms[contact_of_row[r]], is_robot)]]
+                for r in range(nefc)
+            ]
+            order = sorted(range(nefc), key=key.__getitem__)
+        else:
+            order = sorted(range(nefc), key=efc_dist.__getitem__)
+        for row in order:
             c = contact_of_row[row]
             g1, g2 = geoms[c]
             robot_first = is_robot[g1]
@@ -593,7 +764,9 @@ class HandSeparationLimit(mink.Limit):
             )
             if d < distmax:
                 found.append((float(d), idx))
-        found.sort()
+        # The most binding first, as in the fast narrow phase.
+        uncertainty, body_of = self._body_uncertainty, self._geom_body
+        found.sort(key=lambda f: f[0] - uncertainty[body_of[int(self._g2[f[1]])]])
         human: _Rows = ([], [], [], [], [])
         scenery: _Rows = ([], [], [], [], [])
         jac = np.zeros((3, model.nv))

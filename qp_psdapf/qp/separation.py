@@ -66,6 +66,12 @@ class ProtectiveSeparation:
             0 uses the measured approach speed only.
         max_human_speed: Largest hand speed the controller is built for [m/s]; sets
             the detection distance. 2.0 m/s, the ISO 13855 hand-approach speed.
+        evasion_share: Share of a witness point's acceleration capability the
+            evasion term counts on [-] (the other joints are busy with the task and
+            with the other rows). 0.5.
+        evasion_cap: Largest evasion term [m]: a pair whose witness point can hardly
+            accelerate along its normal (the torso lift, sideways) cannot evade
+            anyway. 0.15 m.
     """
 
     reaction_time: float = 0.05
@@ -76,6 +82,8 @@ class ProtectiveSeparation:
     d_min: float = 0.05
     min_human_speed: float = 0.0
     max_human_speed: float = 2.0
+    evasion_share: float = 0.5
+    evasion_cap: float = 0.15
 
     def __post_init__(self) -> None:
         for name in (
@@ -91,6 +99,14 @@ class ProtectiveSeparation:
                 raise ConfigError(f"ProtectiveSeparation.{name} must be >= 0, got {value!r}")
         if not (math.isfinite(self.d_min) and self.d_min > 0.0):
             raise ConfigError(f"ProtectiveSeparation.d_min must be > 0, got {self.d_min!r}")
+        if not (0.0 < self.evasion_share <= 1.0):
+            raise ConfigError(
+                f"ProtectiveSeparation.evasion_share must be in (0, 1], got {self.evasion_share!r}"
+            )
+        if not (math.isfinite(self.evasion_cap) and self.evasion_cap >= 0.0):
+            raise ConfigError(
+                f"ProtectiveSeparation.evasion_cap must be >= 0, got {self.evasion_cap!r}"
+            )
         if not (self.max_human_speed > 0.0 and self.max_human_speed >= self.min_human_speed):
             raise ConfigError(
                 "ProtectiveSeparation.max_human_speed must be > 0 and >= min_human_speed"
@@ -115,6 +131,26 @@ class ProtectiveSeparation:
         """:math:`S_h` for a hand approaching at this speed (negative: receding) [m]."""
         v_h = max(human_approach_speed, self.min_human_speed, 0.0)
         return v_h * (self.reaction_time + self.stopping_time)
+
+    def evasion_term(self, human_approach_speed: float, acceleration: float) -> float:
+        r"""The room the robot needs to reach the approach speed, :math:`v^2 / (2 \eta a_n)` [m].
+
+        Args:
+            human_approach_speed: :math:`v`, speed of the body towards the robot [m/s].
+            acceleration: :math:`a_n`, the acceleration the robot's witness point can
+                reach along the pair's normal [m/s²].
+
+        Returns:
+            At most :attr:`evasion_cap`; 0 for a receding body.
+        """
+        if human_approach_speed <= 0.0:
+            return 0.0
+        room = self.evasion_share * acceleration
+        if room <= 0.0:
+            return self.evasion_cap
+        return min(
+            human_approach_speed * human_approach_speed / (2.0 * room), self.evasion_cap
+        )
 
     def static_part(self, human_approach_speed: float) -> float:
         r"""The part of :math:`S_p` that does not depend on the robot's speed [m].

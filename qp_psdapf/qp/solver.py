@@ -79,6 +79,11 @@ class SolverSettings:
             (``head_turn`` at 0.5 and 1.0 m/s), well below 100.
         slack_linear_predicted: :math:`\rho_1` for rows of the predicted hand;
             lower, because a prediction may be wrong while a measurement is not.
+        slack_linear_path: :math:`\rho_1` for rows of the hand's path capsule;
+            higher than the hand's own: when the arm cannot keep every bound (a hand
+            faster than it, a lost track whose reachable set grows faster than the
+            arm can back away), getting out of the hand's way comes first, since
+            backing along it is what a hand that keeps coming catches.
         damping: Levenberg-Marquardt damping on the diagonal of :math:`H`, as
             ``mink.build_ik``'s ``damping``.
         osqp_options: Further OSQP settings passed to its ``setup`` (e.g. ``rho``).
@@ -92,9 +97,10 @@ class SolverSettings:
     refine_eps: float = 1e-7
     check_termination: int = 5
     max_iter: int = 4000
-    slack_quadratic: float = 10.0
-    slack_linear: float = 100.0
+    slack_quadratic: float = 100.0
+    slack_linear: float = 1e4
     slack_linear_predicted: float = 10.0
+    slack_linear_path: float = 1e5
     damping: float = 1e-12
     osqp_options: dict[str, float | int | bool] = dataclasses.field(default_factory=dict)
 
@@ -112,6 +118,7 @@ class SolverSettings:
             "slack_quadratic",
             "slack_linear",
             "slack_linear_predicted",
+            "slack_linear_path",
         ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -230,9 +237,13 @@ class PsdapfQP:
             qpos = self._dof_to_qpos(limit.indices)
             self._q_lower[limit.indices] = limit.lower[qpos]
             self._q_upper[limit.indices] = limit.upper[qpos]
+        #: Weight of the range-recovery cost (:meth:`_range_recovery`) [1/rad²].
+        self.range_recovery_cost = 10.0
         self._plan_objective()
         self.last_x = np.zeros(self.nx)
         self.solves = 0
+        #: Elastic ticks whose DAQP answer failed and the OSQP workspace solved instead.
+        self.retries = 0
 
     # -- assembly -------------------------------------------------------------------
 
@@ -265,10 +276,8 @@ class PsdapfQP:
         gain = self.configuration_limit.gain
         lo = self.lower[:nv]
         hi = self.upper[:nv]
-        np.maximum(-velocity, gain * (self._q_lower - q), out=lo)
-        np.minimum(velocity, gain * (self._q_upper - q), out=hi)
-        # Outside a joint's range the two bounds cross; allow the motion back in.
-        np.maximum(hi, lo, out=hi)
+        self._joint_box(q, velocity, gain, lo, hi)
+        self._range_recovery(q, velocity, gain, scale)
 
         r = nv
         if self.ee_limit is not None:
@@ -282,6 +291,7 @@ class PsdapfQP:
             penalties[:] = self.settings.slack_linear
             lowest = lowest_measured = math.inf
             offset = 0
+            predicted_rows: list[int] = []
             for limit in self.separation_limits:
                 count = limit.compute_rows(configuration, dt)
                 k = limit.n_rows
@@ -289,9 +299,12 @@ class PsdapfQP:
                 self.upper[r + offset : r + offset + k] = limit.h
                 if count:  # environment rows are never negative (see HandSeparationLimit)
                     bounds = limit.h[:count].tolist()
+                    for i in limit.path_rows():
+                        penalties[offset + i] = self.settings.slack_linear_path
                     predicted = limit.predicted_rows()
                     for i in predicted:
                         penalties[offset + i] = self.settings.slack_linear_predicted
+                        predicted_rows.append(offset + i)
                     lowest = min(lowest, *bounds)
                     if predicted:
                         bounds = [b for i, b in enumerate(bounds) if i not in predicted]
@@ -311,11 +324,58 @@ class PsdapfQP:
             self.elastic = lowest < 0.0
             self.limits_lifted = lowest_measured < 0.0
             if self.limits_lifted:
-                full = self.velocity_limit.velocity * dt
-                np.maximum(-full, gain * (self._q_lower - q), out=lo)
-                np.minimum(full, gain * (self._q_upper - q), out=hi)
-                np.maximum(hi, lo, out=hi)
+                self._joint_box(q, self.velocity_limit.velocity * dt, gain, lo, hi)
                 self.upper[nv : nv + self.n_ee] = _INF
+            # In the elastic problem a measured body's row may give way (slack) only as
+            # far as standing still: s <= max(-h, 0), so G dq <= max(h, 0) and the arm
+            # never closes on a body it cannot keep its distance from (it stays still or
+            # leaves, ISO/TS 15066's rule at contact). Predicted-hand rows may yield fully.
+            caps = self.upper[r + self.n_sep : r + 2 * self.n_sep]
+            np.maximum(-self.upper[r : r + self.n_sep], 0.0, out=caps)
+            for i in predicted_rows:
+                caps[i] = _INF
+
+    def _joint_box(
+        self, q: FloatArray, velocity: FloatArray, gain: float, lo: FloatArray, hi: FloatArray
+    ) -> None:
+        r"""Fill the joint box: positions (mink's ``ConfigurationLimit``) and speeds.
+
+        .. math::
+
+            \operatorname{clip}(k (q_{min} - q), -\bar v \Delta t, 0) \le \Delta q
+                \le \operatorname{clip}(k (q_{max} - q), 0, \bar v \Delta t)
+
+        Both ends stay within the velocity limit, and standing still is always in
+        the box: a joint read outside its range may not go further out, but is not
+        forced back (that would make the QP infeasible against the other rows); the
+        range-recovery cost brings it back (:meth:`_range_recovery`).
+        """
+        np.multiply(self._q_lower - q, gain, out=lo)
+        np.clip(lo, -velocity, 0.0, out=lo)
+        np.multiply(self._q_upper - q, gain, out=hi)
+        np.clip(hi, 0.0, velocity, out=hi)
+
+    def _range_recovery(
+        self, q: FloatArray, velocity: FloatArray, gain: float, scale: float
+    ) -> None:
+        r"""A cost bringing joints read outside their range back, at a bounded speed.
+
+        For each such joint, :math:`\tfrac12 w_r (\Delta q_j - r_j)^2` with
+        :math:`r_j = \operatorname{clip}(k (q_{lim} - q_j), \pm \bar v_j \Delta t)`
+        towards the violated limit (``range_recovery_cost`` :math:`w_r`, ten times the
+        attraction's weight): the joint comes back at most at its (scaled) speed
+        limit, as fast as the hard rows allow.
+        """
+        below = q < self._q_lower
+        above = q > self._q_upper
+        if not (below.any() or above.any()):
+            return
+        w = self.range_recovery_cost * scale
+        for j in np.flatnonzero(below | above).tolist():
+            limit = self._q_lower[j] if below[j] else self._q_upper[j]
+            target = min(max(gain * (limit - q[j]), -velocity[j]), velocity[j])
+            self.P[j, j] += w
+            self.q[j] -= w * target
 
     def _objective_fast(
         self,
@@ -548,13 +608,22 @@ class PsdapfQP:
                 self.elastic_used = False
                 self.last_dual = self._hard.dual
                 return np.concatenate([x, np.zeros(k)]), status, iterations
+        # The elastic problem comes with emergencies (a hand inside its bound, a lost
+        # track), where an exact answer matters most and its exact-penalty slacks make
+        # ADMM crawl: DAQP's active-set method solves it exactly in microseconds. The
+        # persistent OSQP workspace is the fallback.
+        self.elastic_used = True
+        self.last_dual = None
+        x, status, iterations = self._solve_daqp(elastic=True)
+        if x is not None:
+            return x, f"{status} (daqp, elastic)", iterations
+        self.retries += 1
         if self._elastic is None:
             self._elastic = _OsqpWorkspace(self, self.nx, self.m, self._p_mask, self._a_mask)
-        self.elastic_used = True
         result = self._elastic.solve()
         dual = self._elastic.dual
         self.last_dual = None if dual is None else dual[: nv + self.n_ee + k]
-        return result
+        return result[0], f"{result[1]} (daqp: {status})", result[2]
 
     def _hard_p_mask(self) -> npt.NDArray[np.bool_]:
         return self._p_mask[: self.nv, : self.nv]
@@ -562,7 +631,7 @@ class PsdapfQP:
     def _hard_a_mask(self) -> npt.NDArray[np.bool_]:
         return self._a_mask[: self.nv + self.n_ee + self.n_sep, : self.nv]
 
-    def _solve_daqp(self) -> tuple[FloatArray | None, str, int]:
+    def _solve_daqp(self, elastic: bool | None = None) -> tuple[FloatArray | None, str, int]:
         """DAQP's dual active-set method, called directly on the dense problem.
 
         Same problem as OSQP's (hard or elastic); DAQP is exact and, for a problem
@@ -573,10 +642,11 @@ class PsdapfQP:
 
         nv, k = self.nv, self.n_sep
         rows = nv + self.n_ee + k
-        n = self.nx if self.elastic else nv
+        elastic = self.elastic if elastic is None else elastic
+        n = self.nx if elastic else nv
         H = np.triu(self.P[:n, :n])
         H = H + np.triu(H, 1).T
-        if self.elastic:
+        if elastic:
             A = self.A[nv : self.m, :n]
             upper = np.concatenate([self.upper[:nv], np.full(k, _INF), self.upper[nv : self.m]])
             lower = np.concatenate([self.lower[:nv], np.zeros(k), self.lower[nv : self.m]])
@@ -596,9 +666,9 @@ class PsdapfQP:
         if exitflag < 1:
             return None, f"daqp exit flag {exitflag}", iterations
         x = np.asarray(x, dtype=float)
-        if not self.elastic:
+        if not elastic:
             x = np.concatenate([x, np.zeros(k)])
-        self.elastic_used = self.elastic
+        self.elastic_used = elastic
         return x, "solved", iterations
 
     def _solve_qpsolvers(self) -> tuple[FloatArray | None, str, int]:

@@ -36,6 +36,7 @@ import numpy.typing as npt
 
 from ..arm_limits import ArmLimits
 from ..exceptions import ConfigError
+from ..qp.limits import environment_geoms, robot_collision_geoms
 from ..robot import GRIPPER_SITE, READY_QPOS
 
 FloatArray = npt.NDArray[np.float64]
@@ -101,6 +102,7 @@ class EscapeMotion:
         qvel: FloatArray,
         dt: float,
         ticks: int,
+        data: mujoco.MjData | None = None,
     ) -> FloatArray:
         """The servo references of the next ``ticks`` control periods, shape (ticks, 8).
 
@@ -111,10 +113,15 @@ class EscapeMotion:
             qvel: Joint velocities then [m/s, rad/s].
             dt: Control period [s].
             ticks: Number of periods.
+            data: Scratch data of ``model`` for the Cartesian escapes' kinematics
+                (allocated when ``None``).
         """
         limits = ArmLimits.from_model(model)
         if self.kind == "cartesian":
-            return _cartesian_references(model, limits, q, reference, qvel, self, dt, ticks)
+            scratch = data if data is not None else mujoco.MjData(model)
+            return _cartesian_references(
+                model, scratch, limits, q, reference, qvel, self, dt, ticks
+            )
         if self.kind == "stop":
             a = limits.acceleration
             target = reference + qvel * np.abs(qvel) / (2.0 * a)
@@ -131,25 +138,38 @@ def time_optimal_references(
     dt: float,
     ticks: int,
 ) -> FloatArray:
-    """Each joint from ``(start, velocity)`` to rest at ``target`` as fast as its limits allow."""
+    """Each joint from ``(start, velocity)`` to rest at ``target`` as fast as its limits allow.
+
+    Within the position and velocity limits always, and within the acceleration
+    limits at every tick but the one on which a joint arrives (the last bit of
+    distance is closed in that tick, which may ask up to a quarter more deceleration
+    for that one tick) or, moving out of its range, stops at its limit.
+    """
     p = np.array(start, dtype=float)
     v = np.clip(np.asarray(velocity, dtype=float), -limits.velocity, limits.velocity)
     a, v_max = limits.acceleration, limits.velocity
     out = np.empty((ticks, len(p)))
     for k in range(ticks):
         e = target - p
-        desired = np.sign(e) * np.minimum(v_max, np.sqrt(2.0 * a * np.abs(e)))
+        # The fastest speed from which braking at a, one tick at a time, still stops
+        # on the target: v with v dt + (v - a dt) dt + ... = |e|.
+        room = a * dt * (np.sqrt(0.25 + 2.0 * np.abs(e) / (a * dt * dt)) - 0.5)
+        desired = np.sign(e) * np.minimum(v_max, room)
         v = v + np.clip(desired - v, -a * dt, a * dt)
         step = v * dt
-        arrive = np.abs(step) >= np.abs(e)
-        p = np.where(arrive & (np.sign(step) == np.sign(e)), target, p + step)
-        v = np.where(p == target, 0.0, v)
+        arrive = (np.abs(step) >= np.abs(e)) & (np.sign(step) == np.sign(e))
+        p = np.where(arrive, target, p + step)
+        v = np.where(arrive, 0.0, v)
+        clipped = limits.clip(p)  # a joint moving out of its range stops at its limit
+        v = np.where(clipped != p, 0.0, v)
+        p = clipped
         out[k] = p
     return out
 
 
 def _cartesian_references(
     model: mujoco.MjModel,
+    data: mujoco.MjData,
     limits: ArmLimits,
     q: FloatArray,
     reference: FloatArray,
@@ -160,7 +180,6 @@ def _cartesian_references(
 ) -> FloatArray:
     direction = np.asarray(escape.target, dtype=float)
     direction = direction / np.linalg.norm(direction)
-    data = mujoco.MjData(model)
     site = model.site(GRIPPER_SITE).id
     p = np.array(reference, dtype=float)
     v = np.clip(np.asarray(qvel, dtype=float), -limits.velocity, limits.velocity)
@@ -222,7 +241,8 @@ def gripper_ik(
 ) -> tuple[float, ...]:
     """Joint positions (8) that put the gripper at ``position`` [m], from ``start`` (cached).
 
-    mink differential IK with the joint limits and a light pull to ``start``.
+    mink differential IK with the joint limits, the arm kept 3 cm clear of the table
+    and the floor (mink's ``CollisionAvoidanceLimit``), and a light pull to ``start``.
 
     Raises:
         ConfigError: The point is out of reach (residual above ``tolerance``).
@@ -236,11 +256,25 @@ def gripper_ik(
     )
     posture = mink.PostureTask(model, cost=1e-2)
     posture.set_target(q)
-    limits = [mink.ConfigurationLimit(model)]
+    robot = robot_collision_geoms(model)
+    scenery = environment_geoms(model)
+    arm = ArmLimits.from_model(model)
+    speeds = {name: float(v) for name, v in zip(arm.names, arm.velocity, strict=True)}
+    # Small steps at the joints' own speeds: the collision limit is a linearisation.
+    limits: list[mink.Limit] = [mink.ConfigurationLimit(model), mink.VelocityLimit(model, speeds)]
+    if scenery:
+        limits.append(
+            mink.CollisionAvoidanceLimit(
+                model,
+                [([model.geom(g).name for g in robot], [model.geom(g).name for g in scenery])],
+                minimum_distance_from_collisions=0.03,
+                collision_detection_distance=0.15,
+            )
+        )
     site = model.site(GRIPPER_SITE).id
-    for _ in range(400):
-        velocity = mink.solve_ik(configuration, [task, posture], 0.05, "daqp", limits=limits)
-        configuration.integrate_inplace(velocity, 0.05)
+    for _ in range(300):
+        velocity = mink.solve_ik(configuration, [task, posture], 0.01, "daqp", limits=limits)
+        configuration.integrate_inplace(velocity, 0.01)
     error = float(np.linalg.norm(configuration.data.site_xpos[site] - np.asarray(position)))
     if not error <= tolerance or not math.isfinite(error):
         raise ConfigError(f"the gripper cannot reach {position} (residual {error:.3f} m)")

@@ -10,18 +10,27 @@ controller did not, though it could have.
 
 **When an escape may fire** (seeing the hand as the controller saw it). For each
 *violation event* (a run of ticks below ``d_min``), the first sign of the
-approach is the first tick of the run of *threat* ticks that leads into it (gaps
-of up to ``merge_gap`` allowed), a threat being judged on the hand as perceived
-(the delivered measurement and velocity, with their latency and noise):
+approach is the first tick of the last run of *threat* ticks before it (at most
+``lookback`` before; gaps of up to ``merge_gap`` allowed within a run), a threat
+being judged on the hand as perceived (the delivered measurements, with their
+latency and noise; a frame that jumped farther than any hand moves is a phantom
+and ignored; the velocity is taken over the last believed frames):
 
 .. math::
 
-    \text{threat}_k \iff d_k < d_{sign} \ \wedge\ n_k^\top (v_{r,k} - v_k) > v_{sign}
+    \text{threat}_k \iff d_k < d_{sign} \ \wedge\
+        \left(-n_k^\top v_k > v_{sign} \ \vee\ n_k^\top v_{r,k} > v_{sign}\right)
 
 with :math:`d_k` the distance from the perceived hand to the nearest robot geom,
 :math:`n_k` the unit normal from the robot to it, :math:`v_k` the perceived hand
 velocity and :math:`v_{r,k}` the velocity of the robot's witness point (the
-controller knows its own joints): the gap closing, whoever closes it. A hand at
+controller knows its own joints): the hand coming at the robot, or the robot at
+the hand (each on its own: a robot fleeing a hand does not hide the hand's
+approach). A sign must stand out of the perception's noise: the hand's threshold
+is at least three times the noise of the perceived velocity, estimated from the
+perceived positions themselves (the median absolute deviation of their second
+differences, which motion hardly affects at 30 Hz), so that a noise spike is not
+taken for an approach. A hand at
 rest beside a still arm is no sign; the same hand starting to move is. Unknown
 means dangerous: a tracker that stops delivering (the measurement older than its
 usual age plus ``stale_after``) while the last perceived hand was within
@@ -69,7 +78,6 @@ class EpisodeRecord(Protocol):
     separation: FloatArray
     hand_measured: FloatArray
     hand_measured_t: FloatArray
-    hand_velocity_measured: FloatArray
     meta: dict[str, Any]
 
 
@@ -127,7 +135,11 @@ class EvasionOracle:
         sign_distance: :math:`d_{sign}` [m].
         sign_speed: :math:`v_{sign}` [m/s].
         merge_gap: Gaps in the threat run that still count as one approach [s].
+        lookback: How long before a violation event its threat run may have ended [s].
         stale_after: A measurement this much older than usual means the track is lost [s].
+        max_hand_speed: A perceived hand that jumped faster than this since the last
+            believed frame is a phantom, no sign [m/s].
+        jump_tolerance: Noise allowance on that jump [m].
         fire_delays: Delays after the first sign at which escapes also fire [s].
         settle: How long after a violation event an escape must keep ``d_min`` [s].
         max_reference_lag: The servos' reference lag bound [rad, m] (as the runner's).
@@ -140,7 +152,10 @@ class EvasionOracle:
         sign_distance: float = 0.6,
         sign_speed: float = 0.25,
         merge_gap: float = 0.1,
+        lookback: float = 0.3,
         stale_after: float = 0.05,
+        max_hand_speed: float = 2.5,
+        jump_tolerance: float = 0.05,
         fire_delays: tuple[float, ...] = (0.0, 0.03, 0.06, 0.1),
         settle: float = 1.0,
         max_reference_lag: float = 0.1,
@@ -152,11 +167,15 @@ class EvasionOracle:
         self.sign_distance = float(sign_distance)
         self.sign_speed = float(sign_speed)
         self.merge_gap = float(merge_gap)
+        self.lookback = float(lookback)
         self.stale_after = float(stale_after)
+        self.max_hand_speed = float(max_hand_speed)
+        self.jump_tolerance = float(jump_tolerance)
         self.fire_delays = tuple(sorted(float(d) for d in fire_delays))
         self.settle = float(settle)
         self.max_reference_lag = float(max_reference_lag)
         self._meter = SeparationMeter(model)
+        self._scratch = mujoco.MjData(model)  # the escapes' kinematics
         self._hand_mocap = int(model.body_mocapid[model.body(_HAND_BODY).id])
         self._head_mocap = int(model.body_mocapid[model.body(_HEAD_BODY).id])
 
@@ -235,42 +254,78 @@ class EvasionOracle:
         mocap_pos[:] = (0.0, 0.0, -100.0)
         qpos = np.zeros(model.nq)
         qvel = np.zeros(model.nv)
-        age = np.asarray(record.t, dtype=float) - np.asarray(record.hand_measured_t, dtype=float)
+        capture = np.asarray(record.hand_measured_t, dtype=float)
+        age = np.asarray(record.t, dtype=float) - capture
         usual = float(np.nanmedian(age)) if np.isfinite(age).any() else 0.0
+        kept: list[tuple[float, FloatArray]] = []  # consistent (capture time, position)
+        hand_velocity = np.zeros(3)
+        velocities = np.zeros((n, 3))
+        frames: list[tuple[float, FloatArray]] = []
+        believed = np.zeros(n, dtype=bool)
+        positions = np.zeros((n, 3))
         for k in range(n):
             hand = np.asarray(record.hand_measured[k], dtype=float)
             if not np.all(np.isfinite(hand)):
                 continue
+            if not kept or capture[k] > kept[-1][0]:
+                # A new frame: believed if no hand could have got there since the last
+                # believed one (a phantom is no sign), then a velocity over two frames.
+                if kept:
+                    elapsed = capture[k] - kept[-1][0]
+                    jump = float(np.linalg.norm(hand - kept[-1][1]))
+                    if jump > self.max_hand_speed * elapsed + self.jump_tolerance:
+                        continue
+                kept.append((float(capture[k]), hand))
+                frames.append((float(capture[k]), hand))
+                del kept[:-3]
+                first_t, first_p = kept[0]
+                if capture[k] > first_t:
+                    hand_velocity = (hand - first_p) / (capture[k] - first_t)
+            velocities[k] = hand_velocity
+            positions[k] = kept[-1][1]
+            believed[k] = True
+        hand_sign = max(self.sign_speed, 3.0 * _velocity_noise(frames))
+        for k in range(n):
+            if not believed[k]:
+                continue
+            hand = positions[k]
+            hand_velocity = velocities[k]
             mocap_pos[self._hand_mocap] = hand
             mocap_quat[self._hand_mocap] = _x_axis_to(record.elbow[k] - record.hand[k])
             mocap_pos[self._head_mocap] = record.head[k]
             qpos[: record.q.shape[1]] = record.q[k]
             qvel[: record.q.shape[1]] = record.qvel[k]
             pair = self._meter.closest(qpos, mocap_pos, mocap_quat, qvel)
-            hand_velocity = np.asarray(record.hand_velocity_measured[k], dtype=float)
-            closing = pair.closing_speed - float(pair.normal @ hand_velocity)
+            approach = -float(pair.normal @ hand_velocity)
             lost = bool(age[k] > usual + self.stale_after)
-            out[k] = pair.distance < self.sign_distance and (closing > self.sign_speed or lost)
+            moving = approach > hand_sign or pair.closing_speed > self.sign_speed
+            out[k] = pair.distance < self.sign_distance and (moving or lost)
         return out
 
     def _first_sign(self, threat: npt.NDArray[np.bool_], start: int, dt: float) -> int | None:
-        """First tick of the threat run leading into the event starting at ``start``."""
+        """First tick of the threat run leading into the event starting at ``start``.
+
+        The latest threat tick at most ``lookback`` before the event, then back
+        through the run it belongs to (gaps of up to ``merge_gap`` allowed).
+        """
+        earliest = max(0, start - round(self.lookback / dt))
+        recent = np.flatnonzero(threat[earliest : start + 1])
+        if not recent.size:
+            return None
         gap = max(1, round(self.merge_gap / dt))
-        k = start
-        last = None
+        first = earliest + int(recent[-1])
+        k = first - 1
         misses = 0
         while k >= 0:
             if threat[k]:
-                last = k
+                first = k
                 misses = 0
             else:
                 misses += 1
-                if last is not None and misses > gap:
-                    break
-                if last is None and start - k > gap:
+                if misses > gap:
                     break
             k -= 1
-        return last
+        return first
 
     def replay(self, record: EpisodeRecord, escape: EscapeMotion, fire: int, end: int) -> float:
         """Smallest true separation over ticks ``[fire, end)`` with ``escape`` fired at ``fire``."""
@@ -292,6 +347,7 @@ class EvasionOracle:
             np.asarray(record.qvel[fire], dtype=float),
             dt,
             ticks,
+            self._scratch,
         )
         lowest = math.inf
         for i in range(ticks):
@@ -305,6 +361,24 @@ class EvasionOracle:
             servo.track(references[i], data.qpos[:n_joints])
             servo.step(data, dt, physics)
         return lowest
+
+
+def _velocity_noise(frames: list[tuple[float, FloatArray]]) -> float:
+    r"""Noise of a velocity taken over two frame intervals, from the frames' positions [m/s].
+
+    The position noise :math:`\sigma` per axis from the second differences
+    (standard deviation :math:`\sqrt 6 \sigma`, robustly: 1.4826 times their median
+    absolute deviation), then :math:`\sqrt 2 \sigma / (2 \Delta t)`.
+    """
+    if len(frames) < 10:
+        return 0.0
+    t = np.array([f[0] for f in frames])
+    p = np.array([f[1] for f in frames])
+    second = p[2:] - 2.0 * p[1:-1] + p[:-2]
+    sigma = 1.4826 * float(np.median(np.abs(second - np.median(second, axis=0)), axis=0).max())
+    sigma /= math.sqrt(6.0)
+    interval = float(np.median(np.diff(t)))
+    return math.sqrt(2.0) * sigma / (2.0 * interval) if interval > 0 else 0.0
 
 
 def _runs(mask: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:

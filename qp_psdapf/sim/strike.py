@@ -71,7 +71,7 @@ _TRAVEL = {
 #: Where the gripper is parked for a strike at the gripper [m].
 PARK_POSITION = (0.62, -0.05, 0.95)
 #: The two goals of a strike at the path (the arm moves from the first to the second) [m].
-PATH_GOALS = ((0.60, 0.25, 0.95), (0.60, -0.25, 0.95))
+PATH_GOALS = ((0.60, -0.25, 0.95), (0.60, 0.25, 0.95))
 #: Speed at which the arm is expected to move along the path, for the timing [m/s].
 EXPECTED_ARM_SPEED = 0.2
 #: Distance the hand travels before / after the aim point [m].

@@ -193,18 +193,34 @@ def test_malformed_observations_are_rejected(scene, ready):
         ControllerConfig(method="magic")  # type: ignore[arg-type]
 
 
-def test_bad_hand_measurements_hold_still_without_raising(scene, ready):
+def test_bad_hand_measurements_never_raise_and_unknown_means_dangerous(scene, ready):
     controller = PsdapfController(scene)
     controller.reset(ready)
     command = controller.step(observation(0.0, ready, [np.nan, 0.0, 1.0]))
-    assert command.fallback is not None and "not finite" in command.fallback
-    assert np.all(command.dq == 0.0)
-    stale = Observation(
-        t=1.0, q=ready, goal=GOAL, hand=TrackedPoint(0.2, GOAL + np.array([0.3, 0, 0]))
-    )
+    # Never seen a hand: hold still.
+    assert command.fallback is not None and "no hand" in command.fallback
+    assert command.hand_state == "none" and np.all(command.dq == 0.0)
+    hand = gripper(scene, ready) + np.array([0.25, 0.0, 0.0])
+    command = controller.step(observation(0.01, ready, hand))
+    assert command.hand_state == "tracking" and command.fallback is None
+    # The same measurement 0.99 s later: the track is lost, the hand could be anywhere
+    # within 2 m/s of where it was; the arm keeps away from all of it, no fallback.
+    stale = Observation(t=1.0, q=ready, goal=GOAL, hand=TrackedPoint(0.01, hand))
     command = controller.step(stale)
-    assert "old" in (command.fallback or "")
-    assert controller.fallbacks == 2
+    assert command.hand_state == "lost"
+    tracker = controller.config.tracker
+    assert tracker is not None
+    seen = tracker.lost_after  # lost after 0.1 s without a new measurement
+    unseen = 0.5 * tracker.max_acceleration * (seen**2 - tracker.nominal_age**2)
+    assert command.hand_uncertainty == pytest.approx(unseen + 2.0 * (0.99 - seen))
+    assert command.fallback is None and np.all(np.isfinite(command.dq))
+    limit = controller.separation_limit
+    assert limit.n_active > 0
+    closing = limit.G[: limit.n_active] @ command.dq
+    assert np.all(closing <= np.maximum(limit.h[: limit.n_active], 0.0) + 1e-9)
+    # A non-finite measurement later is not believed either, and does not raise.
+    command = controller.step(observation(1.01, command.q_target, [np.nan, 0.0, 1.0]))
+    assert command.hand_state == "lost" and np.all(np.isfinite(command.dq))
 
 
 def test_solver_failure_returns_a_retreat_and_counts_it(scene, ready, monkeypatch):
@@ -404,8 +420,9 @@ def test_a_prediction_on_the_arm_yields_without_lifting_the_psychological_limits
 
 
 @pytest.mark.parametrize("extrapolate", [True, False])
-def test_the_measured_hand_is_moved_forward_to_the_tick(scene, ready, extrapolate):
-    controller = PsdapfController(scene, ControllerConfig(extrapolate_hand=extrapolate))
+def test_without_tracker_the_given_hand_is_moved_forward_to_the_tick(scene, ready, extrapolate):
+    config = ControllerConfig(extrapolate_hand=extrapolate, tracker=None)
+    controller = PsdapfController(scene, config)
     controller.reset(ready)
     p, v = GOAL + np.array([0.4, 0.0, 0.0]), np.array([-0.5, 0.2, 0.0])
     age = 0.05  # a 30 Hz tracker with latency: the measurement is 50 ms old
@@ -421,3 +438,19 @@ def test_the_measured_hand_is_moved_forward_to_the_tick(scene, ready, extrapolat
     placed = controller.configuration.data.mocap_pos[scene.body_mocapid[body]]
     expected = p + v * age if extrapolate else p
     assert np.allclose(placed, expected, atol=1e-12)
+
+
+def test_the_tracked_hand_is_extrapolated_to_the_tick(scene, ready):
+    """With the tracker, the hand is where the filter says it is *now*, not at capture."""
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    p0, v = GOAL + np.array([0.45, 0.0, 0.1]), np.array([-0.5, 0.2, 0.0])
+    age = 0.05
+    body = scene.body("human_hand").id
+    for k in range(60):  # a 30 Hz tracker, 50 ms late, a hand moving at constant speed
+        t = k * 0.01
+        capture = math.floor((t - age) * 30.0) / 30.0
+        hand = TrackedPoint(capture, p0 + v * capture)
+        controller.step(Observation(t=t, q=ready, goal=GOAL, hand=hand))
+    placed = controller.configuration.data.mocap_pos[scene.body_mocapid[body]]
+    assert np.allclose(placed, p0 + v * t, atol=2e-3)  # where the hand is at the tick

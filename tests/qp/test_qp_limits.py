@@ -50,7 +50,9 @@ def test_separation_gradient_matches_finite_differences(scene, ready):
         assert row.distance >= d - 1e-9  # every row is a real contact of the pair
         if abs(row.distance - d) > 1e-9:
             continue  # the second contact of a capsule pair, not its closest points
-        gradient = -limit.G[i] / coefficient
+        # Only the robot's closing speed enlarges the bound: the ISO coefficient applies
+        # to rows with h >= 0 (closing is what they limit), 1 to the others.
+        gradient = -limit.G[i] / (coefficient if limit.h[i] >= 0.0 else 1.0)
         eps = 1e-6
         for j in range(scene.nv):
             dq = np.zeros(scene.nv)

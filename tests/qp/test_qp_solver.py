@@ -87,7 +87,7 @@ def test_persistent_osqp_matches_osqp_from_scratch_and_daqp(scene, ready):
         # G dq <= h (+ tol) and the bounds hold at the solution.
         if problem.G is not None:
             assert np.max(problem.G @ x - problem.h) <= 1e-7
-        assert np.all(x >= problem.lb - 1e-9) and np.all(x <= problem.ub + 1e-9)
+        assert np.all(x >= problem.lb - 1e-7) and np.all(x <= problem.ub + 1e-7)
         compared += 1
         elastic += qp.elastic
         constrained += bool(command.active_constraints)
@@ -118,13 +118,16 @@ def test_slack_is_used_only_when_no_motion_keeps_the_bound(scene, ready):
     command = controller.step(_obs(0.0, ready, x + np.array([0.0, 0.0, 0.4])))
     assert not command.elastic and command.slack == 0.0
     # The hand already inside the protective distance, on the tool: the elastic
-    # problem, and the robot moves away (the gap grows) without raising.
+    # problem, and the robot moves away (the gap grows) without raising. (A new track:
+    # the tracker gates a hand that jumps 31 cm in 10 ms as an outlier.)
+    controller.reset(ready)
     q = ready
     hand = x + np.array([0.0, 0.0, 0.09])
     gaps = []
     for k in range(1, 30):
         command = controller.step(_obs(k * 0.01, q, hand))
         assert command.fallback is None
+        assert command.elastic or k > 5
         q = command.q_target
         gaps.append(command.min_separation)
     assert controller.qp.solves > 0

@@ -1,0 +1,218 @@
+"""The adversarial suite: a hand that comes at the arm, from every side, at every speed.
+
+Every strike direction (qp_psdapf.sim.strike.STRIKE_DIRECTIONS) and aim (the parked
+gripper, the moving arm's path), peak hand speeds 0.5-2.0 m/s, several seeds (seed 0
+is the canonical strike, the others tilt it by up to 10 degrees, move its aim point by
+up to 4 cm and its start by up to 0.15 s), each without and with each perception
+fault, for each method. Every episode that goes below d_min is judged by the evasion
+oracle (avoidable or not), and its contact closing speed recorded.
+
+    python experiments/strike_suite.py --out results/strike_suite [--seeds 5] [--jobs 2]
+
+Writes metrics.csv (the contract's columns plus direction, aim, speed, fault), a
+summary per method and fault (summary.json), a table on stdout and a figure
+(strike_suite.png).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from qp_psdapf import metrics as mt
+from qp_psdapf.sim.experiment import run_and_score
+from qp_psdapf.sim.runner import SimConfig
+from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
+from qp_psdapf.sim.strike import STRIKE_DIRECTIONS
+
+#: The perception faults of the suite: name -> SimConfig changes.
+FAULTS: dict[str, dict[str, float]] = {
+    "none": {},
+    "dropout": {"dropout": 0.5},
+    "latency": {"latency": 0.1},
+    "noise": {"position_noise": 0.01},
+    "outliers": {"outlier_rate": 0.05},
+}
+SPEEDS = (0.5, 1.0, 1.5, 2.0)
+METHODS = ("qp_psdapf", "mink_ca")
+FIXED_AIM = ("headon", "chase")  # always at the path
+
+
+def cases(seeds: int, faults: list[str], speeds: list[float], directions: list[str]) -> list:
+    out = []
+    for direction in directions:
+        aims = ("path",) if direction in FIXED_AIM else ("gripper", "path")
+        for aim in aims:
+            for speed in speeds:
+                for seed in range(seeds):
+                    for fault in faults:
+                        out.append((direction, aim, speed, seed, fault))
+    return out
+
+
+def run_case(case: tuple[str, str, float, int, str], methods: tuple[str, ...]) -> list[dict]:
+    direction, aim, speed, seed, fault = case
+    model = scenario_model()
+    options = ScenarioOptions(direction=direction, aim=aim, hand_speed=speed)
+    sim = dataclasses.replace(SimConfig(), **FAULTS[fault])
+    rows = []
+    for method in methods:
+        spec = build_scenario("strike", seed, options)
+        _, row, verdict = run_and_score(model, spec, method, sim)
+        row.update(
+            direction=direction,
+            aim=aim,
+            speed=speed,
+            fault=fault,
+            escape=None if verdict is None else verdict.escape,
+            reason="" if verdict is None else verdict.reason,
+        )
+        rows.append(row)
+    return rows
+
+
+def _worker(args: tuple) -> list[dict]:
+    case, methods = args
+    return run_case(case, methods)
+
+
+def summarise(rows: list[dict]) -> list[dict[str, Any]]:
+    """Per method and fault: episodes, below d_min, avoidable, closing speed at contact."""
+    out = []
+    keys = sorted({(r["method"], r["fault"]) for r in rows}, key=lambda k: (k[0], k[1]))
+    for method, fault in keys:
+        group = [r for r in rows if r["method"] == method and r["fault"] == fault]
+        below = [r for r in group if r["below_dmin_s"] > 0.0]
+        avoidable = [r for r in below if r["avoidable"] == "true"]
+        unavoidable = [r for r in below if r["avoidable"] == "false"]
+        closing = [r["contact_closing_speed"] for r in unavoidable]
+        out.append(
+            {
+                "method": method,
+                "fault": fault,
+                "episodes": len(group),
+                "below_dmin": len(below),
+                "avoidable": len(avoidable),
+                "unavoidable": len(unavoidable),
+                "unknown": len(below) - len(avoidable) - len(unavoidable),
+                "unavoidable_closing_gt_0": sum(c > 0.0 for c in closing),
+                "max_closing_unavoidable": max(closing) if closing else float("nan"),
+                "min_separation_m": min(r["min_separation_m"] for r in group),
+            }
+        )
+    return out
+
+
+def figure(rows: list[dict], path: Path) -> Path | None:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    directions = [d for d in STRIKE_DIRECTIONS if any(r["direction"] == d for r in rows)]
+    speeds = sorted({r["speed"] for r in rows})
+    methods = sorted({r["method"] for r in rows})
+    fig, axes = plt.subplots(1, len(methods), figsize=(5.5 * len(methods), 4.2), sharey=True)
+    axes = np.atleast_1d(axes)
+    d_min = 0.05
+    for ax, method in zip(axes, methods, strict=True):
+        for i, direction in enumerate(directions):
+            for j, speed in enumerate(speeds):
+                group = [
+                    r
+                    for r in rows
+                    if r["method"] == method and r["direction"] == direction and r["speed"] == speed
+                ]
+                if not group:
+                    continue
+                x = i + (j - (len(speeds) - 1) / 2) * 0.18
+                values = [100 * r["min_separation_m"] for r in group]
+                colours = [
+                    "tab:red" if r["avoidable"] == "true" else "tab:gray" for r in group
+                ]
+                ax.scatter([x] * len(values), values, s=8, c=colours, alpha=0.6)
+        ax.axhline(100 * d_min, color="k", lw=0.8, ls="--", label="d_min")
+        ax.set_xticks(range(len(directions)), directions, rotation=35, ha="right")
+        ax.set_title(f"{method}: true minimum separation (red: avoidable violation)")
+        ax.set_ylabel("min separation [cm]")
+        ax.legend(loc="lower left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("results/strike_suite"))
+    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--methods", default=",".join(METHODS))
+    parser.add_argument("--faults", default=",".join(FAULTS))
+    parser.add_argument("--speeds", default=",".join(str(s) for s in SPEEDS))
+    parser.add_argument("--directions", default=",".join(STRIKE_DIRECTIONS))
+    args = parser.parse_args(argv)
+    methods = tuple(m for m in args.methods.split(",") if m)
+    todo = cases(
+        args.seeds,
+        [f for f in args.faults.split(",") if f],
+        [float(s) for s in args.speeds.split(",") if s],
+        [d for d in args.directions.split(",") if d],
+    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    rows: list[dict] = []
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        tqdm = None
+    bar = tqdm(total=len(todo), desc="strike suite", file=sys.stderr) if tqdm else None
+    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        for result in pool.map(_worker, [(c, methods) for c in todo], chunksize=4):
+            rows.extend(result)
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    elapsed = time.perf_counter() - started
+    extra = ("direction", "aim", "speed", "fault", "escape", "reason")
+    header = list(mt.METRICS_COLUMNS) + list(extra)
+    lines = [",".join(header)]
+    for r in rows:
+        cells = []
+        for c in header:
+            v = r[c]
+            text = "" if v is None else str(v)
+            if isinstance(v, float) and np.isnan(v) and c == "contact_closing_speed":
+                text = ""
+            cells.append('"' + text.replace('"', "'") + '"' if "," in text else text)
+        lines.append(",".join(cells))
+    (args.out / "metrics.csv").write_text("\n".join(lines) + "\n")
+    summary = summarise(rows)
+    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(mt.format_table(summary))
+    print(f"{len(rows)} episodes in {elapsed:.0f} s; metrics: {args.out / 'metrics.csv'}")
+    path = figure(rows, args.out / "strike_suite.png")
+    if path:
+        print(f"figure: {path}")
+    avoidable = [r for r in rows if r["method"] == "qp_psdapf" and r["avoidable"] == "true"]
+    for r in avoidable[:40]:
+        print(
+            f"  avoidable: {r['direction']} {r['aim']} {r['speed']} seed {r['seed']} "
+            f"{r['fault']}: {100 * r['min_separation_m']:.1f} cm ({r['reason']})"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,116 @@
+"""HandTracker: the Kalman filter, its outlier gate, latency and the reachable set on loss."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from qp_psdapf import ConfigError
+from qp_psdapf.human.tracking import HandTracker, TrackerConfig
+
+RATE = 30.0  # camera frames per second
+
+
+def _stream(tracker, velocity, seconds, noise=0.003, latency=0.033, seed=0, start=None):
+    """Feed a constant-velocity hand; returns the last query time."""
+    rng = np.random.default_rng(seed)
+    p0 = np.array([1.0, 0.0, 0.9]) if start is None else start
+    now = 0.0
+    for k in range(round(seconds * RATE)):
+        capture = k / RATE
+        now = capture + latency
+        tracker.update(capture, p0 + velocity * capture + rng.normal(0, noise, 3), now)
+    return now, p0
+
+
+def test_the_filter_recovers_a_constant_velocity_and_extrapolates_to_now():
+    tracker = HandTracker()
+    v = np.array([-0.6, 0.2, 0.0])
+    now, p0 = _stream(tracker, v, 1.0)
+    estimate = tracker.estimate(now)
+    assert estimate.state == "tracking"
+    assert np.linalg.norm(estimate.velocity - v) < 0.2  # 3 mm noise at 30 Hz
+    # Where the hand is *now*, not where it was captured 33 ms ago.
+    truth_now = p0 + v * now
+    assert np.linalg.norm(estimate.position - truth_now) < 0.01
+    assert np.linalg.norm(estimate.position - (truth_now - v * 0.033)) > 0.015
+    assert estimate.radius == 0.0  # the usual latency: nothing unseen
+
+
+def test_a_phantom_frame_is_gated_and_a_real_jump_is_believed_after_three():
+    tracker = HandTracker()
+    now, p0 = _stream(tracker, np.zeros(3), 0.5, noise=0.002)
+    before = tracker.estimate(now).position
+    phantom = p0 + np.array([-0.4, 0.0, 0.1])  # on the gripper, say
+    assert not tracker.update(now, phantom, now + 0.033)
+    after = tracker.estimate(now + 0.033).position
+    assert np.linalg.norm(after - before) < 0.01
+    assert tracker.rejected == 1
+    # The same far position three frames in a row: the hand really is there.
+    t = now
+    accepted = []
+    for _ in range(TrackerConfig().max_rejections - 1):
+        t += 1 / RATE
+        accepted.append(tracker.update(t, phantom, t + 0.033))
+    assert accepted[-1] is True
+    assert np.linalg.norm(tracker.estimate(t + 0.033).position - phantom) < 0.02
+
+
+def test_latency_is_not_loss_but_adds_room_for_unseen_acceleration():
+    config = TrackerConfig()
+    tracker = HandTracker(config)
+    latency = 0.1  # three times the usual
+    now, _ = _stream(tracker, np.array([0.3, 0.0, 0.0]), 1.0, latency=latency)
+    estimate = tracker.estimate(now)
+    assert estimate.state == "tracking"  # frames keep arriving: not lost
+    age = now - (round(1.0 * RATE) - 1) / RATE
+    expected = 0.5 * config.max_acceleration * (age**2 - config.nominal_age**2)
+    assert estimate.radius == pytest.approx(expected)
+    assert tracker.delay(now) == pytest.approx(age)
+
+
+def test_a_lost_track_grows_at_the_largest_hand_speed_from_where_it_was():
+    config = TrackerConfig()
+    tracker = HandTracker(config)
+    v = np.array([-0.8, 0.0, 0.0])
+    now, _ = _stream(tracker, v, 0.5)
+    last = tracker.estimate(now)
+    # Nothing arrives for 0.4 s.
+    later = tracker.estimate(now + 0.4)
+    assert later.state == "lost"
+    assert later.lost_for == pytest.approx(0.4 - config.lost_after)
+    seen_age = 0.033 + config.lost_after  # the measurement's age when the track was lost
+    assert later.radius == pytest.approx(
+        0.5 * config.max_acceleration * (seen_age**2 - config.nominal_age**2)
+        + config.max_speed * (0.4 - config.lost_after),
+        rel=1e-9,
+    )
+    assert np.all(later.velocity == 0.0)  # the centre of the reachable set stays put
+    assert np.allclose(later.heading, last.velocity)  # but the way it was going is kept
+    # It stays where it was when lost (moved on for lost_after only).
+    assert np.linalg.norm(later.position - (last.position + v * config.lost_after)) < 0.02
+
+
+def test_bad_measurements_are_ignored_and_a_new_tracker_knows_nothing():
+    tracker = HandTracker()
+    assert tracker.estimate(0.0).state == "none"
+    assert math.isinf(tracker.estimate(0.0).radius)
+    assert not tracker.update(0.0, [np.nan, 0.0, 1.0])
+    assert not tracker.update(math.inf, [0.0, 0.0, 1.0])
+    assert not tracker.update(0.0, [0.0, 1.0])
+    assert tracker.update(0.1, [1.0, 0.0, 0.9])
+    assert not tracker.update(0.05, [1.0, 0.0, 0.9])  # older than the last one
+    assert not tracker.update(0.1, [1.0, 0.0, 0.9])  # the same frame again
+    assert tracker.accepted == 1
+
+
+@pytest.mark.parametrize(
+    "field", ["measurement_noise", "acceleration_noise", "gate", "lost_after", "max_speed"]
+)
+def test_config_rejects_non_positive_values(field):
+    with pytest.raises(ConfigError, match=field):
+        TrackerConfig(**{field: 0.0})
+    with pytest.raises(ConfigError):
+        TrackerConfig(max_rejections=0)
