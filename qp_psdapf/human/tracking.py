@@ -160,6 +160,7 @@ class HandTracker:
         self._x = np.zeros((2, 3))  # rows: position, velocity; columns: axes
         self._p = np.zeros((2, 2))
         self._t = -math.inf
+        self._seen = -math.inf
         self._arrival = -math.inf
         self._started = False
         self._rejections = 0
@@ -191,15 +192,16 @@ class HandTracker:
         """
         arrival = t if now is None else float(now)
         z = np.asarray(position, dtype=float).reshape(-1)
-        if z.shape != (3,) or not math.isfinite(float(z.sum())) or not math.isfinite(t):
+        if z.shape != (3,) or not math.isfinite(sum(z.tolist())) or not math.isfinite(t):
             return False
         cfg = self.config
         if not self._started:
             self._start(t, z)
             self._arrival = arrival
             return True
-        if not t > self._t:
-            return False
+        if not t > self._seen:
+            return False  # a frame already seen (accepted or gated), or an older one
+        self._seen = t
         x, p = self._predict(t)
         r = self.noise**2
         s = p[0, 0] + r
@@ -278,6 +280,7 @@ class HandTracker:
         self._x = np.vstack([z, np.zeros(3)])
         self._p = np.diag([cfg.measurement_noise**2, cfg.initial_velocity_std**2])
         self._t = t
+        self._seen = t
         self._started = True
         self._rejections = 0
         self.accepted += 1

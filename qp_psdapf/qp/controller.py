@@ -138,6 +138,9 @@ class ControllerConfig:
             perception latency.
         path_min_speed: Below this tracked hand speed there is no path capsule [m/s];
             above the tracker's velocity noise for a still hand (about 0.07 m/s).
+        path_acceleration: The capsule reaches as far as a hand speeding up at this
+            rate goes over the horizon [m/s²]: at the start of a fast strike the hand
+            accelerates at up to 11 m/s² and the tracker's velocity lags it.
         max_hand_age: Without a tracker: a hand measurement older than this is stale [s].
         extrapolate_hand: Without a tracker: move the measured hand (and forearm)
             forward to the tick's time by the tracked velocity times the
@@ -177,6 +180,7 @@ class ControllerConfig:
     tracker: TrackerConfig | None = dc_field(default_factory=TrackerConfig)
     path_horizon: float = 0.3
     path_min_speed: float = 0.25
+    path_acceleration: float = 5.0
     max_hand_age: float = 0.25
     extrapolate_hand: bool = True
     max_face_age: float = 0.5
@@ -210,7 +214,7 @@ class ControllerConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"ControllerConfig.{name} must be >= 0, got {value!r}")
-        for name in ("path_horizon", "path_min_speed"):
+        for name in ("path_horizon", "path_min_speed", "path_acceleration"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"ControllerConfig.{name} must be >= 0, got {value!r}")
@@ -778,7 +782,13 @@ class PsdapfController:
             return
         if lost and self.tracker is not None:
             v = v * (self.tracker.config.max_speed / speed)
-        end = hand + v * (cfg.path_horizon + self._hand_lost_for)
+        horizon = cfg.path_horizon + self._hand_lost_for
+        # A hand on its way may still be speeding up (and the tracker lags it): the
+        # path reaches on as far as an acceleration of path_acceleration takes it.
+        reach = speed * horizon + 0.5 * cfg.path_acceleration * horizon * horizon
+        if lost and self.tracker is not None:
+            reach = self.tracker.config.max_speed * horizon
+        end = hand + v * (reach / speed)
         self.separation_limit.set_hand_path(hand, end, cfg.hand_radius)
         centre, quat = capsule_pose(hand, end)
         data.mocap_pos[mocap] = centre

@@ -49,6 +49,8 @@ PREDICTED_HAND_BODY = "human_hand_predicted"
 HAND_PATH_BODY = "human_hand_path"
 
 _INF = 1e30  # "no bound" for solvers that dislike inf
+#: Contact bit of the arm's geoms in the private collision model (the path's only partner).
+_ARM_BIT = 8
 #: Largest uncertainty radius a body's rows take [m]: beyond it every pair is in
 #: reach anyway, and the detection distance stays finite.
 _MAX_UNCERTAINTY = 1.5
@@ -90,6 +92,21 @@ def robot_collision_geoms(model: mujoco.MjModel, root_body: str = "torso_lift_li
         and model.geom_contype[g] != 0
         and in_subtree(int(model.geom_bodyid[g]))
     ]
+
+
+def arm_geoms(
+    model: mujoco.MjModel, robot_geoms: Sequence[int], root_body: str = "arm_1_link"
+) -> list[int]:
+    """The robot geoms of the arm proper: those in the subtree of ``root_body``."""
+    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root_body)
+    out = []
+    for g in robot_geoms:
+        body = int(model.geom_bodyid[g])
+        while body > 0 and body != root:
+            body = int(model.body_parentid[body])
+        if root >= 0 and body == root:
+            out.append(int(g))
+    return out
 
 
 def human_geoms(model: mujoco.MjModel) -> list[int]:
@@ -375,8 +392,15 @@ class HandSeparationLimit(mink.Limit):
                 raise ConfigError(f"acceleration limits must be {model.nv} numbers >= 0")
         self.acceleration = accel
 
-        # Reference narrow phase: every robot-human and robot-environment pair.
-        pairs = [(r, h) for r in robot for h in (*humans, *scenery)]
+        # Reference narrow phase: every robot-human and robot-environment pair (the
+        # hand's path with the arm proper only, as in the fast narrow phase).
+        arm = set(arm_geoms(model, robot)) if self._path_geom >= 0 else set()
+        pairs = [
+            (r, h)
+            for r in robot
+            for h in (*humans, *scenery)
+            if h != self._path_geom or r in arm
+        ]
         self._g1 = np.array([p[0] for p in pairs], dtype=np.intp)
         self._g2 = np.array([p[1] for p in pairs], dtype=np.intp)
         self._ft_buffer = np.zeros((len(pairs), 6))
@@ -390,6 +414,12 @@ class HandSeparationLimit(mink.Limit):
         cm.geom_gap[:] = 0.0
         cm.geom_contype[robot] = 1
         cm.geom_conaffinity[humans] = 1
+        if self._path_geom >= 0:
+            # The hand's path is kept from the arm proper only: the torso and the head
+            # cannot get out of a hand's way, and a path that runs on into them would
+            # only spend rows and slack on what no motion changes.
+            cm.geom_contype[arm_geoms(model, robot)] |= _ARM_BIT
+            cm.geom_conaffinity[self._path_geom] = _ARM_BIT
         if scenery:
             # A pair can bind once the robot may close its gap to the clearance within
             # a tick: v_r dt > gain (d - clearance), with dt up to 20 ms.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -198,3 +199,62 @@ def test_montecarlo_command_end_to_end(tmp_path, capsys):
     assert (out / "montecarlo.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert main(["montecarlo", "--episodes", "0", "--out", str(out)]) == 2
     assert "--episodes must be >= 1" in capsys.readouterr().err
+
+
+def test_compare_runs_a_strike_with_faults_and_scores_it(tmp_path, capsys):
+    out = tmp_path / "strike"
+    status = main(
+        [
+            "compare",
+            "--scenario",
+            "strike",
+            "--direction",
+            "left",
+            "--hand-speed",
+            "1.5",
+            "--methods",
+            "qp_psdapf,mink_ca",
+            "--dropout",
+            "0.3",
+            "--latency",
+            "0.05",
+            "--outliers",
+            "0.05",
+            "--out",
+            str(out),
+            "--no-figures",
+        ]
+    )
+    assert status == 0
+    rows = {r["method"]: r for r in read_metrics_csv(out / "metrics.csv")}
+    stock = rows["mink_ca"]
+    assert stock["min_separation_m"] < 0.05  # stock mink is hit
+    assert stock["avoidable"] in ("true", "false")  # and judged by the oracle
+    assert math.isfinite(stock["contact_closing_speed"])
+    run = json.loads((out / "run.json").read_text())
+    assert run["perception"]["dropout"] == 0.3 and run["perception"]["outliers"] == 0.05
+    assert run["options"]["direction"] == "left"
+    assert "mink_ca" in run["oracle"] and run["oracle"]["mink_ca"]["reason"]
+    log = EpisodeLog.load(out / "logs" / "qp_psdapf.npz")
+    assert log.meta["perception"]["latency"] == 0.05 and log.meta["outliers_delivered"] >= 0
+
+
+def test_strike_and_fault_arguments_are_checked(tmp_path, capsys):
+    base = ["compare", "--scenario", "strike", "--out", str(tmp_path), "--no-figures"]
+    assert main([*base, "--outliers", "2"]) == 2
+    assert "--outliers" in capsys.readouterr().err
+    assert main([*base, "--dropout", "-1"]) == 2
+    assert main([*base, "--hand-speed", "100"]) == 2
+    with pytest.raises(SystemExit):
+        main([*base, "--direction", "sideways"])
+
+
+def test_montecarlo_draws_random_strikes(tmp_path):
+    rows, summary, _ = run_montecarlo(
+        3, tmp_path, jobs=1, methods=["mink_ca"], scenario="strike", first_seed=5
+    )
+    assert {r["scenario"] for r in rows} == {"strike"}
+    assert len(rows) == 3 and summary[0]["episodes"] == 3
+    for r in rows:
+        assert r["avoidable"] in ("", "true", "false")
+        assert (r["avoidable"] == "") == (r["below_dmin_s"] == 0.0)

@@ -1,0 +1,180 @@
+"""The strike scenario and the perception faults of the runner."""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from qp_psdapf import ConfigError
+from qp_psdapf.safety.meter import SeparationMeter
+from qp_psdapf.sim.runner import (
+    RANDOM_FAULTS,
+    Perception,
+    SimConfig,
+    random_faults,
+)
+from qp_psdapf.sim.scenarios import (
+    RANDOM_STRIKE_SPEEDS,
+    ScenarioOptions,
+    build_scenario,
+    random_strike_options,
+    scenario_model,
+)
+from qp_psdapf.sim.strike import (
+    FOLLOW_THROUGH,
+    JITTER_AIM,
+    STRIKE_AIMS,
+    STRIKE_DIRECTIONS,
+    plan_strike,
+)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return scenario_model()
+
+
+def _initial_separation(model, spec) -> float:
+    from qp_psdapf.qp.controller import _x_axis_to
+
+    sample = spec.person.sample(0.0)
+    data = mujoco.MjData(model)
+    data.qpos[:8] = spec.q0
+    hand = model.body_mocapid[model.body("human_hand").id]
+    data.mocap_pos[hand] = sample.hand
+    data.mocap_quat[hand] = _x_axis_to(sample.elbow - sample.hand)
+    data.mocap_pos[model.body_mocapid[model.body("human_head").id]] = sample.head
+    mujoco.mj_forward(model, data)
+    contacts = [data.contact[i] for i in range(data.ncon)]
+    table = [c for c in contacts if "table" in model.geom(int(c.geom[1])).name]
+    assert not table, "the arm starts in the table"
+    return SeparationMeter(model)(data.qpos, data.mocap_pos, data.mocap_quat)
+
+
+@pytest.mark.parametrize("direction", STRIKE_DIRECTIONS)
+@pytest.mark.parametrize("aim", STRIKE_AIMS)
+def test_every_strike_starts_clear_and_goes_through_its_aim_at_speed(model, direction, aim):
+    spec = build_scenario("strike", 0, ScenarioOptions(direction=direction, aim=aim))
+    plan = plan_strike(direction, aim, 1.0)
+    assert _initial_separation(model, spec) > 0.06  # not already inside the floor
+    # The hand passes through the aim point, near its peak speed, and keeps going.
+    t = np.arange(plan.start, plan.end, 0.005)
+    hands = np.array([spec.person.sample(x).hand for x in t])
+    speeds = np.array([np.linalg.norm(spec.person.sample(x).hand_velocity) for x in t])
+    aim_point = np.array(plan.aim_point)
+    closest = int(np.argmin(np.linalg.norm(hands - aim_point, axis=1)))
+    assert np.linalg.norm(hands[closest] - aim_point) < 0.01
+    assert speeds[closest] > 0.6 * speeds.max()
+    assert speeds.max() == pytest.approx(1.0, rel=0.02)
+    end = spec.person.sample(plan.end + 0.5).hand
+    if direction != "above":  # a strike from above stops on the table
+        assert np.linalg.norm(end - aim_point) == pytest.approx(FOLLOW_THROUGH, abs=1e-6)
+    # The forearm trails the hand, towards the person.
+    sample = spec.person.sample(plan.start)
+    assert np.linalg.norm(sample.elbow - sample.hand) == pytest.approx(0.26, abs=1e-6)
+    assert spec.hazard_start == pytest.approx(plan.start)
+
+
+def test_seeds_jitter_the_strike_within_bounds():
+    canonical = build_scenario("strike", 0, ScenarioOptions(direction="left"))
+    aim = np.array(canonical.meta["strike"]["aim_point"])
+    others = [build_scenario("strike", s, ScenarioOptions(direction="left")) for s in (1, 2, 3)]
+    points = [np.array(o.meta["strike"]["aim_point"]) for o in others]
+    assert all(np.linalg.norm(p - aim) <= JITTER_AIM + 1e-9 for p in points)
+    assert any(np.linalg.norm(p - aim) > 1e-3 for p in points)
+    again = build_scenario("strike", 2, ScenarioOptions(direction="left"))
+    assert again.meta == others[1].meta  # deterministic per seed
+
+
+def test_strike_options_are_checked():
+    with pytest.raises(ConfigError, match="direction"):
+        ScenarioOptions(direction="sideways")
+    with pytest.raises(ConfigError, match="aim"):
+        ScenarioOptions(aim="elbow")
+    with pytest.raises(ConfigError, match="hand-speed"):
+        ScenarioOptions(hand_speed=100.0)
+    with pytest.raises(ConfigError, match="hand-speed"):
+        ScenarioOptions(hand_speed=-1.0)
+    with pytest.raises(ConfigError):
+        plan_strike("person", "gripper", 0.0)
+
+
+def test_random_strikes_cover_the_directions_and_speeds():
+    drawn = [random_strike_options(seed) for seed in range(200)]
+    assert {o.direction for o in drawn} == set(STRIKE_DIRECTIONS)
+    speeds = [o.hand_speed for o in drawn]
+    assert min(speeds) >= RANDOM_STRIKE_SPEEDS[0] and max(speeds) <= RANDOM_STRIKE_SPEEDS[1]
+    assert random_strike_options(7) == random_strike_options(7)
+    faults = [random_faults(seed, SimConfig()) for seed in range(100)]
+    assert sum(f == SimConfig() for f in faults) > 5  # some episodes have none
+    assert any(f.dropout > 0 for f in faults) and any(f.outlier_rate > 0 for f in faults)
+    for f in faults:
+        if f.latency != SimConfig().latency:
+            assert RANDOM_FAULTS["latency"][0] <= f.latency <= RANDOM_FAULTS["latency"][1]
+    # A fault set on the command line is kept.
+    fixed = SimConfig(dropout=0.3)
+    assert all(random_faults(seed, fixed).dropout == 0.3 for seed in range(20))
+
+
+def _perceive(config, seconds=1.0, gripper=None, dropout_start=0.0):
+    spec = build_scenario("strike", 0, ScenarioOptions(direction="person", hand_speed=1.0))
+    perception = Perception(
+        spec.person,
+        config,
+        np.random.default_rng(0),
+        np.random.default_rng(1),
+        dropout_start=dropout_start,
+    )
+    out = []
+    for k in range(round(seconds / config.control_dt)):
+        t = k * config.control_dt
+        capture, positions, _ = perception.observe(t, gripper)
+        out.append((t, capture, positions["hand"].copy(), spec.person.sample(capture).hand))
+    return out, perception
+
+
+def test_a_dropout_delivers_nothing_new_for_its_length():
+    config = SimConfig(dropout=0.3, dropout_start=0.4)
+    frames, _ = _perceive(config)
+    during = [capture for t, capture, _, _ in frames if 0.45 <= t < 0.7]
+    assert max(during) < 0.4  # the last frame captured before the dropout
+    after = [capture for t, capture, _, _ in frames if t >= 0.8]
+    assert min(after) >= 0.7 - 1e-9
+
+
+def test_latency_noise_and_outliers():
+    frames, _ = _perceive(SimConfig(latency=0.1, position_noise=0.0))
+    ages = [t - capture for t, capture, _, _ in frames[20:]]
+    assert min(ages) >= 0.1 - 1e-9 and max(ages) <= 0.1 + 1 / 30 + 1e-9
+    frames, _ = _perceive(SimConfig(position_noise=0.01))
+    errors = np.array([m - truth for _, _, m, truth in frames])
+    assert errors.std() == pytest.approx(0.01, rel=0.3)
+    gripper = np.array([0.62, -0.05, 0.95])
+    frames, perception = _perceive(SimConfig(outlier_rate=0.2, position_noise=0.0), 3.0, gripper)
+    assert perception.outliers > 0
+    captures = {}
+    for _, capture, m, truth in frames:
+        captures[capture] = (m, truth)
+    wrong = [m for m, truth in captures.values() if np.linalg.norm(m - truth) > 1e-9]
+    assert len(wrong) / len(captures) == pytest.approx(0.2, abs=0.1)
+    on_gripper = [m for m in wrong if np.linalg.norm(m - gripper) < 0.05]
+    assert 0.2 < len(on_gripper) / len(wrong) < 0.8  # about half on the gripper
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"dropout": -1.0},
+        {"latency": math.nan},
+        {"position_noise": -0.1},
+        {"outlier_rate": 1.5},
+        {"dropout_start": -2.0},
+        {"control_dt": 0.0},
+    ],
+)
+def test_bad_faults_are_refused(changes):
+    with pytest.raises(ConfigError):
+        SimConfig(**changes)
