@@ -15,9 +15,13 @@ operations per measurement.
 
 **Gating.** A measurement whose innovation :math:`y` has
 :math:`y^\top S^{-1} y > \gamma` (``gate``; 16.3 is the 99.9 % point of
-:math:`\chi^2_3`) is an outlier: it is not believed. After ``max_rejections``
-outliers in a row the track restarts at the latest measurement (the hand may
-really be there), with its velocity unknown.
+:math:`\chi^2_3`) is an outlier: it is not believed. Nor is it ignored: until a
+frame is accepted again, the hand's uncertainty grows by as far off as the outlier
+was, within what a hand moves in that time (:math:`v_{h,max}\tau`): a phantom
+costs a few centimetres of room for a frame, a strike the model lags is kept away
+from while the filter catches up. After ``max_rejections`` outliers in a row the
+track restarts at the latest measurement (the hand may really be there), with its
+velocity unknown.
 
 **Unknown means dangerous.** While measurements arrive, :meth:`HandTracker.estimate`
 extrapolates the filter to the query time (latency compensation); a measurement
@@ -167,6 +171,7 @@ class HandTracker:
         self.accepted = 0
         self.rejected = 0
         self._ages: deque[tuple[float, float]] = deque()
+        self._doubt = 0.0
         self._innovation2 = self.config.measurement_noise**2
         self._measured_r = self.config.measurement_noise**2
 
@@ -208,6 +213,9 @@ class HandTracker:
         innovation = z - x[0]
         squared = float(innovation @ innovation)
         if squared / s > cfg.gate:
+            # Not believed, but not ignored either: until a frame is accepted again the
+            # hand may be as far off as that frame says, within a hand's reach.
+            self._doubt = min(math.sqrt(squared), cfg.max_speed * (t - self._t))
             self._rejections += 1
             self.rejected += 1
             if self._rejections >= cfg.max_rejections:
@@ -225,6 +233,7 @@ class HandTracker:
         self._t = t
         self._arrival = arrival
         self._rejections = 0
+        self._doubt = 0.0
         self.accepted += 1
         return True
 
@@ -264,6 +273,7 @@ class HandTracker:
         lost_for = max(silence - cfg.lost_after, 0.0)
         seen_age = age - lost_for  # the age when the track was lost (or now)
         unseen = 0.5 * cfg.max_acceleration * max(seen_age**2 - cfg.nominal_age**2, 0.0)
+        unseen += self._doubt
         position = self._x[0] + self._x[1] * seen_age
         velocity = self._x[1].copy()
         noise = self.noise
@@ -283,6 +293,7 @@ class HandTracker:
         self._seen = t
         self._started = True
         self._rejections = 0
+        self._doubt = 0.0
         self.accepted += 1
 
     def _predict(self, t: float) -> tuple[FloatArray, FloatArray]:

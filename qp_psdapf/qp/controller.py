@@ -158,7 +158,7 @@ class ControllerConfig:
     method: Method = "qp_psdapf"
     psdapf: PsdapfConfig = dc_field(default_factory=PsdapfConfig)
     separation: ProtectiveSeparation = dc_field(default_factory=ProtectiveSeparation)
-    damper_gain: float = 0.1
+    damper_gain: float = 0.4
     max_separation_rows: int = 8
     environment_clearance: float = 0.02
     environment_rows: int = 4
@@ -762,7 +762,9 @@ class PsdapfController:
         if estimate.state == "tracking":
             # A perception later than usual lengthens the reaction time of the bound.
             late = self.tracker.delay(now) - self.tracker.config.nominal_age
-            self.separation_limit.set_extra_delay(min(max(late, 0.0), 0.5))
+            self.separation_limit.set_extra_delay(
+                min(max(late, 0.0), 0.5), self.tracker.config.max_acceleration
+            )
         return estimate.position, 0.0
 
     def _place_hand_path(self, hand: FloatArray) -> None:

@@ -339,6 +339,7 @@ class HandSeparationLimit(mink.Limit):
         self.separation = separation or ProtectiveSeparation()
         self._base_separation = self.separation
         self.extra_delay = 0.0
+        self._unseen_speed = 0.0
         self.gain = float(gain)
         self.max_rows = int(max_rows)
         self.max_robot_speed = float(max_robot_speed)
@@ -498,16 +499,19 @@ class HandSeparationLimit(mink.Limit):
             model.geom_size[g, 0] = radius
             model.geom_rbound[g] = radius
 
-    def set_extra_delay(self, delay: float) -> None:
+    def set_extra_delay(self, delay: float, human_acceleration: float = 10.0) -> None:
         """Lengthen the reaction time :math:`T_r` by ``delay`` [s] (a slower perception).
 
-        The bound's human and robot terms and the detection distance grow with it;
-        changes under 5 ms are ignored.
+        The bound's human and robot terms and the detection distance grow with it, and
+        a body that approaches may be that much faster than seen: its approach speed
+        in :math:`S_h` gains ``human_acceleration`` [m/s²] times ``delay``. Changes
+        under 5 ms are ignored.
         """
         delay = max(float(delay), 0.0)
         if not math.isfinite(delay) or abs(delay - self.extra_delay) < 0.005:
             return
         self.extra_delay = delay
+        self._unseen_speed = max(float(human_acceleration), 0.0) * delay
         base = self._base_separation
         self.separation = dataclasses.replace(base, reaction_time=base.reaction_time + delay)
         self._fastest_seen = -1.0  # recompute the detection distance at the next rows
@@ -614,6 +618,7 @@ class HandSeparationLimit(mink.Limit):
         predicted_geom = self._predicted_geom
         dist, _g_robot, g_human, normal, _point = human
         uncertainty = self._body_uncertainty
+        unseen_speed = self._unseen_speed
         robot_coefficient = gain * sep.robot_speed_coefficient / dt
         # The acceleration each row's witness point can reach along its normal.
         reach = (np.abs(gradient[:count]) @ self.acceleration).tolist()
@@ -628,6 +633,8 @@ class HandSeparationLimit(mink.Limit):
                 v = speed[body]
                 closing = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]  # > 0: moving away
             approach = -closing if -closing > speed_floor else speed_floor
+            if approach > 0.0:
+                approach += unseen_speed  # what a late perception may not have seen yet
             bound = k_human * approach + constant + sep.evasion_term(approach, reach[row])
             bound = max(bound, bound_floor) + uncertainty[body]
             bounds.append(bound)

@@ -43,12 +43,14 @@ from ..exceptions import ConfigError
 from ..human import Expression, read_openface
 from ..robot import GRIPPER_SITE, READY_QPOS, TiagoOptions
 from ..safety.escapes import gripper_ik
+from ..safety.meter import SeparationMeter
 from ..scenes import load_scene
 from .face import ReplayedFace, SyntheticFace, face_truth
 from .hand_data import ReplayedPerson, read_hand_data, to_table_frame
 from .person import HeadTurn, MinimumJerkReach, ScriptedPerson, random_person
 from .runner import EpisodeSpec
 from .strike import (
+    START_CLEARANCE,
     STRIKE_AIMS,
     STRIKE_DIRECTIONS,
     plan_strike,
@@ -347,12 +349,20 @@ def strike(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec
     """The adversarial strike: the hand comes straight at the arm (:mod:`~qp_psdapf.sim.strike`)."""
     options = options or ScenarioOptions()
     speed = options.hand_speed or DEFAULT_STRIKE_SPEED
+    model = scenario_model()
     # Seed 0 is the canonical strike; every other seed perturbs it (direction, aim, start).
-    jitter = np.random.default_rng([seed, 5]) if seed else None
-    plan = plan_strike(options.direction, options.aim, speed, options.strike_start, jitter)
-    goals = strike_goals(plan)
-    duration = options.duration or max(plan.end + 1.5, 4.0 if plan.aim == "path" else 3.0)
-    person = strike_person(plan, duration)
+    # The hand starts clear of the arm: farther back along its line if need be.
+    for extra in np.arange(0.0, 0.45, 0.05):
+        jitter = np.random.default_rng([seed, 5]) if seed else None
+        plan = plan_strike(
+            options.direction, options.aim, speed, options.strike_start, jitter, float(extra)
+        )
+        goals = strike_goals(plan)
+        duration = options.duration or max(plan.end + 1.5, 4.0 if plan.aim == "path" else 3.0)
+        person = strike_person(plan, duration)
+        q0 = np.array(gripper_ik(model, goals[0]))
+        if _clearance(model, q0, person) >= START_CLEARANCE or plan.direction == "below":
+            break
     spec = _spec(
         "strike",
         seed,
@@ -370,8 +380,28 @@ def strike(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec
             }
         },
     )
-    q0 = np.array(gripper_ik(scenario_model(), goals[0]))
     return EpisodeSpec(**{**spec.__dict__, "q0": q0, "hazard_start": plan.start})
+
+
+def _clearance(model: mujoco.MjModel, q0: FloatArray, person: ScriptedPerson) -> float:
+    """Separation between the arm at ``q0`` and the person at ``t = 0`` [m]."""
+    sample = person.sample(0.0)
+    mocap_pos = np.zeros((model.nmocap, 3))
+    mocap_pos[:] = (0.0, 0.0, -100.0)
+    mocap_quat = np.tile([1.0, 0.0, 0.0, 0.0], (model.nmocap, 1))
+    hand = int(model.body_mocapid[model.body("human_hand").id])
+    head = int(model.body_mocapid[model.body("human_head").id])
+    mocap_pos[hand] = sample.hand
+    mocap_quat[hand] = sample.hand_quat
+    mocap_pos[head] = sample.head
+    qpos = np.zeros(model.nq)
+    qpos[: len(q0)] = q0
+    return _meter(model)(qpos, mocap_pos, mocap_quat)
+
+
+@functools.lru_cache(maxsize=2)
+def _meter(model: mujoco.MjModel) -> SeparationMeter:
+    return SeparationMeter(model)
 
 
 #: Range of the peak hand speed of a random strike [m/s] (ISO 13855's 2.0 m/s at the top).

@@ -81,6 +81,9 @@ FOLLOW_THROUGH = 0.15
 HAND_ON_TABLE_Z = 0.72 + 0.045
 #: The person's shoulder, towards which the forearm trails [m].
 SHOULDER = (1.40, 0.18, 1.35)
+#: A strike's hand starts at least this far from the arm [m] (farther back along its
+#: line if need be): clear of the protective distance, so the strike is what tests it.
+START_CLEARANCE = 0.12
 #: Time of the strike's start when the arm is parked [s].
 PARKED_STRIKE_START = 0.8
 #: Largest tilt of a jittered strike's direction [rad] (10°).
@@ -127,6 +130,7 @@ def plan_strike(
     speed: float,
     start: float | None = None,
     jitter: np.random.Generator | None = None,
+    extra_run_up: float = 0.0,
 ) -> Strike:
     """The hand's line and timing for one strike.
 
@@ -140,6 +144,8 @@ def plan_strike(
         jitter: Draws a perturbation of the canonical strike (``None``: none): the
             direction tilted by up to :data:`JITTER_ANGLE`, the aim point moved by up
             to :data:`JITTER_AIM`, the start moved by up to :data:`JITTER_START`.
+        extra_run_up: Start this much farther back along the line [m] (not from below:
+            that hand starts on the table).
 
     Raises:
         ConfigError: Unknown direction or aim, or a speed that is not > 0.
@@ -173,7 +179,7 @@ def plan_strike(
         point = point + offset / max(float(np.linalg.norm(offset)), 1e-9) * JITTER_AIM * (
             jitter.random()
         )
-    run_up = RUN_UP
+    run_up = RUN_UP + max(extra_run_up, 0.0)
     if direction == "below":  # from a hand resting on the table
         run_up = float(point[2] - HAND_ON_TABLE_Z)
     origin = point - run_up * u

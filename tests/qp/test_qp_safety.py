@@ -82,16 +82,18 @@ def test_in_the_elastic_problem_the_arm_never_closes_on_a_body(scene, ready):
     controller.reset(ready)
     q = ready
     inside = gripper(scene, ready) + np.array([0.0, 0.02, 0.07])  # the hand on the tool
+    elastic = 0
     for k in range(25):
         command = controller.step(observation(k * DT, q, inside))
         assert command.fallback is None or k == 0
         limit = controller.separation_limit
         n = limit.n_active
         if command.elastic and n:
+            elastic += 1
             closing = limit.G[:n] @ command.dq
             assert np.all(closing <= np.maximum(limit.h[:n], 0.0) + 1e-7)
         q = command.q_target
-    assert controller.qp.elastic_used
+    assert elastic >= 3
 
 
 @pytest.mark.parametrize(
