@@ -58,24 +58,25 @@ def _initial_separation(model, spec) -> float:
 @pytest.mark.parametrize("aim", STRIKE_AIMS)
 def test_every_strike_starts_clear_and_goes_through_its_aim_at_speed(model, direction, aim):
     spec = build_scenario("strike", 0, ScenarioOptions(direction=direction, aim=aim))
-    plan = plan_strike(direction, aim, 1.0)
-    assert _initial_separation(model, spec) > 0.06  # not already inside the floor
+    strike = spec.meta["strike"]
+    assert _initial_separation(model, spec) > 0.085  # clear of the floor (7.5 cm)
     # The hand passes through the aim point, near its peak speed, and keeps going.
-    t = np.arange(plan.start, plan.end, 0.005)
+    end_time = spec.duration - 1.5
+    t = np.arange(strike["start"], end_time, 0.005)
     hands = np.array([spec.person.sample(x).hand for x in t])
     speeds = np.array([np.linalg.norm(spec.person.sample(x).hand_velocity) for x in t])
-    aim_point = np.array(plan.aim_point)
+    aim_point = np.array(strike["aim_point"])
     closest = int(np.argmin(np.linalg.norm(hands - aim_point, axis=1)))
     assert np.linalg.norm(hands[closest] - aim_point) < 0.01
     assert speeds[closest] > 0.6 * speeds.max()
     assert speeds.max() == pytest.approx(1.0, rel=0.02)
-    end = spec.person.sample(plan.end + 0.5).hand
+    end = spec.person.sample(spec.duration).hand
     if direction != "above":  # a strike from above stops on the table
         assert np.linalg.norm(end - aim_point) == pytest.approx(FOLLOW_THROUGH, abs=1e-6)
     # The forearm trails the hand, towards the person.
-    sample = spec.person.sample(plan.start)
+    sample = spec.person.sample(strike["start"])
     assert np.linalg.norm(sample.elbow - sample.hand) == pytest.approx(0.26, abs=1e-6)
-    assert spec.hazard_start == pytest.approx(plan.start)
+    assert spec.hazard_start == pytest.approx(strike["start"])
 
 
 def test_seeds_jitter_the_strike_within_bounds():
