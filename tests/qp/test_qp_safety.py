@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import mink
+import mujoco
 import numpy as np
 import pytest
 from _qp_helpers import GOAL, gripper, observation, place_hand
@@ -47,9 +48,8 @@ def test_only_the_robot_closing_speed_enlarges_the_bound(scene, ready):
         data = configuration.data
         for i, row in enumerate(limit.rows):
             jac = np.zeros((3, scene.nv))
-            import mujoco
-
-            mujoco.mj_jac(scene, data, jac, None, row.robot_point, scene.geom_bodyid[row.robot_geom])
+            body = scene.geom_bodyid[row.robot_geom]
+            mujoco.mj_jac(scene, data, jac, None, row.robot_point, body)
             gradient = -(row.normal @ jac)  # d(distance)/dq
             expected = 1.0 if limit.h[i] < 0.0 else coefficient
             assert np.allclose(limit.G[i], -expected * gradient, atol=1e-9)
@@ -131,7 +131,9 @@ def test_a_phantom_on_the_gripper_does_not_move_the_arm(scene, ready):
             measured = hand.copy()
             if phantom and capture == 10 / 30:
                 measured = gripper(scene, ready)  # one frame puts the hand on the gripper
-            obs = Observation(t=t, q=q, goal=gripper(scene, ready), hand=TrackedPoint(capture, measured))
+            obs = Observation(
+                t=t, q=q, goal=gripper(scene, ready), hand=TrackedPoint(capture, measured)
+            )
             command = controller.step(obs)
             q = command.q_target
             path.append(gripper(scene, q))
@@ -172,7 +174,8 @@ def test_a_late_perception_lengthens_the_reaction_time(scene, ready):
         capture = math.floor((t - 0.1) * 30.0) / 30.0  # 100 ms latency
         controller.step(Observation(t=t, q=ready, goal=GOAL, hand=TrackedPoint(capture, hand)))
     nominal = controller.config.tracker.nominal_age
-    assert controller.separation_limit.extra_delay == pytest.approx(0.1 + 1 / 30 - nominal, abs=0.01)
+    late = controller.separation_limit.extra_delay
+    assert late == pytest.approx(0.1 + 1 / 30 - nominal, abs=0.01)
     assert controller.separation_limit.separation.reaction_time > (
         controller.config.separation.reaction_time
     )
@@ -182,7 +185,9 @@ finite = st.floats(-3.0, 3.0, allow_nan=False)
 anything = st.one_of(finite, st.just(math.nan), st.just(math.inf), st.just(-math.inf))
 
 
-@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(
     data=st.lists(
         st.tuples(
