@@ -8,10 +8,13 @@ fault, for each method. Every episode that goes below d_min is judged by the eva
 oracle (avoidable or not), and its contact closing speed recorded.
 
     python experiments/strike_suite.py --out results/strike_suite [--seeds 5] [--jobs 2]
+    python experiments/strike_suite.py --methods qp_psdapf --variant damper_gain=0.1 ...
 
 Writes metrics.csv (the contract's columns plus direction, aim, speed, fault), a
 summary per method and fault (summary.json), a table on stdout and a figure
-(strike_suite.png).
+(strike_suite.png). ``--variant NAME=VALUE`` (repeatable) changes a ControllerConfig
+field of the QP methods for an ablation (values are JSON: numbers, null, objects for
+the nested configs such as tracker).
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ from typing import Any
 import numpy as np
 
 from qp_psdapf import metrics as mt
+from qp_psdapf.human.tracking import TrackerConfig
+from qp_psdapf.qp import ControllerConfig, ProtectiveSeparation
 from qp_psdapf.sim.experiment import run_and_score
 from qp_psdapf.sim.runner import SimConfig
 from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
@@ -46,27 +51,44 @@ METHODS = ("qp_psdapf", "mink_ca")
 FIXED_AIM = ("headon", "chase")  # always at the path
 
 
-def cases(seeds: int, faults: list[str], speeds: list[float], directions: list[str]) -> list:
+def cases(
+    seeds: list[int], faults: list[str], speeds: list[float], directions: list[str]
+) -> list:
     out = []
     for direction in directions:
         aims = ("path",) if direction in FIXED_AIM else ("gripper", "path")
         for aim in aims:
             for speed in speeds:
-                for seed in range(seeds):
+                for seed in seeds:
                     for fault in faults:
                         out.append((direction, aim, speed, seed, fault))
     return out
 
 
-def run_case(case: tuple[str, str, float, int, str], methods: tuple[str, ...]) -> list[dict]:
+def controller_config(variant: dict[str, Any]) -> ControllerConfig:
+    """A ControllerConfig with the ablation's fields changed (nested configs from dicts)."""
+    nested = {"tracker": TrackerConfig, "separation": ProtectiveSeparation}
+    changes = {
+        k: (nested[k](**v) if k in nested and isinstance(v, dict) else v)
+        for k, v in variant.items()
+    }
+    return dataclasses.replace(ControllerConfig(), **changes)
+
+
+def run_case(
+    case: tuple[str, str, float, int, str],
+    methods: tuple[str, ...],
+    variant: dict[str, Any] | None = None,
+) -> list[dict]:
     direction, aim, speed, seed, fault = case
     model = scenario_model()
     options = ScenarioOptions(direction=direction, aim=aim, hand_speed=speed)
     sim = dataclasses.replace(SimConfig(), **FAULTS[fault])
+    config = controller_config(variant or {})
     rows = []
     for method in methods:
         spec = build_scenario("strike", seed, options)
-        _, row, verdict = run_and_score(model, spec, method, sim)
+        _, row, verdict = run_and_score(model, spec, method, sim, config=config)
         row.update(
             direction=direction,
             aim=aim,
@@ -80,8 +102,8 @@ def run_case(case: tuple[str, str, float, int, str], methods: tuple[str, ...]) -
 
 
 def _worker(args: tuple) -> list[dict]:
-    case, methods = args
-    return run_case(case, methods)
+    case, methods, variant = args
+    return run_case(case, methods, variant)
 
 
 def summarise(rows: list[dict]) -> list[dict[str, Any]]:
@@ -161,10 +183,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--faults", default=",".join(FAULTS))
     parser.add_argument("--speeds", default=",".join(str(s) for s in SPEEDS))
     parser.add_argument("--directions", default=",".join(STRIKE_DIRECTIONS))
+    parser.add_argument(
+        "--variant",
+        action="append",
+        default=[],
+        metavar="FIELD=JSON",
+        help="change a ControllerConfig field of the QP methods (an ablation)",
+    )
+    parser.add_argument(
+        "--seed-list", default=None, help="comma-separated seeds instead of 0..--seeds-1"
+    )
     args = parser.parse_args(argv)
+    variant = {}
+    for item in args.variant:
+        name, _, value = item.partition("=")
+        variant[name] = json.loads(value)
     methods = tuple(m for m in args.methods.split(",") if m)
+    seeds = (
+        [int(x) for x in args.seed_list.split(",")] if args.seed_list else list(range(args.seeds))
+    )
     todo = cases(
-        args.seeds,
+        seeds,
         [f for f in args.faults.split(",") if f],
         [float(s) for s in args.speeds.split(",") if s],
         [d for d in args.directions.split(",") if d],
@@ -178,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
         tqdm = None
     bar = tqdm(total=len(todo), desc="strike suite", file=sys.stderr) if tqdm else None
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        for result in pool.map(_worker, [(c, methods) for c in todo], chunksize=4):
+        for result in pool.map(_worker, [(c, methods, variant) for c in todo], chunksize=4):
             rows.extend(result)
             if bar is not None:
                 bar.update(1)
@@ -199,7 +238,8 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(",".join(cells))
     (args.out / "metrics.csv").write_text("\n".join(lines) + "\n")
     summary = summarise(rows)
-    (args.out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    record = {"variant": variant, "seeds": seeds, "summary": summary, "seconds": elapsed}
+    (args.out / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(mt.format_table(summary))
     print(f"{len(rows)} episodes in {elapsed:.0f} s; metrics: {args.out / 'metrics.csv'}")
     path = figure(rows, args.out / "strike_suite.png")

@@ -503,9 +503,9 @@ class HandSeparationLimit(mink.Limit):
         """Lengthen the reaction time :math:`T_r` by ``delay`` [s] (a slower perception).
 
         The bound's human and robot terms and the detection distance grow with it, and
-        a body that approaches may be that much faster than seen: its approach speed
-        in :math:`S_h` gains ``human_acceleration`` [m/s²] times ``delay``. Changes
-        under 5 ms are ignored.
+        a body may be that much faster than seen: its approach speed in :math:`S_h`
+        gains ``human_acceleration`` [m/s²] times ``delay``, whether it was seen moving
+        or not (unknown means dangerous). Changes under 5 ms are ignored.
         """
         delay = max(float(delay), 0.0)
         if not math.isfinite(delay) or abs(delay - self.extra_delay) < 0.005:
@@ -633,8 +633,9 @@ class HandSeparationLimit(mink.Limit):
                 v = speed[body]
                 closing = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]  # > 0: moving away
             approach = -closing if -closing > speed_floor else speed_floor
-            if approach > 0.0:
-                approach += unseen_speed  # what a late perception may not have seen yet
+            # What a late perception may not have seen yet: any body, moving or not, may
+            # have sped up towards the robot since its last measurement.
+            approach += unseen_speed
             bound = k_human * approach + constant + sep.evasion_term(approach, reach[row])
             bound = max(bound, bound_floor) + uncertainty[body]
             bounds.append(bound)

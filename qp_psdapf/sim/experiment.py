@@ -28,6 +28,7 @@ import numpy as np
 from .. import metrics as mt
 from .._atomic import write_text
 from ..exceptions import ConfigError
+from ..qp import ControllerConfig
 from ..safety.oracle import EvasionOracle, OracleVerdict
 from .log import EpisodeLog
 from .methods import METHOD_NAMES, make_method
@@ -157,13 +158,15 @@ def run_and_score(
     method: str,
     sim: SimConfig | None = None,
     oracle: bool = True,
+    config: ControllerConfig | None = None,
 ) -> tuple[EpisodeLog, dict[str, Any], OracleVerdict | None]:
     """Run one method through one episode; its metrics row and the oracle's verdict.
 
-    The oracle runs only when the separation went below ``d_min`` (and ``oracle``).
+    The oracle runs only when the separation went below ``d_min`` (and ``oracle``);
+    ``config`` configures the QP methods (default :class:`ControllerConfig`).
     """
     cfg = sim or SimConfig()
-    log = run_episode(model, spec, make_method(model, method, cfg.control_dt), cfg)
+    log = run_episode(model, spec, make_method(model, method, cfg.control_dt, config), cfg)
     verdict = None
     if oracle and bool(np.any(log.separation < float(log.meta["d_min"]))):
         verdict = _oracle(model).evaluate(log)
