@@ -32,7 +32,7 @@ import numpy as np
 
 from qp_psdapf import metrics as mt
 from qp_psdapf.human.tracking import TrackerConfig
-from qp_psdapf.qp import ControllerConfig, ProtectiveSeparation
+from qp_psdapf.qp import ControllerConfig, ProtectiveSeparation, SolverSettings
 from qp_psdapf.sim.experiment import run_and_score
 from qp_psdapf.sim.runner import SimConfig
 from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
@@ -67,7 +67,11 @@ def cases(
 
 def controller_config(variant: dict[str, Any]) -> ControllerConfig:
     """A ControllerConfig with the ablation's fields changed (nested configs from dicts)."""
-    nested = {"tracker": TrackerConfig, "separation": ProtectiveSeparation}
+    nested = {
+        "tracker": TrackerConfig,
+        "separation": ProtectiveSeparation,
+        "solver": SolverSettings,
+    }
     changes = {
         k: (nested[k](**v) if k in nested and isinstance(v, dict) else v)
         for k, v in variant.items()

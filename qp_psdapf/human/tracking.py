@@ -161,8 +161,11 @@ class HandTracker:
 
     def reset(self) -> None:
         """Forget the track."""
-        self._x = np.zeros((2, 3))  # rows: position, velocity; columns: axes
-        self._p = np.zeros((2, 2))
+        # State in plain floats (a few dozen operations per frame: numpy's per-call
+        # cost would dominate): position and velocity per axis, one shared covariance.
+        self._pos = [0.0, 0.0, 0.0]
+        self._vel = [0.0, 0.0, 0.0]
+        self._p00 = self._p01 = self._p11 = 0.0
         self._t = -math.inf
         self._seen = -math.inf
         self._arrival = -math.inf
@@ -197,39 +200,51 @@ class HandTracker:
         """
         arrival = t if now is None else float(now)
         z = np.asarray(position, dtype=float).reshape(-1)
-        if z.shape != (3,) or not math.isfinite(sum(z.tolist())) or not math.isfinite(t):
+        if z.shape != (3,):
+            return False
+        zx, zy, zz = z.tolist()
+        if not (math.isfinite(zx + zy + zz) and math.isfinite(t)):
             return False
         cfg = self.config
         if not self._started:
-            self._start(t, z)
+            self._start(t, (zx, zy, zz))
             self._arrival = arrival
             return True
         if not t > self._seen:
             return False  # a frame already seen (accepted or gated), or an older one
         self._seen = t
-        x, p = self._predict(t)
+        # Predict (constant velocity, white acceleration) to the capture time.
+        tau = t - self._t
+        q = cfg.acceleration_noise**2
+        t2 = tau * tau
+        p00 = self._p00 + 2.0 * tau * self._p01 + t2 * self._p11 + q * t2 * t2 / 4.0
+        p01 = self._p01 + tau * self._p11 + q * t2 * tau / 2.0
+        p11 = self._p11 + q * t2
+        px, py, pz = self._pos
+        vx, vy, vz = self._vel
+        px, py, pz = px + vx * tau, py + vy * tau, pz + vz * tau
         r = self.noise**2
-        s = p[0, 0] + r
-        innovation = z - x[0]
-        squared = float(innovation @ innovation)
+        s = p00 + r
+        ix, iy, iz = zx - px, zy - py, zz - pz
+        squared = ix * ix + iy * iy + iz * iz
         if squared / s > cfg.gate:
             # Not believed, but not ignored either: until a frame is accepted again the
             # hand may be as far off as that frame says, within a hand's reach.
-            self._doubt = min(math.sqrt(squared), cfg.max_speed * (t - self._t))
+            self._doubt = min(math.sqrt(squared), cfg.max_speed * tau)
             self._rejections += 1
             self.rejected += 1
             if self._rejections >= cfg.max_rejections:
-                self._start(t, z)
+                self._start(t, (zx, zy, zz))
                 self._arrival = arrival
                 return True
             return False
-        gain = p[:, 0] / s
-        self._x = x + np.outer(gain, innovation)
-        self._p = p - np.outer(gain, p[0, :])
+        k0, k1 = p00 / s, p01 / s
+        self._pos = [px + k0 * ix, py + k0 * iy, pz + k0 * iz]
+        self._vel = [vx + k1 * ix, vy + k1 * iy, vz + k1 * iz]
+        self._p00, self._p01, self._p11 = p00 - k0 * p00, p01 - k0 * p01, p11 - k1 * p01
         # The innovation's variance per axis is P + R: what exceeds P is the noise.
-        rate = cfg.noise_adaptation
-        self._innovation2 += rate * (squared / 3.0 - self._innovation2)
-        self._measured_r = max(self._innovation2 - float(p[0, 0]), 0.0)
+        self._innovation2 += cfg.noise_adaptation * (squared / 3.0 - self._innovation2)
+        self._measured_r = max(self._innovation2 - p00, 0.0)
         self._t = t
         self._arrival = arrival
         self._rejections = 0
@@ -274,8 +289,9 @@ class HandTracker:
         seen_age = age - lost_for  # the age when the track was lost (or now)
         unseen = 0.5 * cfg.max_acceleration * max(seen_age**2 - cfg.nominal_age**2, 0.0)
         unseen += self._doubt
-        position = self._x[0] + self._x[1] * seen_age
-        velocity = self._x[1].copy()
+        (px, py, pz), (vx, vy, vz) = self._pos, self._vel
+        position = np.array((px + vx * seen_age, py + vy * seen_age, pz + vz * seen_age))
+        velocity = np.array((vx, vy, vz))
         noise = self.noise
         if not lost_for:
             return TrackedHand(position, velocity, unseen, "tracking", age, velocity, 0.0, noise)
@@ -285,24 +301,17 @@ class HandTracker:
             position, np.zeros(3), radius, "lost", age, velocity, lost_for, noise
         )
 
-    def _start(self, t: float, z: FloatArray) -> None:
+    def _start(self, t: float, z: tuple[float, float, float]) -> None:
         cfg = self.config
-        self._x = np.vstack([z, np.zeros(3)])
-        self._p = np.diag([cfg.measurement_noise**2, cfg.initial_velocity_std**2])
+        self._pos = list(z)
+        self._vel = [0.0, 0.0, 0.0]
+        self._p00, self._p01, self._p11 = cfg.measurement_noise**2, 0.0, cfg.initial_velocity_std**2
         self._t = t
         self._seen = t
         self._started = True
         self._rejections = 0
         self._doubt = 0.0
         self.accepted += 1
-
-    def _predict(self, t: float) -> tuple[FloatArray, FloatArray]:
-        tau = t - self._t
-        f = np.array([[1.0, tau], [0.0, 1.0]])
-        q = self.config.acceleration_noise**2 * np.array(
-            [[tau**4 / 4.0, tau**3 / 2.0], [tau**3 / 2.0, tau**2]]
-        )
-        return f @ self._x, f @ self._p @ f.T + q
 
 
 __all__ = ["TRACK_STATES", "HandTracker", "TrackedHand", "TrackerConfig"]

@@ -142,14 +142,14 @@ def _distance3(a: npt.ArrayLike, b: npt.ArrayLike) -> float:
 
 def capsule_pose(start: npt.ArrayLike, end: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Centre and orientation (w, x, y, z) of a capsule whose local z runs ``start`` to ``end``."""
-    a = np.asarray(start, dtype=float)
-    b = np.asarray(end, dtype=float)
-    centre = 0.5 * (a + b)
-    d = b - a
-    norm = float(np.linalg.norm(d))
+    ax, ay, az = np.asarray(start, dtype=float).tolist()
+    bx, by, bz = np.asarray(end, dtype=float).tolist()
+    centre = np.array((0.5 * (ax + bx), 0.5 * (ay + by), 0.5 * (az + bz)))
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
     if norm < 1e-9:
         return centre, np.array([1.0, 0.0, 0.0, 0.0])
-    dx, dy, dz = (d / norm).tolist()
+    dx, dy, dz = dx / norm, dy / norm, dz / norm
     if dz < -1.0 + 1e-9:  # opposite to +z: half a turn about x
         return centre, np.array([0.0, 1.0, 0.0, 0.0])
     # q = (1 + z.d, z x d) normalised, z x d = (-dy, dx, 0)
@@ -380,6 +380,7 @@ class HandSeparationLimit(mink.Limit):
         self._body_velocity = np.zeros((model.nbody, 3))
         self._body_speed = dict.fromkeys(self._human_bodies, 0.0)
         self._body_uncertainty = [0.0] * model.nbody
+        self._widest_uncertainty = 0.0
         if acceleration is None:
             accel = np.zeros(model.nv)
             try:
@@ -529,7 +530,8 @@ class HandSeparationLimit(mink.Limit):
         if radius == self._body_uncertainty[body]:
             return
         self._body_uncertainty[body] = radius
-        widest = max(self._body_uncertainty)
+        widest = max(self._body_uncertainty[b] for b in self._human_bodies)
+        self._widest_uncertainty = widest
         self._set_detection_distance(self._base_detection + widest, force=True)
 
     def set_hand_path(self, start: FloatArray, end: FloatArray, radius: float) -> bool:
@@ -543,6 +545,9 @@ class HandSeparationLimit(mink.Limit):
         if g < 0:
             return False
         half = 0.5 * _distance3(start, end)
+        size = self._collision_model.geom_size[g]
+        if abs(size[1] - half) < 1e-3 and size[0] == radius:
+            return True  # within a millimetre: keep the writes for a real change
         for model in (self.model, self._collision_model):
             model.geom_size[g, 0] = radius
             model.geom_size[g, 1] = max(half, 1e-4)
@@ -592,7 +597,7 @@ class HandSeparationLimit(mink.Limit):
         if fastest > self._fastest_seen or fastest < self._fastest_seen - 0.1:
             self._fastest_seen = max(fastest, 0.0)
             self._base_detection = self.required_detection_distance(fastest + 0.05, dt)
-            self._set_detection_distance(self._base_detection + max(self._body_uncertainty))
+            self._set_detection_distance(self._base_detection + self._widest_uncertainty)
         near = (
             self._near_pairs_collision(data)
             if self.narrowphase == "collision"
@@ -623,6 +628,7 @@ class HandSeparationLimit(mink.Limit):
         # The acceleration each row's witness point can reach along its normal.
         reach = (np.abs(gradient[:count]) @ self.acceleration).tolist()
         bounds = []
+        coefficients: list[float] = []
         for row in range(count):
             other = g_human[row]
             n = normal[row]
@@ -642,8 +648,8 @@ class HandSeparationLimit(mink.Limit):
             h_row = gain * (dist[row] - bound) + closing * dt
             h[row] = h_row
             # Only the robot's closing speed enlarges the bound (see the class docstring).
-            coefficient = 1.0 + robot_coefficient if h_row >= 0.0 else 1.0
-            np.multiply(gradient[row], -coefficient, out=G[row])
+            coefficients.append(-1.0 - robot_coefficient if h_row >= 0.0 else -1.0)
+        np.multiply(gradient[:count], np.array(coefficients)[:, None], out=G[:count])
         G[count : self.max_rows] = 0.0
         h[count : self.max_rows] = _INF
         start = self.max_rows
@@ -743,7 +749,7 @@ class HandSeparationLimit(mink.Limit):
         chosen_e: list[int] = []
         # The most binding pairs first: a body whose position is uncertain (a lost
         # track) binds at its distance less its uncertainty.
-        if any(self._body_uncertainty):
+        if self._widest_uncertainty > 0.0:
             uncertainty, body_of = self._body_uncertainty, self._geom_body
             key = [
                 efc_dist[r] - uncertainty[body_of[_other(geoms[contact_of_row[r]], is_robot)]]

@@ -7,6 +7,20 @@ kept it (DESIGN.md, Safety model): what separates "could not" from "did not".
 
 from __future__ import annotations
 
-from .meter import SEPARATION_CAP, SeparationMeter
+from .escapes import EscapeMotion, escape_library, gripper_ik, time_optimal_references
+from .meter import SEPARATION_CAP, ClosestPair, SeparationMeter
+from .oracle import EpisodeRecord, EscapeTrial, EvasionOracle, OracleVerdict
 
-__all__ = ["SEPARATION_CAP", "SeparationMeter"]
+__all__ = [
+    "SEPARATION_CAP",
+    "ClosestPair",
+    "EpisodeRecord",
+    "EscapeMotion",
+    "EscapeTrial",
+    "EvasionOracle",
+    "OracleVerdict",
+    "SeparationMeter",
+    "escape_library",
+    "gripper_ik",
+    "time_optimal_references",
+]
