@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 
-from ..sim.runner import SimConfig
+from ..sim.config import SimConfig
 
 
 def add_perception_arguments(parser: argparse.ArgumentParser) -> None:
