@@ -84,8 +84,10 @@ def main(argv: list[str] | None = None) -> int:
         q = command.q_target
     elapsed = time.perf_counter() - started
     print(f"{args.ticks} ticks in {elapsed:.0f} s: {commands} commands, raised {dict(raised)}")
-    print(f"non-finite commands: {nan}; velocity-limit excesses: {excess}; "
-          f"largest |qdot| / limit: {worst:.3f}; fallbacks: {controller.fallbacks}")
+    print(
+        f"non-finite commands: {nan}; velocity-limit excesses: {excess}; "
+        f"largest |qdot| / limit: {worst:.3f}; fallbacks: {controller.fallbacks}"
+    )
     return 0 if nan == 0 and excess == 0 and set(raised) <= {"ObservationError"} else 1
 
 

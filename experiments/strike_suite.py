@@ -51,9 +51,7 @@ METHODS = ("qp_psdapf", "mink_ca")
 FIXED_AIM = ("headon", "chase")  # always at the path
 
 
-def cases(
-    seeds: list[int], faults: list[str], speeds: list[float], directions: list[str]
-) -> list:
+def cases(seeds: list[int], faults: list[str], speeds: list[float], directions: list[str]) -> list:
     out = []
     for direction in directions:
         aims = ("path",) if direction in FIXED_AIM else ("gripper", "path")
@@ -163,9 +161,7 @@ def figure(rows: list[dict], path: Path) -> Path | None:
                     continue
                 x = i + (j - (len(speeds) - 1) / 2) * 0.18
                 values = [100 * r["min_separation_m"] for r in group]
-                colours = [
-                    "tab:red" if r["avoidable"] == "true" else "tab:gray" for r in group
-                ]
+                colours = ["tab:red" if r["avoidable"] == "true" else "tab:gray" for r in group]
                 ax.scatter([x] * len(values), values, s=8, c=colours, alpha=0.6)
         ax.axhline(100 * d_min, color="k", lw=0.8, ls="--", label="d_min")
         ax.set_xticks(range(len(directions)), directions, rotation=35, ha="right")

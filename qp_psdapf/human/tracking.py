@@ -20,8 +20,9 @@ frame is accepted again, the hand's uncertainty grows by as far off as the outli
 was, within what a hand moves in that time (:math:`v_{h,max}\tau`): a phantom
 costs a few centimetres of room for a frame, a strike the model lags is kept away
 from while the filter catches up. After ``max_rejections`` outliers in a row the
-track restarts at the latest measurement (the hand may really be there), with its
-velocity unknown.
+track restarts at the latest measurement (the hand may really be there), with the
+velocity of the last two (the gated frames were the hand moving faster than the model
+allowed).
 
 **Unknown means dangerous.** While measurements arrive, :meth:`HandTracker.estimate`
 extrapolates the filter to the query time (latency compensation); a measurement
@@ -53,6 +54,8 @@ from ..exceptions import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
 
+_CHI2_3_MEDIAN = 2.366
+
 #: Track states reported by :class:`TrackedHand`.
 TRACK_STATES = ("none", "tracking", "lost")
 
@@ -81,9 +84,16 @@ class TrackerConfig:
             while tracked, a measurement older than ``nominal_age`` leaves the hand
             room to have sped up unseen, :math:`\tfrac12 a_{h,max} (\tau^2 -
             \tau_0^2)` for an age :math:`\tau`. 10 m/s².
-        noise_adaptation: Weight of each accepted innovation in the running estimate
-            of the measurement noise [-] (:attr:`HandTracker.noise`); 0.05, about the
-            last 20 frames.
+        noise_window: Accepted innovations over which the measurement noise is
+            measured (:attr:`HandTracker.noise`) [frames]; 30, a second at 30 Hz. The
+            median is used, so neither a phantom accepted near the hand nor the start
+            of a strike is taken for noise.
+        maneuver_gate: Squared Mahalanobis distance of an accepted innovation above
+            which the hand is taken to be manoeuvring [-]; 7.81, the 95 % point of
+            :math:`\chi^2_3`: the prior covariance is inflated by
+            :math:`\min(y^\top S^{-1} y / 3, \text{max\_inflation})` before the update,
+            so the filter follows the start of a strike within a frame or two.
+        max_inflation: The largest such inflation [-]; 10.
         nominal_age: :math:`\tau_0`, the age of a measurement at the usual latency,
             covered by the separation's own uncertainty terms [s]; 0.066 s (a 30 Hz
             camera with 33 ms latency).
@@ -99,7 +109,9 @@ class TrackerConfig:
     lost_after: float = 0.1
     max_speed: float = 2.0
     max_acceleration: float = 10.0
-    noise_adaptation: float = 0.05
+    noise_window: int = 30
+    maneuver_gate: float = 7.81
+    max_inflation: float = 10.0
     nominal_age: float = 0.066
 
     def __post_init__(self) -> None:
@@ -111,12 +123,15 @@ class TrackerConfig:
             "lost_after",
             "max_speed",
             "max_acceleration",
-            "noise_adaptation",
+            "maneuver_gate",
+            "max_inflation",
             "nominal_age",
         ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f"TrackerConfig.{name} must be > 0, got {value!r}")
+        if self.noise_window < 1:
+            raise ConfigError("TrackerConfig.noise_window must be >= 1")
         if self.max_rejections < 1:
             raise ConfigError("TrackerConfig.max_rejections must be >= 1")
 
@@ -175,7 +190,8 @@ class HandTracker:
         self.rejected = 0
         self._ages: deque[tuple[float, float]] = deque()
         self._doubt = 0.0
-        self._innovation2 = self.config.measurement_noise**2
+        self._rejected_frame: tuple[float, float, float, float] | None = None
+        self._innovations: deque[float] = deque(maxlen=self.config.noise_window)
         self._measured_r = self.config.measurement_noise**2
 
     @property
@@ -233,21 +249,35 @@ class HandTracker:
             self._doubt = min(math.sqrt(squared), cfg.max_speed * tau)
             self._rejections += 1
             self.rejected += 1
+            previous = self._rejected_frame
+            self._rejected_frame = (t, zx, zy, zz)
             if self._rejections >= cfg.max_rejections:
-                self._start(t, (zx, zy, zz))
+                self._start(t, (zx, zy, zz), previous)
                 self._arrival = arrival
                 return True
             return False
+        nis = squared / s
+        prior_p00 = p00
+        if nis > cfg.maneuver_gate:
+            # A manoeuvre (a strike starting): the model lags the hand, so trust the
+            # measurement more, by inflating the prior covariance by how surprised it is.
+            inflate = min(nis / 3.0, cfg.max_inflation)
+            p00, p01, p11 = p00 * inflate, p01 * inflate, p11 * inflate
+            s = p00 + r
         k0, k1 = p00 / s, p01 / s
         self._pos = [px + k0 * ix, py + k0 * iy, pz + k0 * iz]
         self._vel = [vx + k1 * ix, vy + k1 * iy, vz + k1 * iz]
         self._p00, self._p01, self._p11 = p00 - k0 * p00, p01 - k0 * p01, p11 - k1 * p01
         # The innovation's variance per axis is P + R: what exceeds P is the noise.
-        self._innovation2 += cfg.noise_adaptation * (squared / 3.0 - self._innovation2)
-        self._measured_r = max(self._innovation2 - p00, 0.0)
+        # Its squared norm is (P + R) chi2_3, whose median is 2.366 (P + R).
+        innovations = self._innovations
+        innovations.append(squared / _CHI2_3_MEDIAN - prior_p00)
+        ordered = sorted(innovations)
+        self._measured_r = max(ordered[len(ordered) // 2], 0.0)
         self._t = t
         self._arrival = arrival
         self._rejections = 0
+        self._rejected_frame = None
         self._doubt = 0.0
         self.accepted += 1
         return True
@@ -297,15 +327,26 @@ class HandTracker:
             return TrackedHand(position, velocity, unseen, "tracking", age, velocity, 0.0, noise)
         # Lost: where it was last known, its reachable set growing at v_max.
         radius = unseen + cfg.max_speed * lost_for
-        return TrackedHand(
-            position, np.zeros(3), radius, "lost", age, velocity, lost_for, noise
-        )
+        return TrackedHand(position, np.zeros(3), radius, "lost", age, velocity, lost_for, noise)
 
-    def _start(self, t: float, z: tuple[float, float, float]) -> None:
+    def _start(
+        self,
+        t: float,
+        z: tuple[float, float, float],
+        previous: tuple[float, float, float, float] | None = None,
+    ) -> None:
+        """A new track at ``z``; with the frame before it (gated too), two-point started."""
         cfg = self.config
         self._pos = list(z)
         self._vel = [0.0, 0.0, 0.0]
         self._p00, self._p01, self._p11 = cfg.measurement_noise**2, 0.0, cfg.initial_velocity_std**2
+        if previous is not None and t - previous[0] > 0.0:
+            # The outliers in a row were the hand moving: its velocity is their difference.
+            dt = t - previous[0]
+            r = self.noise**2
+            self._vel = [(z[i] - previous[i + 1]) / dt for i in range(3)]
+            self._p00, self._p01, self._p11 = r, r / dt, 2.0 * r / (dt * dt)
+        self._rejected_frame = None
         self._t = t
         self._seen = t
         self._started = True

@@ -398,10 +398,7 @@ class HandSeparationLimit(mink.Limit):
         # hand's path with the arm proper only, as in the fast narrow phase).
         arm = set(arm_geoms(model, robot)) if self._path_geom >= 0 else set()
         pairs = [
-            (r, h)
-            for r in robot
-            for h in (*humans, *scenery)
-            if h != self._path_geom or r in arm
+            (r, h) for r in robot for h in (*humans, *scenery) if h != self._path_geom or r in arm
         ]
         self._g1 = np.array([p[0] for p in pairs], dtype=np.intp)
         self._g2 = np.array([p[1] for p in pairs], dtype=np.intp)
@@ -475,9 +472,7 @@ class HandSeparationLimit(mink.Limit):
         )
         binding = sep.static_part(v) + sep.evasion_cap + (robot_step + v * dt) / self.gain
         v_max = sep.max_human_speed
-        literal = (
-            sep.static_part(v_max) + sep.evasion_cap + (v_max + self.max_robot_speed) * dt
-        )
+        literal = sep.static_part(v_max) + sep.evasion_cap + (v_max + self.max_robot_speed) * dt
         return max(binding, literal if human_speed >= v_max else 0.0, sep.floor)
 
     def _set_detection_distance(self, distance: float, force: bool = False) -> None:

@@ -148,9 +148,7 @@ class ProtectiveSeparation:
         room = self.evasion_share * acceleration
         if room <= 0.0:
             return self.evasion_cap
-        return min(
-            human_approach_speed * human_approach_speed / (2.0 * room), self.evasion_cap
-        )
+        return min(human_approach_speed * human_approach_speed / (2.0 * room), self.evasion_cap)
 
     def static_part(self, human_approach_speed: float) -> float:
         r"""The part of :math:`S_p` that does not depend on the robot's speed [m].

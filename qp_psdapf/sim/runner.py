@@ -43,6 +43,7 @@ from .methods import FACE_METHODS, Method
 
 FloatArray = npt.NDArray[np.float64]
 
+
 class Perception:
     r"""The robot's tracker: delayed, noisy, camera-rate positions and filtered velocities.
 

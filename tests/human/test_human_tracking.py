@@ -114,3 +114,42 @@ def test_config_rejects_non_positive_values(field):
         TrackerConfig(**{field: 0.0})
     with pytest.raises(ConfigError):
         TrackerConfig(max_rejections=0)
+
+
+def test_phantoms_are_not_taken_for_noise():
+    """The runner's outlier fault (5 % of frames a phantom anywhere within 0.5 m): over
+    ten seconds and twenty streams the measured noise stays the configured 5 mm, though
+    the phantoms that land inside the gate are believed."""
+    worst = 0.0
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        tracker = HandTracker()
+        p = np.array([0.6, 0.0, 0.8])
+        for k in range(300):
+            z = p + rng.normal(0.0, 0.003, 3)
+            if rng.random() < 0.05:
+                direction = rng.normal(size=3)
+                z = p + direction / np.linalg.norm(direction) * 0.5 * rng.random() ** (1 / 3)
+            tracker.update(k / RATE, z)
+            if k > 30:
+                worst = max(worst, tracker.noise)
+    assert worst < 0.0065
+
+
+def test_a_strike_from_rest_is_followed_even_when_its_frames_are_gated():
+    """A hand at rest starts at 11 m/s² (a 2 m/s minimum-jerk strike) seen by a camera
+    noisier than configured (1 cm): whether the filter follows the strike or gates its
+    frames and restarts, by the fifth frame it has at least half the true speed."""
+    worst = math.inf
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        tracker = HandTracker()
+        p = np.array([0.6, 0.0, 0.8])
+        for k in range(30):
+            tracker.update(k / RATE, p + rng.normal(0.0, 0.01, 3))
+        for j in range(1, 6):
+            t = j / RATE
+            z = p + np.array([0.0, 0.0, 0.5 * 11.0 * t * t]) + rng.normal(0.0, 0.01, 3)
+            tracker.update((29 + j) / RATE, z)
+        worst = min(worst, tracker.estimate((29 + 5) / RATE).velocity[2] / (11.0 * 5 / RATE))
+    assert worst > 0.5
