@@ -1,19 +1,7 @@
-r"""The QP's hard limits, as mink :class:`~mink.Limit` objects.
+r"""The separation limit of the first controller: the person through mocap bodies.
 
-Each limit gives linear inequalities :math:`G \Delta q \le h` on the joint
-displacement :math:`\Delta q` of one control tick :math:`\Delta t`
-(``compute_qp_inequalities``, the mink interface, so ``mink.build_ik`` and any
-qpsolvers back end can use them), and a fast path the persistent solver
-(:mod:`qp_psdapf.qp.solver`) reads without reallocating.
-
-* :class:`HandSeparationLimit`: a velocity damper on the distance between every
-  robot collision geom and every human geom (and the hand at its predicted
-  position), with the human's motion fed forward and the ISO/TS 15066 protective
-  distance as the bound.
-* :class:`ScaledVelocityLimit`: the URDF joint velocity limits, scaled by the
-  P-SDAPF velocity law.
-* :class:`EndEffectorMotionLimit`: the Cartesian speed and step bound on the
-  ``gripper`` site.
+:class:`HandSeparationLimit` reads the person from the model's mocap bodies and geom
+sizes, and finds the pairs with MuJoCo's collision pipeline on a private model.
 """
 
 from __future__ import annotations
@@ -29,26 +17,15 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..arm_limits import ArmLimits
-from ..exceptions import ConfigError
-from ..robot import COLLISION_GROUP, GRIPPER_SITE
-from .separation import ProtectiveSeparation
+from ...arm_limits import ArmLimits
+from ...exceptions import ConfigError
+from ..separation import ProtectiveSeparation
+from .base import NO_BOUND
+from .geoms import PREDICTED_HAND_GEOM, arm_geoms, geom_ids, human_geoms, robot_collision_geoms
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Geom of the predicted hand (the paper's :math:`P_{pre}`) in every scene.
-PREDICTED_HAND_GEOM = "human_hand_predicted_geom"
-#: Geom of the hand's path over the next instants (a capsule ahead of the hand).
-HAND_PATH_GEOM = "human_hand_path_geom"
-#: Prefix of the person's geoms in every scene.
-HUMAN_PREFIX = "human_"
-#: Bodies of the person that carry a tracked velocity.
-HAND_BODY = "human_hand"
-HEAD_BODY = "human_head"
-PREDICTED_HAND_BODY = "human_hand_predicted"
-HAND_PATH_BODY = "human_hand_path"
-
-_INF = 1e30  # "no bound" for solvers that dislike inf
+_INF = NO_BOUND
 #: Contact bit of the arm's geoms in the private collision model (the path's only partner).
 _ARM_BIT = 8
 #: Largest uncertainty radius a body's rows take [m]: beyond it every pair is in
@@ -68,67 +45,6 @@ _Rows = tuple[list[float], list[int], list[int], list[_Vec3], list[_Vec3]]
 _NearPairs = tuple[_Rows, _Rows, FloatArray]
 
 
-def robot_collision_geoms(model: mujoco.MjModel, root_body: str = "torso_lift_link") -> list[int]:
-    """Collision geoms (group 3) of the bodies that move with the torso lift.
-
-    These are the robot geoms that can come near a person across the table; the
-    fixed base is left out.
-    """
-    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root_body)
-    if root < 0:
-        raise ConfigError(f"model has no body {root_body!r}")
-
-    def in_subtree(body: int) -> bool:
-        while body > 0:
-            if body == root:
-                return True
-            body = int(model.body_parentid[body])
-        return False
-
-    return [
-        g
-        for g in range(model.ngeom)
-        if model.geom_group[g] == COLLISION_GROUP
-        and model.geom_contype[g] != 0
-        and in_subtree(int(model.geom_bodyid[g]))
-    ]
-
-
-def arm_geoms(
-    model: mujoco.MjModel, robot_geoms: Sequence[int], root_body: str = "arm_1_link"
-) -> list[int]:
-    """The robot geoms of the arm proper: those in the subtree of ``root_body``."""
-    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root_body)
-    out = []
-    for g in robot_geoms:
-        body = int(model.geom_bodyid[g])
-        while body > 0 and body != root:
-            body = int(model.body_parentid[body])
-        if root >= 0 and body == root:
-            out.append(int(g))
-    return out
-
-
-def human_geoms(model: mujoco.MjModel) -> list[int]:
-    """The person's contact geoms (names ``human_*``, contact enabled)."""
-    geoms = []
-    for g in range(model.ngeom):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
-        if name.startswith(HUMAN_PREFIX) and model.geom_contype[g] != 0:
-            geoms.append(g)
-    return geoms
-
-
-def environment_geoms(model: mujoco.MjModel) -> list[int]:
-    """The static environment the robot collides with (contact bit 2: table, floor)."""
-    robot = set(robot_collision_geoms(model))
-    return [
-        g
-        for g in range(model.ngeom)
-        if model.geom_contype[g] & 2 and model.geom_conaffinity[g] & 1 and g not in robot
-    ]
-
-
 def _other(pair: Sequence[int], is_robot: Sequence[bool]) -> int:
     """The non-robot geom of a contact pair."""
     return int(pair[1]) if is_robot[pair[0]] else int(pair[0])
@@ -138,36 +54,6 @@ def _distance3(a: npt.ArrayLike, b: npt.ArrayLike) -> float:
     ax, ay, az = (float(v) for v in np.asarray(a).tolist())
     bx, by, bz = (float(v) for v in np.asarray(b).tolist())
     return math.sqrt((ax - bx) ** 2 + (ay - by) ** 2 + (az - bz) ** 2)
-
-
-def capsule_pose(start: npt.ArrayLike, end: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Centre and orientation (w, x, y, z) of a capsule whose local z runs ``start`` to ``end``."""
-    ax, ay, az = np.asarray(start, dtype=float).tolist()
-    bx, by, bz = np.asarray(end, dtype=float).tolist()
-    centre = np.array((0.5 * (ax + bx), 0.5 * (ay + by), 0.5 * (az + bz)))
-    dx, dy, dz = bx - ax, by - ay, bz - az
-    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if norm < 1e-9:
-        return centre, np.array([1.0, 0.0, 0.0, 0.0])
-    dx, dy, dz = dx / norm, dy / norm, dz / norm
-    if dz < -1.0 + 1e-9:  # opposite to +z: half a turn about x
-        return centre, np.array([0.0, 1.0, 0.0, 0.0])
-    # q = (1 + z.d, z x d) normalised, z x d = (-dy, dx, 0)
-    w, x, y = 1.0 + dz, -dy, dx
-    n = math.sqrt(w * w + x * x + y * y)
-    return centre, np.array([w / n, x / n, y / n, 0.0])
-
-
-def _geom_ids(model: mujoco.MjModel, geoms: Sequence[int | str]) -> list[int]:
-    ids = []
-    for g in geoms:
-        gid = (
-            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) if isinstance(g, str) else int(g)
-        )
-        if not 0 <= gid < model.ngeom:
-            raise ConfigError(f"model has no geom {g!r}")
-        ids.append(gid)
-    return ids
 
 
 class SeparationRow(NamedTuple):
@@ -347,22 +233,22 @@ class HandSeparationLimit(mink.Limit):
         self.narrowphase = narrowphase
 
         robot = (
-            _geom_ids(model, robot_geoms)
+            geom_ids(model, robot_geoms)
             if robot_geoms is not None
             else robot_collision_geoms(model)
         )
-        people = _geom_ids(model, human) if human is not None else human_geoms(model)
+        people = geom_ids(model, human) if human is not None else human_geoms(model)
         if not robot or not people:
             raise ConfigError("HandSeparationLimit needs robot and human geoms")
         if set(robot) & set(people):
             raise ConfigError("a geom cannot be both a robot and a human geom")
         self._predicted_geom = (
-            -1 if predicted_hand is None else _geom_ids(model, [predicted_hand])[0]
+            -1 if predicted_hand is None else geom_ids(model, [predicted_hand])[0]
         )
-        self._path_geom = -1 if hand_path is None else _geom_ids(model, [hand_path])[0]
+        self._path_geom = -1 if hand_path is None else geom_ids(model, [hand_path])[0]
         ghosts = [g for g in (self._predicted_geom, self._path_geom) if g >= 0]
         humans = people + ghosts
-        scenery = _geom_ids(model, environment) if environment_rows else []
+        scenery = geom_ids(model, environment) if environment_rows else []
         if set(scenery) & (set(robot) | set(humans)):
             raise ConfigError("environment geoms must be neither robot nor human geoms")
         self.robot_geoms = robot
@@ -875,144 +761,4 @@ class HandSeparationLimit(mink.Limit):
         return mink.Constraint(G=self.G[active], h=self.h[active])
 
 
-class ScaledVelocityLimit(mink.Limit):
-    r"""Joint velocity limits scaled by the P-SDAPF velocity law.
-
-    .. math::
-
-        -s\, \dot q_{max} \Delta t \le \Delta q \le s\, \dot q_{max} \Delta t
-
-    with :math:`\dot q_{max}` the URDF velocity limits (``jnt_user[:, 0]`` of the
-    models built by :mod:`qp_psdapf.robot`) and :math:`s \in (0, 1]` the velocity
-    scale, set each tick from the person's expression and attention.
-
-    Attributes:
-        velocity: :math:`\dot q_{max}` per degree of freedom [rad/s or m/s].
-        scale: :math:`s` [-].
-    """
-
-    def __init__(self, model: mujoco.MjModel, velocity: npt.ArrayLike | None = None) -> None:
-        """Build the limit.
-
-        Args:
-            model: MuJoCo model; its ``jnt_user[:, 0]`` holds the velocity limits
-                unless ``velocity`` is given.
-            velocity: Velocity limit per degree of freedom [rad/s or m/s].
-        """
-        if velocity is None:
-            if model.nuser_jnt < 1:
-                raise ConfigError("model has no jnt_user column with velocity limits")
-            velocity = np.zeros(model.nv)
-            for j in range(model.njnt):
-                velocity[model.jnt_dofadr[j]] = model.jnt_user[j, 0]
-        self.velocity = np.asarray(velocity, dtype=float).copy()
-        if self.velocity.shape != (model.nv,) or not np.all(self.velocity > 0):
-            raise ConfigError(f"velocity limits must be {model.nv} positive numbers")
-        self.model = model
-        self.scale = 1.0
-
-    def set_scale(self, scale: float) -> None:
-        r"""Set the velocity scale :math:`s \in (0, 1]`."""
-        if not 0.0 < scale <= 1.0:
-            raise ConfigError(f"velocity scale must be in (0, 1], got {scale!r}")
-        self.scale = float(scale)
-
-    def bound(self, dt: float) -> FloatArray:
-        r"""Largest displacement per degree of freedom, :math:`s \dot q_{max} \Delta t`."""
-        return np.asarray(self.scale * dt * self.velocity)
-
-    def compute_qp_inequalities(
-        self, configuration: mink.Configuration, dt: float
-    ) -> mink.Constraint:
-        """The box as ``[I; -I] dq <= [b; b]``."""
-        del configuration
-        nv = self.model.nv
-        b = self.bound(dt)
-        return mink.Constraint(G=np.vstack([np.eye(nv), -np.eye(nv)]), h=np.concatenate([b, b]))
-
-
-def polytope_directions(kind: str = "26") -> FloatArray:
-    """Unit normals of the polytope that stands in for a Euclidean ball.
-
-    ``"26"``: the faces, edges and corners of a cube (a rhombicuboctahedral
-    polytope whose inscribed sphere is the ball); ``"14"``: faces and corners;
-    ``"6"``: faces only.
-    """
-    wanted = {"26": (1, 2, 3), "14": (1, 3), "6": (1,)}
-    if kind not in wanted:
-        raise ConfigError(f"polytope kind must be one of {sorted(wanted)}, got {kind!r}")
-    directions = []
-    for a in (-1, 0, 1):
-        for b in (-1, 0, 1):
-            for c in (-1, 0, 1):
-                v = np.array([a, b, c], dtype=float)
-                if np.count_nonzero(v) in wanted[kind]:
-                    directions.append(v / np.linalg.norm(v))
-    return np.array(directions)
-
-
-class EndEffectorMotionLimit(mink.Limit):
-    r"""Cartesian speed and step bound on the ``gripper`` site.
-
-    .. math::
-
-        u_k^\top J_p(q)\, \Delta q \le b = \min\!\left(V \Delta t,\ \frac{S}{t_m} \Delta t\right)
-        \quad \forall k
-
-    with :math:`J_p` the site's translational Jacobian, :math:`V` the P-SDAPF
-    speed and :math:`S` its step size per planning period :math:`t_m`. The unit
-    normals :math:`u_k` (:func:`polytope_directions`) make a polytope whose
-    inscribed ball has radius :math:`b`: every displacement up to :math:`b` in any
-    direction is allowed, and no displacement exceeds :math:`\kappa b` (the
-    polytope's circumradius factor: 1.13 for 26 normals, 1.24 for 14). The bound is thus the
-    polyhedral norm :math:`\max_k u_k^\top \Delta x \le b`.
-
-    Attributes:
-        site: Site name.
-        directions: The normals :math:`u_k`, shape (k, 3).
-        speed: :math:`V` [m/s].
-        step_rate: :math:`S / t_m` [m/s].
-    """
-
-    def __init__(
-        self, model: mujoco.MjModel, site: str = GRIPPER_SITE, directions: str = "26"
-    ) -> None:
-        """Build the limit on ``site`` with the polytope ``directions``.
-
-        See :func:`polytope_directions` for ``directions``.
-        """
-        self.model = model
-        self.site = site
-        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
-        if self.site_id < 0:
-            raise ConfigError(f"model has no site {site!r}")
-        self.directions = polytope_directions(directions)
-        self.speed = math.inf
-        self.step_rate = math.inf
-
-    def set_bounds(self, speed: float, step_rate: float) -> None:
-        """Set the P-SDAPF speed :math:`V` and step rate :math:`S/t_m` [m/s] (both > 0)."""
-        if not (speed > 0.0 and step_rate > 0.0):
-            raise ConfigError(f"speed and step rate must be > 0, got {speed!r}, {step_rate!r}")
-        self.speed = float(speed)
-        self.step_rate = float(step_rate)
-
-    def bound(self, dt: float) -> float:
-        """:math:`b`, the per-tick displacement bound [m]."""
-        return min(self.speed, self.step_rate) * dt
-
-    @property
-    def binding(self) -> str:
-        """Which of the two bounds is the smaller: ``"ee_speed"`` or ``"ee_step"``."""
-        return "ee_speed" if self.speed <= self.step_rate else "ee_step"
-
-    def compute_qp_inequalities(
-        self, configuration: mink.Configuration, dt: float
-    ) -> mink.Constraint:
-        r"""Rows :math:`U J_p \Delta q \le b`; inactive while no bound is set."""
-        b = self.bound(dt)
-        if not math.isfinite(b):
-            return mink.Constraint()
-        jacp = np.zeros((3, self.model.nv))
-        mujoco.mj_jacSite(self.model, configuration.data, jacp, None, self.site_id)
-        return mink.Constraint(G=self.directions @ jacp, h=np.full(len(self.directions), b))
+__all__ = ["HandSeparationLimit", "SeparationRow"]

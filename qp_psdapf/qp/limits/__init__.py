@@ -1,0 +1,61 @@
+r"""The QP's hard limits, as mink :class:`~mink.Limit` objects.
+
+Each limit gives linear inequalities :math:`G \Delta q \le h` on the joint
+displacement :math:`\Delta q` of one control tick :math:`\Delta t`
+(``compute_qp_inequalities``, the mink interface, so ``mink.build_ik`` and any
+qpsolvers back end can use them), and a fast path the persistent solver
+(:mod:`qp_psdapf.qp.solver`) reads without reallocating.
+
+* :class:`HandSeparationLimit`: a velocity damper on the distance between every
+  robot collision geom and every human geom (and the hand at its predicted
+  position), with the human's motion fed forward and the ISO/TS 15066 protective
+  distance as the bound.
+* :class:`ScaledVelocityLimit`: the URDF joint velocity limits, scaled by the
+  P-SDAPF velocity law.
+* :class:`EndEffectorMotionLimit`: the Cartesian speed and step bound on the
+  ``gripper`` site.
+"""
+
+from __future__ import annotations
+
+from .base import NO_BOUND
+from .end_effector_motion import EndEffectorMotionLimit, polytope_directions
+from .geoms import (
+    HAND_BODY,
+    HAND_PATH_BODY,
+    HAND_PATH_GEOM,
+    HEAD_BODY,
+    HUMAN_PREFIX,
+    PREDICTED_HAND_BODY,
+    PREDICTED_HAND_GEOM,
+    arm_geoms,
+    capsule_pose,
+    environment_geoms,
+    geom_ids,
+    human_geoms,
+    robot_collision_geoms,
+)
+from .hand_separation import HandSeparationLimit, SeparationRow
+from .scaled_velocity import ScaledVelocityLimit
+
+__all__ = [
+    "HAND_BODY",
+    "HAND_PATH_BODY",
+    "HAND_PATH_GEOM",
+    "HEAD_BODY",
+    "HUMAN_PREFIX",
+    "NO_BOUND",
+    "PREDICTED_HAND_BODY",
+    "PREDICTED_HAND_GEOM",
+    "EndEffectorMotionLimit",
+    "HandSeparationLimit",
+    "ScaledVelocityLimit",
+    "SeparationRow",
+    "arm_geoms",
+    "capsule_pose",
+    "environment_geoms",
+    "geom_ids",
+    "human_geoms",
+    "polytope_directions",
+    "robot_collision_geoms",
+]

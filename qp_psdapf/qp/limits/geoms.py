@@ -1,0 +1,144 @@
+"""The geoms the limits keep apart: the robot's, the person's, the environment's.
+
+Names of the person's bodies and geoms in every scene built by
+:func:`qp_psdapf.load_scene` live here, once.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from ...exceptions import ConfigError
+from ...robot import COLLISION_GROUP
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Geom of the predicted hand (the paper's :math:`P_{pre}`) in every scene.
+PREDICTED_HAND_GEOM = "human_hand_predicted_geom"
+#: Geom of the hand's path over the next instants (a capsule ahead of the hand).
+HAND_PATH_GEOM = "human_hand_path_geom"
+#: Prefix of the person's geoms in every scene.
+HUMAN_PREFIX = "human_"
+#: Bodies of the person that carry a tracked velocity.
+HAND_BODY = "human_hand"
+HEAD_BODY = "human_head"
+PREDICTED_HAND_BODY = "human_hand_predicted"
+HAND_PATH_BODY = "human_hand_path"
+
+
+def robot_collision_geoms(model: mujoco.MjModel, root_body: str = "torso_lift_link") -> list[int]:
+    """Collision geoms (group 3) of the bodies that move with the torso lift.
+
+    These are the robot geoms that can come near a person across the table; the
+    fixed base is left out.
+    """
+    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root_body)
+    if root < 0:
+        raise ConfigError(f"model has no body {root_body!r}")
+
+    def in_subtree(body: int) -> bool:
+        while body > 0:
+            if body == root:
+                return True
+            body = int(model.body_parentid[body])
+        return False
+
+    return [
+        g
+        for g in range(model.ngeom)
+        if model.geom_group[g] == COLLISION_GROUP
+        and model.geom_contype[g] != 0
+        and in_subtree(int(model.geom_bodyid[g]))
+    ]
+
+
+def arm_geoms(
+    model: mujoco.MjModel, robot_geoms: Sequence[int], root_body: str = "arm_1_link"
+) -> list[int]:
+    """The robot geoms of the arm proper: those in the subtree of ``root_body``."""
+    root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, root_body)
+    out = []
+    for g in robot_geoms:
+        body = int(model.geom_bodyid[g])
+        while body > 0 and body != root:
+            body = int(model.body_parentid[body])
+        if root >= 0 and body == root:
+            out.append(int(g))
+    return out
+
+
+def human_geoms(model: mujoco.MjModel) -> list[int]:
+    """The person's contact geoms (names ``human_*``, contact enabled)."""
+    geoms = []
+    for g in range(model.ngeom):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or ""
+        if name.startswith(HUMAN_PREFIX) and model.geom_contype[g] != 0:
+            geoms.append(g)
+    return geoms
+
+
+def environment_geoms(model: mujoco.MjModel) -> list[int]:
+    """The static environment the robot collides with (contact bit 2: table, floor)."""
+    robot = set(robot_collision_geoms(model))
+    return [
+        g
+        for g in range(model.ngeom)
+        if model.geom_contype[g] & 2 and model.geom_conaffinity[g] & 1 and g not in robot
+    ]
+
+
+def geom_ids(model: mujoco.MjModel, geoms: Sequence[int | str]) -> list[int]:
+    """Geom ids of ``geoms`` (ids or names).
+
+    Raises:
+        ConfigError: A geom the model does not have.
+    """
+    ids = []
+    for g in geoms:
+        gid = (
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) if isinstance(g, str) else int(g)
+        )
+        if not 0 <= gid < model.ngeom:
+            raise ConfigError(f"model has no geom {g!r}")
+        ids.append(gid)
+    return ids
+
+
+def capsule_pose(start: npt.ArrayLike, end: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Centre and orientation (w, x, y, z) of a capsule whose local z runs ``start`` to ``end``."""
+    ax, ay, az = np.asarray(start, dtype=float).tolist()
+    bx, by, bz = np.asarray(end, dtype=float).tolist()
+    centre = np.array((0.5 * (ax + bx), 0.5 * (ay + by), 0.5 * (az + bz)))
+    dx, dy, dz = bx - ax, by - ay, bz - az
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if norm < 1e-9:
+        return centre, np.array([1.0, 0.0, 0.0, 0.0])
+    dx, dy, dz = dx / norm, dy / norm, dz / norm
+    if dz < -1.0 + 1e-9:  # opposite to +z: half a turn about x
+        return centre, np.array([0.0, 1.0, 0.0, 0.0])
+    # q = (1 + z.d, z x d) normalised, z x d = (-dy, dx, 0)
+    w, x, y = 1.0 + dz, -dy, dx
+    n = math.sqrt(w * w + x * x + y * y)
+    return centre, np.array([w / n, x / n, y / n, 0.0])
+
+
+__all__ = [
+    "HAND_BODY",
+    "HAND_PATH_BODY",
+    "HAND_PATH_GEOM",
+    "HEAD_BODY",
+    "HUMAN_PREFIX",
+    "PREDICTED_HAND_BODY",
+    "PREDICTED_HAND_GEOM",
+    "arm_geoms",
+    "capsule_pose",
+    "environment_geoms",
+    "geom_ids",
+    "human_geoms",
+    "robot_collision_geoms",
+]

@@ -1,0 +1,246 @@
+"""qp.geometry: the compiled distances and point Jacobians, against MuJoCo's own."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from qp_psdapf.qp.geometry import JointChains, RobotShapes, pair_distances, point_jacobians
+
+SHAPES = """
+<mujoco>
+  <worldbody>
+    <body name="robot" pos="0 0 0">
+      <joint name="free" type="free"/>
+      <geom name="sphere" type="sphere" size="0.05" pos="0.3 0 0"/>
+      <geom name="capsule" type="capsule" size="0.04 0.12" pos="0 0.3 0" euler="0.4 0.2 0"/>
+      <geom name="box" type="box" size="0.06 0.1 0.03" pos="0 0 0.3" euler="0.3 -0.5 0.9"/>
+      <geom name="cylinder" type="cylinder" size="0.03 0.08" pos="-0.3 0 0" euler="1 0 0"/>
+      <body name="link" pos="0 0 0.5">
+        <joint name="ball" type="ball"/>
+        <geom name="link_capsule" type="capsule" size="0.03 0.1" pos="0.1 0 0"/>
+        <body name="tip" pos="0.2 0 0">
+          <joint name="hinge" type="hinge" axis="0 1 1"/>
+          <joint name="slide" type="slide" axis="1 0 0"/>
+          <geom name="tip_box" type="box" size="0.02 0.03 0.04"/>
+        </body>
+      </body>
+    </body>
+    <body name="part" mocap="true">
+      <geom name="part" type="capsule" size="0.045 0.1" contype="0" conaffinity="0"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+EXACT = ("sphere", "capsule", "box", "link_capsule", "tip_box")
+
+
+def _model():
+    model = mujoco.MjModel.from_xml_string(SHAPES)
+    return model, mujoco.MjData(model)
+
+
+def _part_segment(model, data):
+    g = model.geom("part").id
+    axis = data.geom_xmat[g].reshape(3, 3)[:, 2] * model.geom_size[g, 1]
+    return data.geom_xpos[g] - axis, data.geom_xpos[g] + axis, float(model.geom_size[g, 0])
+
+
+def _distances(model, data, names):
+    geoms = [model.geom(n).id for n in names]
+    shapes = RobotShapes.from_model(model, geoms)
+    start, end, radius = _part_segment(model, data)
+    r = len(geoms)
+    out = (
+        np.zeros(r),
+        np.zeros((r, 3)),
+        np.zeros((r, 3)),
+        np.zeros(r, np.intp),
+        np.zeros(r, np.intp),
+    )
+    count = pair_distances(
+        shapes.kind,
+        shapes.size,
+        shapes.offset,
+        shapes.rbound,
+        data.geom_xpos[geoms],
+        data.geom_xmat[geoms],
+        start[None],
+        end[None],
+        np.array([radius]),
+        np.ones((r, 1), bool),
+        np.array([10.0]),
+        *out,
+    )
+    assert count == r
+    return out
+
+
+def _random_state(model, data, rng):
+    data.qpos[:] = 0.0
+    data.qpos[3:7] = (1.0, 0.0, 0.0, 0.0)
+    data.qpos[7:11] = rng.normal(size=4)
+    data.qpos[7:11] /= np.linalg.norm(data.qpos[7:11])
+    data.qpos[11] = rng.uniform(-2, 2)
+    data.qpos[12] = rng.uniform(-0.05, 0.05)
+    data.mocap_pos[0] = rng.uniform(-0.45, 0.45, 3) + np.array((0.0, 0.0, 0.25))
+    quat = rng.normal(size=4)
+    data.mocap_quat[0] = quat / np.linalg.norm(quat)
+    mujoco.mj_kinematics(model, data)
+
+
+def test_distances_and_witnesses_match_mujoco_for_every_shape():
+    model, data = _model()
+    rng = np.random.default_rng(0)
+    part = model.geom("part").id
+    fromto = np.zeros(6)
+    inside = 0
+    for _ in range(300):
+        _random_state(model, data, rng)
+        distance, point, normal, _, _ = _distances(model, data, EXACT)
+        for i, name in enumerate(EXACT):
+            g = model.geom(name).id
+            expected = mujoco.mj_geomDistance(model, data, g, part, 10.0, fromto)
+            inside += expected < 0
+            if expected < -0.02:
+                # Deep inside, penetration depths differ by definition (MuJoCo's is its
+                # own collider's); both must say "inside".
+                assert distance[i] < 0.0, name
+                continue
+            assert distance[i] == pytest.approx(expected, abs=2e-6), name
+            if expected > 1e-4:  # the witness points are unique apart
+                assert np.allclose(point[i], fromto[:3], atol=1e-4), name
+                assert np.allclose(normal[i], (fromto[3:] - fromto[:3]) / expected, atol=1e-3)
+    assert inside > 10  # penetrating pairs were tried too
+
+
+def test_bounding_shapes_never_overestimate_the_distance():
+    model, data = _model()
+    rng = np.random.default_rng(1)
+    part = model.geom("part").id
+    fromto = np.zeros(6)
+    for _ in range(200):
+        _random_state(model, data, rng)
+        distance = _distances(model, data, ["cylinder"])[0][0]
+        assert (
+            distance
+            <= mujoco.mj_geomDistance(model, data, model.geom("cylinder").id, part, 10.0, fromto)
+            + 1e-9
+        )
+
+
+def test_a_pair_beyond_its_reach_is_skipped():
+    model, data = _model()
+    _random_state(model, data, np.random.default_rng(2))
+    data.mocap_pos[0] = (3.0, 0.0, 0.0)
+    mujoco.mj_kinematics(model, data)
+    geoms = [model.geom(n).id for n in EXACT]
+    shapes = RobotShapes.from_model(model, geoms)
+    start, end, radius = _part_segment(model, data)
+    r = len(geoms)
+    out = (
+        np.zeros(r),
+        np.zeros((r, 3)),
+        np.zeros((r, 3)),
+        np.zeros(r, np.intp),
+        np.zeros(r, np.intp),
+    )
+    args = (
+        shapes.kind,
+        shapes.size,
+        shapes.offset,
+        shapes.rbound,
+        data.geom_xpos[geoms],
+        data.geom_xmat[geoms],
+        start[None],
+        end[None],
+        np.array([radius]),
+    )
+    assert pair_distances(*args, np.ones((r, 1), bool), np.array([0.5]), *out) == 0
+    assert pair_distances(*args, np.zeros((r, 1), bool), np.array([10.0]), *out) == 0
+
+
+def test_point_jacobians_match_mj_jac_for_free_ball_hinge_and_slide_joints():
+    model, data = _model()
+    chains = JointChains.from_model(model)
+    rng = np.random.default_rng(3)
+    bodies = np.array([model.body(n).id for n in ("robot", "link", "tip")], dtype=np.intp)
+    expected = np.zeros((3, model.nv))
+    for _ in range(20):
+        _random_state(model, data, rng)
+        data.qpos[:3] = rng.normal(size=3)
+        data.qpos[3:7] = rng.normal(size=4)
+        data.qpos[3:7] /= np.linalg.norm(data.qpos[3:7])
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        points = rng.normal(size=(3, 3))
+        out = np.zeros((3, 3, model.nv))
+        point_jacobians(points, bodies, *chains, data.xanchor, data.xaxis, data.xmat, out)
+        for i, body in enumerate(bodies):
+            mujoco.mj_jac(model, data, expected, None, points[i], int(body))
+            assert np.allclose(out[i], expected, atol=1e-12)
+
+
+def test_the_distance_gradient_matches_finite_differences_on_tiago(table_model):
+    """d(q) for the gripper's capsule and a hand near it: -n^T J against central differences."""
+    from qp_psdapf.qp.limits import robot_collision_geoms
+
+    model = table_model
+    data = mujoco.MjData(model)
+    geoms = robot_collision_geoms(model)
+    shapes = RobotShapes.from_model(model, geoms)
+    chains = JointChains.from_model(model)
+    rng = np.random.default_rng(4)
+    r = len(geoms)
+
+    def distances(q):
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        out = (
+            np.zeros(r),
+            np.zeros((r, 3)),
+            np.zeros((r, 3)),
+            np.zeros(r, np.intp),
+            np.zeros(r, np.intp),
+        )
+        n = pair_distances(
+            shapes.kind,
+            shapes.size,
+            shapes.offset,
+            shapes.rbound,
+            data.geom_xpos[geoms],
+            data.geom_xmat[geoms],
+            hand[None],
+            hand[None] + (0.1, 0, 0),
+            np.array([0.045]),
+            np.ones((r, 1), bool),
+            np.array([10.0]),
+            *out,
+        )
+        assert n == r
+        return out
+
+    q0 = model.key_qpos[0].copy() if model.nkey else np.zeros(model.nq)
+    limited = model.jnt_range[:, 1] > model.jnt_range[:, 0]
+    checked = 0
+    for _ in range(10):
+        q = q0 + rng.normal(0, 0.2, model.nq) * limited
+        q = np.where(limited, np.clip(q, model.jnt_range[:, 0], model.jnt_range[:, 1]), q)
+        data.qpos[:] = q
+        mujoco.mj_kinematics(model, data)
+        hand = data.site("gripper").xpos + rng.normal(0, 0.15, 3)
+        _, point, normal, _, _ = distances(q)
+        jac = np.zeros((r, 3, model.nv))
+        point_jacobians(point[:r], shapes.bodies, *chains, data.xanchor, data.xaxis, data.xmat, jac)
+        gradient = -np.einsum("ik,ikv->iv", normal, jac)
+        eps = 1e-6
+        for dof in range(model.nv):
+            plus, minus = q.copy(), q.copy()
+            plus[dof] += eps
+            minus[dof] -= eps
+            numeric = (distances(plus)[0] - distances(minus)[0]) / (2 * eps)
+            assert np.allclose(gradient[:, dof], numeric, atol=2e-5), dof
+            checked += 1
+    assert checked == 10 * model.nv
