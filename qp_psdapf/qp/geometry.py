@@ -290,6 +290,7 @@ def _box_pair(
 
 @numba.njit(cache=True)
 def pair_distances(
+    geoms: IntArray,
     kind: IntArray,
     size: FloatArray,
     offset: FloatArray,
@@ -310,12 +311,13 @@ def pair_distances(
     r"""Every allowed (robot shape, body part) pair closer than the part's ``reach``.
 
     Args:
+        geoms: :attr:`RobotShapes.geoms`, (R,).
         kind: :attr:`RobotShapes.kind`, (R,).
         size: :attr:`RobotShapes.size`, (R, 3).
         offset: :attr:`RobotShapes.offset`, (R, 3).
         rbound: :attr:`RobotShapes.rbound`, (R,).
-        geom_pos: World position of each robot geom (``data.geom_xpos`` rows), (R, 3).
-        geom_mat: World orientation of each robot geom (``data.geom_xmat`` rows), (R, 9).
+        geom_pos: ``data.geom_xpos``, every geom's world position [m], (ngeom, 3).
+        geom_mat: ``data.geom_xmat``, every geom's world orientation, (ngeom, 9).
         part_start: One end of each part's core segment [m], (P, 3).
         part_end: The other end [m], (P, 3).
         part_radius: Each part's radius [m], (P,).
@@ -333,8 +335,9 @@ def pair_distances(
     count = 0
     n_parts = part_start.shape[0]
     for i in range(kind.shape[0]):
-        rot = geom_mat[i].reshape(3, 3)
-        centre = geom_pos[i] + rot @ offset[i]
+        g = geoms[i]
+        rot = geom_mat[g].reshape(3, 3)
+        centre = geom_pos[g] + rot @ offset[i]
         for j in range(n_parts):
             if not allowed[i, j]:
                 continue
@@ -373,6 +376,42 @@ def pair_distances(
 
 
 @numba.njit(cache=True)
+def _column(
+    p: FloatArray,
+    dof: int,
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
+    col: FloatArray,
+) -> None:
+    """Column ``dof`` of the translational Jacobian of the world point ``p``."""
+    kind = dof_kind[dof]
+    joint = dof_joint[dof]
+    k = dof_axis[dof]
+    if kind == 2:  # slide
+        col[:] = xaxis[joint]
+        return
+    if kind == 0 and k < 3:  # free joint, translation: world axes
+        col[:] = 0.0
+        col[k] = 1.0
+        return
+    if kind == 3:  # hinge
+        axis = xaxis[joint]
+    else:  # ball, or a free joint's rotation: the body frame's axes
+        m = xmat[joint_body[joint]]
+        kk = k if kind == 1 else k - 3
+        axis = np.array((m[kk], m[3 + kk], m[6 + kk]))
+    r = p - xanchor[joint]
+    col[0] = axis[1] * r[2] - axis[2] * r[1]
+    col[1] = axis[2] * r[0] - axis[0] * r[2]
+    col[2] = axis[0] * r[1] - axis[1] * r[0]
+
+
+@numba.njit(cache=True)
 def point_jacobians(
     points: FloatArray,
     bodies: IntArray,
@@ -401,34 +440,78 @@ def point_jacobians(
         xmat: ``data.xmat``, (nbody, 9).
         out: Written, (k, 3, nv).
     """
-    nv = dof_kind.shape[0]
+    col = np.empty(3)
     for i in range(points.shape[0]):
-        p = points[i]
-        for dof in range(nv):
-            col = out[i, :, dof]
-            if not chain[bodies[i], dof]:
-                col[:] = 0.0
-                continue
-            kind = dof_kind[dof]
-            joint = dof_joint[dof]
-            k = dof_axis[dof]
-            if kind == 2:  # slide
-                col[:] = xaxis[joint]
-                continue
-            if kind == 0 and k < 3:  # free joint, translation: world axes
-                col[:] = 0.0
-                col[k] = 1.0
-                continue
-            if kind == 3:  # hinge
-                axis = xaxis[joint]
-            else:  # ball, or a free joint's rotation: the body frame's axes
-                m = xmat[joint_body[joint]]
-                kk = k if kind == 1 else k - 3
-                axis = np.array((m[kk], m[3 + kk], m[6 + kk]))
-            r = p - xanchor[joint]
-            col[0] = axis[1] * r[2] - axis[2] * r[1]
-            col[1] = axis[2] * r[0] - axis[0] * r[2]
-            col[2] = axis[0] * r[1] - axis[1] * r[0]
+        for dof in range(dof_kind.shape[0]):
+            if chain[bodies[i], dof]:
+                _column(
+                    points[i],
+                    dof,
+                    dof_kind,
+                    dof_joint,
+                    dof_axis,
+                    joint_body,
+                    xanchor,
+                    xaxis,
+                    xmat,
+                    col,
+                )
+                out[i, :, dof] = col
+            else:
+                out[i, :, dof] = 0.0
+
+
+@numba.njit(cache=True)
+def distance_gradients(
+    points: FloatArray,
+    normals: FloatArray,
+    bodies: IntArray,
+    chain: npt.NDArray[np.bool_],
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
+    out: FloatArray,
+) -> None:
+    r"""Gradients :math:`\partial d / \partial q = -n^\top J_{p_r}` of pair distances, (k, nv).
+
+    Args:
+        points: Robot witness points [m], (k, 3).
+        normals: Unit normals from the robot towards the other body, (k, 3).
+        bodies: Robot body of each point, (k,).
+        chain: See :func:`point_jacobians`.
+        dof_kind: See :func:`point_jacobians`.
+        dof_joint: See :func:`point_jacobians`.
+        dof_axis: See :func:`point_jacobians`.
+        joint_body: See :func:`point_jacobians`.
+        xanchor: See :func:`point_jacobians`.
+        xaxis: See :func:`point_jacobians`.
+        xmat: See :func:`point_jacobians`.
+        out: Written, (k, nv).
+    """
+    col = np.empty(3)
+    for i in range(points.shape[0]):
+        n = normals[i]
+        for dof in range(dof_kind.shape[0]):
+            if chain[bodies[i], dof]:
+                _column(
+                    points[i],
+                    dof,
+                    dof_kind,
+                    dof_joint,
+                    dof_axis,
+                    joint_body,
+                    xanchor,
+                    xaxis,
+                    xmat,
+                    col,
+                )
+                out[i, dof] = -(n[0] * col[0] + n[1] * col[1] + n[2] * col[2])
+            else:
+                out[i, dof] = 0.0
 
 
 class JointChains(NamedTuple):
@@ -466,6 +549,7 @@ __all__ = [
     "CAPSULE",
     "JointChains",
     "RobotShapes",
+    "distance_gradients",
     "pair_distances",
     "point_jacobians",
 ]

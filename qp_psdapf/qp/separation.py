@@ -33,12 +33,28 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
 from ..exceptions import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
+
+
+@numba.njit(cache=True)
+def evasion_room(speed: float, acceleration: float, share: float, cap: float) -> float:
+    r"""The evasion term :math:`\min(v^2 / (2 \eta a_n), cap)`, 0 for :math:`v \le 0` [m].
+
+    The one home of the formula: :meth:`ProtectiveSeparation.evasion_term` and the
+    compiled separation rows both call it.
+    """
+    if speed <= 0.0:
+        return 0.0
+    room = share * acceleration
+    if room <= 0.0:
+        return cap
+    return min(speed * speed / (2.0 * room), cap)
 
 
 @dataclass(frozen=True)
@@ -143,12 +159,9 @@ class ProtectiveSeparation:
         Returns:
             At most :attr:`evasion_cap`; 0 for a receding body.
         """
-        if human_approach_speed <= 0.0:
-            return 0.0
-        room = self.evasion_share * acceleration
-        if room <= 0.0:
-            return self.evasion_cap
-        return min(human_approach_speed * human_approach_speed / (2.0 * room), self.evasion_cap)
+        return float(
+            evasion_room(human_approach_speed, acceleration, self.evasion_share, self.evasion_cap)
+        )
 
     def static_part(self, human_approach_speed: float) -> float:
         r"""The part of :math:`S_p` that does not depend on the robot's speed [m].

@@ -61,12 +61,13 @@ def _distances(model, data, names):
         np.zeros(r, np.intp),
     )
     count = pair_distances(
+        shapes.geoms,
         shapes.kind,
         shapes.size,
         shapes.offset,
         shapes.rbound,
-        data.geom_xpos[geoms],
-        data.geom_xmat[geoms],
+        data.geom_xpos,
+        data.geom_xmat,
         start[None],
         end[None],
         np.array([radius]),
@@ -148,12 +149,13 @@ def test_a_pair_beyond_its_reach_is_skipped():
         np.zeros(r, np.intp),
     )
     args = (
+        shapes.geoms,
         shapes.kind,
         shapes.size,
         shapes.offset,
         shapes.rbound,
-        data.geom_xpos[geoms],
-        data.geom_xmat[geoms],
+        data.geom_xpos,
+        data.geom_xmat,
         start[None],
         end[None],
         np.array([radius]),
@@ -206,12 +208,13 @@ def test_the_distance_gradient_matches_finite_differences_on_tiago(table_model):
             np.zeros(r, np.intp),
         )
         n = pair_distances(
+            shapes.geoms,
             shapes.kind,
             shapes.size,
             shapes.offset,
             shapes.rbound,
-            data.geom_xpos[geoms],
-            data.geom_xmat[geoms],
+            data.geom_xpos,
+            data.geom_xmat,
             hand[None],
             hand[None] + (0.1, 0, 0),
             np.array([0.045]),

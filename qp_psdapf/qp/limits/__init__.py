@@ -36,6 +36,7 @@ from .geoms import (
     robot_collision_geoms,
 )
 from .hand_separation import HandSeparationLimit, SeparationRow
+from .human_separation import HumanSeparationLimit, HumanSeparationRow
 from .scaled_velocity import ScaledVelocityLimit
 
 __all__ = [
@@ -49,6 +50,8 @@ __all__ = [
     "PREDICTED_HAND_GEOM",
     "EndEffectorMotionLimit",
     "HandSeparationLimit",
+    "HumanSeparationLimit",
+    "HumanSeparationRow",
     "ScaledVelocityLimit",
     "SeparationRow",
     "arm_geoms",

@@ -1,0 +1,189 @@
+r"""The people in the workspace as one value: body parts, each a capsule or a sphere.
+
+A body part is a capsule with core segment :math:`[a, b]` and radius :math:`r` (a
+sphere when :math:`a = b`), moving at :math:`v` and known to within :math:`u` beyond
+the separation's usual uncertainty. Parts are grouped by person, and each says what
+it is:
+
+* ``"measured"``: where a tracked part is now (a hand, a forearm, a head); its
+  velocity is fed forward into the rows.
+* ``"predicted"``: where a part is expected to be (the paper's :math:`P_{pre}`); it is
+  kept from as if still, and its rows may yield.
+* ``"path"``: the way a moving part will sweep over the next instants; kept from by
+  the arm proper only (the torso and the head cannot get out of a hand's way).
+
+:class:`HumanBodies` is what the separation limit is handed each tick (a value: no
+mocap body, no geom size). ``HumanBodies.hand(position)`` is the one-hand shorthand.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from ..exceptions import ConfigError
+
+FloatArray = npt.NDArray[np.float64]
+
+#: What a body part stands for (see the module docstring).
+PART_KINDS = ("measured", "predicted", "path")
+MEASURED, PREDICTED, PATH = range(3)
+
+#: Radius of a hand seen as a sphere [m] (a fist, 9 cm across).
+HAND_RADIUS = 0.045
+
+_ZERO3 = np.zeros(3)
+
+
+def _point(name: str, value: npt.ArrayLike) -> FloatArray:
+    array = np.asarray(value, dtype=float).reshape(-1)
+    if array.shape != (3,) or not np.all(np.isfinite(array)):
+        raise ConfigError(f"{name} must be 3 finite numbers, got {value!r}")
+    return array
+
+
+class BodyPart(NamedTuple):
+    """One part of a person: a capsule from ``start`` to ``end`` (a sphere if equal).
+
+    Attributes:
+        start: One end of the core segment [m], shape (3,).
+        end: The other end [m], shape (3,).
+        radius: Radius about the segment [m].
+        velocity: World velocity [m/s], shape (3,).
+        uncertainty: How far the part may be beyond where it is drawn, on top of the
+            separation's own :math:`Z_d` [m] (a lost track's reachable set).
+        kind: One of :data:`PART_KINDS`.
+        person: Which person it belongs to.
+        name: What it is, for the rows' names (``"hand"``, ``"forearm"``, ...).
+    """
+
+    start: FloatArray
+    end: FloatArray
+    radius: float
+    velocity: FloatArray = _ZERO3
+    uncertainty: float = 0.0
+    kind: str = "measured"
+    person: int = 0
+    name: str = "hand"
+
+    @classmethod
+    def sphere(
+        cls,
+        centre: npt.ArrayLike,
+        radius: float,
+        velocity: npt.ArrayLike | None = None,
+        **fields: object,
+    ) -> BodyPart:
+        """A spherical part (a hand, a head), checked."""
+        c = _point("centre", centre)
+        return cls.capsule(c, c, radius, velocity, **fields)
+
+    @classmethod
+    def capsule(
+        cls,
+        start: npt.ArrayLike,
+        end: npt.ArrayLike,
+        radius: float,
+        velocity: npt.ArrayLike | None = None,
+        **fields: object,
+    ) -> BodyPart:
+        """A capsule part (a forearm), checked.
+
+        Raises:
+            ConfigError: Non-finite points or velocity, a radius or an uncertainty
+                below zero, an unknown kind.
+        """
+        radius = float(radius)
+        if not (math.isfinite(radius) and radius >= 0.0):
+            raise ConfigError(f"body part radius must be >= 0, got {radius!r}")
+        v = _ZERO3 if velocity is None else _point("velocity", velocity)
+        part = cls(_point("start", start), _point("end", end), radius, v, **fields)  # type: ignore[arg-type]
+        if not (math.isfinite(part.uncertainty) and part.uncertainty >= 0.0):
+            raise ConfigError(f"body part uncertainty must be >= 0, got {part.uncertainty!r}")
+        if part.kind not in PART_KINDS:
+            raise ConfigError(f"body part kind must be one of {PART_KINDS}, got {part.kind!r}")
+        return part
+
+
+class PartArrays(NamedTuple):
+    """:class:`HumanBodies` as arrays, one row per part (what the kernels read)."""
+
+    start: FloatArray
+    end: FloatArray
+    radius: FloatArray
+    velocity: FloatArray
+    uncertainty: FloatArray
+    kind: npt.NDArray[np.intp]
+    person: npt.NDArray[np.intp]
+
+
+class HumanBodies(NamedTuple):
+    """Everybody's body parts at one instant: the value the separation limit is handed.
+
+    Attributes:
+        parts: The parts, any number, any people.
+        extra_delay: How much later than usual the perception behind them runs [s]:
+            the separation's reaction time grows by it, and every part may be faster
+            than seen by the speed it could gain meanwhile.
+    """
+
+    parts: tuple[BodyPart, ...] = ()
+    extra_delay: float = 0.0
+
+    @classmethod
+    def hand(
+        cls,
+        position: npt.ArrayLike,
+        velocity: npt.ArrayLike | None = None,
+        radius: float = HAND_RADIUS,
+        uncertainty: float = 0.0,
+    ) -> HumanBodies:
+        """One hand, a sphere: the shorthand for the common case."""
+        return cls((BodyPart.sphere(position, radius, velocity, uncertainty=uncertainty),))
+
+    @classmethod
+    def of(cls, parts: Sequence[BodyPart], extra_delay: float = 0.0) -> HumanBodies:
+        """From any sequence of parts, checked."""
+        delay = float(extra_delay)
+        if not (math.isfinite(delay) and delay >= 0.0):
+            raise ConfigError(f"extra_delay must be >= 0 s, got {extra_delay!r}")
+        return cls(tuple(parts), delay)
+
+    @property
+    def people(self) -> int:
+        """How many people the parts belong to."""
+        return len({p.person for p in self.parts})
+
+    def arrays(self) -> PartArrays:
+        """The parts stacked into arrays."""
+        parts = self.parts
+        if not parts:
+            empty3 = np.zeros((0, 3))
+            empty = np.zeros(0)
+            index = np.zeros(0, dtype=np.intp)
+            return PartArrays(empty3, empty3, empty, empty3, empty, index, index)
+        return PartArrays(
+            np.array([p.start for p in parts], dtype=float),
+            np.array([p.end for p in parts], dtype=float),
+            np.array([p.radius for p in parts], dtype=float),
+            np.array([p.velocity for p in parts], dtype=float),
+            np.array([p.uncertainty for p in parts], dtype=float),
+            np.array([PART_KINDS.index(p.kind) for p in parts], dtype=np.intp),
+            np.array([p.person for p in parts], dtype=np.intp),
+        )
+
+
+__all__ = [
+    "HAND_RADIUS",
+    "MEASURED",
+    "PART_KINDS",
+    "PATH",
+    "PREDICTED",
+    "BodyPart",
+    "HumanBodies",
+    "PartArrays",
+]

@@ -1,0 +1,460 @@
+r"""Keep every robot geom at the protective distance from every part of every person.
+
+The person reaches the limit as a value (:class:`~qp_psdapf.human.bodies.HumanBodies`,
+through :meth:`HumanSeparationLimit.update`), so it works in stock mink::
+
+    limit = HumanSeparationLimit(model)
+    limit.update(HumanBodies.hand(hand_position, hand_velocity))
+    dq = mink.solve_ik(configuration, tasks, dt, "daqp", limits=[..., limit]) * dt
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import mink
+import mujoco
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from ...arm_limits import ArmLimits
+from ...exceptions import ConfigError
+from ...human.bodies import PART_KINDS, PREDICTED, HumanBodies, PartArrays
+from ..geometry import JointChains, RobotShapes, distance_gradients, pair_distances
+from ..separation import ProtectiveSeparation, evasion_room
+from .base import NO_BOUND
+from .geoms import arm_geoms, geom_ids, robot_collision_geoms
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Largest uncertainty radius a part's rows take [m]: beyond it every pair is in reach
+#: anyway, and the detection distance stays finite.
+MAX_UNCERTAINTY = 1.5
+
+
+class HumanSeparationRow(NamedTuple):
+    """One active row of :class:`HumanSeparationLimit`, for reporting and tests.
+
+    Attributes:
+        robot_geom: Robot geom id.
+        part: Index of the body part in the :class:`HumanBodies` value.
+        kind: The part's kind (``"measured"``, ``"predicted"`` or ``"path"``).
+        distance: Surface distance [m] (negative: penetration).
+        bound: The protective distance the row keeps, without the robot-speed share [m].
+        robot_point: Witness point on the robot [m].
+        human_point: Witness point on the part [m].
+        normal: Unit vector from the robot point towards the part.
+    """
+
+    robot_geom: int
+    part: int
+    kind: str
+    distance: float
+    bound: float
+    robot_point: FloatArray
+    human_point: FloatArray
+    normal: FloatArray
+
+
+@numba.njit(cache=True)
+def separation_rows(
+    distance: FloatArray,
+    normal: FloatArray,
+    part: npt.NDArray[np.intp],
+    gradient: FloatArray,
+    velocity: FloatArray,
+    kind: npt.NDArray[np.intp],
+    uncertainty: FloatArray,
+    acceleration: FloatArray,
+    params: FloatArray,
+    G: FloatArray,
+    h: FloatArray,
+    bound: FloatArray,
+) -> None:
+    r"""The rows of :class:`HumanSeparationLimit` for the chosen pairs (its docstring).
+
+    Args:
+        distance: Surface distance of each chosen pair [m], (k,).
+        normal: Unit normal from the robot towards the part, (k, 3).
+        part: Part of each pair, (k,).
+        gradient: :math:`\partial d / \partial q` of each pair, (k, nv).
+        velocity: Velocity of each part [m/s], (P, 3).
+        kind: Kind of each part (index in ``PART_KINDS``), (P,).
+        uncertainty: Uncertainty of each part [m], (P,).
+        acceleration: Acceleration limit of each degree of freedom [rad/s², m/s²], (nv,).
+        params: ``(T_r + T_s, C + Z_d + Z_r, floor, min human speed, unseen speed,
+            evasion share, evasion cap, gain, gain (T_r + T_s/2)/dt, dt)``.
+        G: Written, (k, nv).
+        h: Written, (k,).
+        bound: Written: the protective distance of each row [m], (k,).
+    """
+    k_human, constant, floor, speed_floor = params[0], params[1], params[2], params[3]
+    unseen, share, cap, gain = params[4], params[5], params[6], params[7]
+    robot_coefficient, dt = params[8], params[9]
+    nv = gradient.shape[1]
+    for row in range(distance.shape[0]):
+        j = part[row]
+        n = normal[row]
+        closing = 0.0  # > 0: moving away; a predicted part is where it will be: still
+        if kind[j] != PREDICTED:
+            v = velocity[j]
+            closing = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
+        approach = max(-closing, speed_floor) + unseen
+        reach = 0.0  # the acceleration the witness point can reach along the normal
+        for dof in range(nv):
+            reach += abs(gradient[row, dof]) * acceleration[dof]
+        b = k_human * approach + constant + evasion_room(approach, reach, share, cap)
+        b = max(b, floor) + uncertainty[j]
+        bound[row] = b
+        h_row = gain * (distance[row] - b) + closing * dt
+        h[row] = h_row
+        # Only the robot's closing speed enlarges the bound.
+        coefficient = -1.0 - robot_coefficient if h_row >= 0.0 else -1.0
+        for dof in range(nv):
+            G[row, dof] = coefficient * gradient[row, dof]
+
+
+class HumanSeparationLimit(mink.Limit):
+    r"""A velocity damper keeping every robot geom away from every body part.
+
+    For a pair at distance :math:`d`, with unit normal :math:`n` from the robot witness
+    point :math:`p_r` towards the part and the part moving at :math:`v_h`, the distance
+    after the tick, linearised, is
+    :math:`d^+ \approx d - n^\top J_{p_r} \Delta q + n^\top v_h \Delta t`. The row lets
+    the gap to the protective distance :math:`S_p` close by at most a fraction
+    :math:`\xi` per tick, with the ISO/TS 15066 bound
+    :math:`S_p = S_{static} + c_r\, \max(n^\top J_{p_r} \Delta q, 0) / \Delta t` (only
+    the robot's *closing* speed counts: an arm backing away must not shrink its own
+    bound):
+
+    .. math::
+
+        \left(1 + \frac{\xi c_r}{\Delta t}\right) n^\top J_{p_r} \Delta q
+            \le \xi\,(d - S_{static}) + n^\top v_h \Delta t
+        \quad (h \ge 0; \text{coefficient } 1 \text{ when } h < 0),
+
+    where :math:`S_{static} = \max(v (T_r + T_s) + C + Z_d + Z_r + v^2/(2\eta a_n),\
+    d_{min} + Z_d + Z_r) + u`: :math:`v` the part's approach speed (plus the speed it
+    may have gained unseen, :math:`a_{h,max}` times the perception's extra delay),
+    :math:`v^2/(2\eta a_n)` the room the arm needs to reach that speed along :math:`n`
+    at the acceleration :math:`a_n = \sum_j |\partial d/\partial q_j|\, \ddot q_{max,j}`
+    its joints allow (:meth:`~ProtectiveSeparation.evasion_term`), and :math:`u` the
+    part's uncertainty (a lost track's reachable set).
+
+    Predicted parts are kept from as if still (:math:`v_h = 0`); path parts (where a
+    moving part sweeps next) by the arm proper only. Of the pairs within the detection
+    distance (:meth:`detection_distance`, plus each part's uncertainty), the
+    ``max_rows`` closest (distance less uncertainty) make rows.
+
+    In a hard QP (stock ``mink.solve_ik``) a row the robot cannot keep, such as a part
+    coming at the torso faster than the lift moves, makes the problem infeasible and
+    mink raises ``NoSolutionFound``: guard the geoms that can give way
+    (``robot_geoms=arm_geoms(model, robot_collision_geoms(model))``), or solve with
+    :class:`~qp_psdapf.qp.solver.PsdapfQP`, whose elastic problem lets such rows yield
+    while the arm stands still or leaves.
+
+    Args:
+        model: The robot's MuJoCo model (the person need not be in it).
+        robot_geoms: Robot geoms kept away (default: the TIAGo collision geoms that
+            move with the torso, or every colliding geom of a moving body).
+        path_geoms: The robot geoms a path part is kept from (default: the arm's, or
+            every robot geom).
+        separation: ISO/TS 15066 parameters (its :attr:`~ProtectiveSeparation.d_min` is
+            the floor).
+        gain: Damper gain :math:`\xi \in (0, 1]` [-]; 0.4, the controller's.
+        max_rows: Rows kept each tick (the closest pairs).
+        max_robot_speed: Largest robot point speed [m/s], for the detection distance.
+        speed_margin: Added to the fastest part's speed for the detection distance
+            [m/s]; 0.5 m/s covers a hand accelerating at 20 m/s² for 25 ms.
+        acceleration: Acceleration limit per degree of freedom, for the evasion term
+            [rad/s², m/s²] (default: the URDF's for TIAGo's controlled joints
+            (:class:`~qp_psdapf.arm_limits.ArmLimits`), none for other models).
+        human_acceleration: :math:`a_{h,max}`, for the speed a part may gain during
+            the perception's extra delay [m/s²]; 10.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        robot_geoms: Sequence[int | str] | None = None,
+        path_geoms: Sequence[int | str] | None = None,
+        separation: ProtectiveSeparation | None = None,
+        gain: float = 0.4,
+        max_rows: int = 8,
+        max_robot_speed: float = 1.0,
+        speed_margin: float = 0.5,
+        acceleration: npt.ArrayLike | None = None,
+        human_acceleration: float = 10.0,
+    ) -> None:
+        if not 0.0 < gain <= 1.0:
+            raise ConfigError(f"HumanSeparationLimit gain must be in (0, 1], got {gain!r}")
+        if max_rows < 1:
+            raise ConfigError("HumanSeparationLimit max_rows must be >= 1")
+        if not (max_robot_speed > 0.0 and speed_margin >= 0.0 and human_acceleration >= 0.0):
+            raise ConfigError(
+                "HumanSeparationLimit needs max_robot_speed > 0, speed_margin >= 0 "
+                "and human_acceleration >= 0"
+            )
+        self.model = model
+        self.separation = separation or ProtectiveSeparation()
+        self.gain = float(gain)
+        self.max_rows = int(max_rows)
+        self.max_robot_speed = float(max_robot_speed)
+        self.speed_margin = float(speed_margin)
+        self.human_acceleration = float(human_acceleration)
+
+        robot = geom_ids(model, robot_geoms) if robot_geoms is not None else _default_robot(model)
+        if not robot:
+            raise ConfigError("HumanSeparationLimit needs robot geoms")
+        self.shapes = RobotShapes.from_model(model, robot)
+        path = (
+            geom_ids(model, path_geoms) if path_geoms is not None else arm_geoms(model, robot)
+        ) or robot
+        self._path_shape = np.isin(self.shapes.geoms, path)
+        self.chains = JointChains.from_model(model)
+        if acceleration is None:
+            accel = np.zeros(model.nv)
+            try:
+                limits = ArmLimits.from_model(model)
+                accel[limits.dofs] = limits.acceleration
+            except ConfigError:
+                pass
+        else:
+            accel = np.asarray(acceleration, dtype=float)
+            if accel.shape != (model.nv,) or not np.all(accel >= 0.0):
+                raise ConfigError(f"acceleration limits must be {model.nv} numbers >= 0")
+        self.acceleration = accel
+        self._geom_names = [
+            mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or f"geom{g}"
+            for g in self.shapes.geoms
+        ]
+
+        nv = model.nv
+        self.G = np.zeros((self.max_rows, nv))
+        self.h = np.full(self.max_rows, NO_BOUND)
+        self.bound = np.zeros(self.max_rows)
+        self.n_active = 0
+        self.bodies = HumanBodies()
+        self._parts: PartArrays = self.bodies.arrays()
+        self._names: tuple[str, ...] = ()
+        self._allowed = np.zeros((len(robot), 0), dtype=bool)
+        self._reserve(0)
+        self._chosen = np.zeros(0, dtype=np.intp)
+        self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
+
+    # -- the person ----------------------------------------------------------------
+
+    def update(self, bodies: HumanBodies) -> None:
+        """Take the people's body parts for the next rows."""
+        self.bodies = bodies
+        parts = bodies.arrays()
+        self._parts = parts
+        count = len(bodies.parts)
+        one_person = bodies.people <= 1
+        self._names = tuple(
+            p.name if one_person else f"person{p.person}.{p.name}" for p in bodies.parts
+        )
+        allowed = np.ones((len(self.shapes.geoms), count), dtype=bool)
+        path = parts.kind == PART_KINDS.index("path")
+        if path.any():
+            allowed[:, path] = self._path_shape[:, None]
+        self._allowed = allowed
+        self._reserve(count)
+
+    def _reserve(self, parts: int) -> None:
+        size = max(len(self.shapes.geoms) * parts, 1)
+        if getattr(self, "_distance", np.zeros(0)).shape[0] >= size:
+            return
+        self._distance = np.zeros(size)
+        self._point = np.zeros((size, 3))
+        self._normal = np.zeros((size, 3))
+        self._shape = np.zeros(size, dtype=np.intp)
+        self._part = np.zeros(size, dtype=np.intp)
+
+    # -- rows ----------------------------------------------------------------------
+
+    def detection_distance(self, human_speed: float, dt: float) -> float:
+        r"""Distance beyond which a pair cannot bind within a tick [m].
+
+        A row can only bind when the robot may close its gap by more than the row
+        allows: :math:`d < S_{static}(v) + \eta_{cap} + ((1 + \xi c_r/\Delta t) v_r
+        \Delta t + v \Delta t)/\xi` for the fastest part :math:`v` (plus the margin)
+        and the largest robot point speed :math:`v_r`; never less than what a part
+        at the separation's largest speed needs to reach its bound in one tick.
+        """
+        sep = self._effective_separation()
+        v = human_speed + self.speed_margin
+        robot_step = (
+            (1.0 + self.gain * sep.robot_speed_coefficient / dt) * self.max_robot_speed * dt
+        )
+        binding = sep.static_part(v) + sep.evasion_cap + (robot_step + v * dt) / self.gain
+        v_max = sep.max_human_speed
+        literal = sep.static_part(v_max) + sep.evasion_cap + (v_max + self.max_robot_speed) * dt
+        return max(binding, literal if human_speed >= v_max else 0.0, sep.floor)
+
+    def _effective_separation(self) -> ProtectiveSeparation:
+        """The separation with the reaction time lengthened by the perception's extra delay."""
+        delay = self.bodies.extra_delay
+        if delay <= 0.0:
+            return self.separation
+        cached_delay, cached = self._delayed
+        if cached_delay != delay or cached is None:
+            cached = dataclasses.replace(
+                self.separation, reaction_time=self.separation.reaction_time + delay
+            )
+            self._delayed = (delay, cached)
+        return cached
+
+    def compute_rows(self, configuration: mink.Configuration, dt: float) -> int:
+        """Fill :attr:`G` and :attr:`h` (rows past :attr:`n_active`: 0 and ``NO_BOUND``).
+
+        ``configuration`` must have its kinematics up to date (mink's
+        ``Configuration.update`` does it).
+
+        Returns:
+            The number of active rows.
+        """
+        parts = self._parts
+        count_parts = parts.radius.shape[0]
+        G, h = self.G, self.h
+        if count_parts == 0:
+            self._clear(0)
+            return 0
+        data = configuration.data
+        speeds = np.sqrt(np.einsum("ij,ij->i", parts.velocity, parts.velocity))
+        uncertainty = np.minimum(parts.uncertainty, MAX_UNCERTAINTY)
+        reach = self.detection_distance(float(speeds.max()) + 0.05, dt) + uncertainty
+        shapes = self.shapes
+        found = pair_distances(
+            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
+            data.geom_xpos, data.geom_xmat,
+            parts.start, parts.end, parts.radius, self._allowed, reach,
+            self._distance, self._point, self._normal, self._shape, self._part,
+        )  # fmt: skip
+        if found == 0:
+            self._clear(0)
+            return 0
+        key = self._distance[:found] - uncertainty[self._part[:found]]
+        chosen = np.argsort(key, kind="stable")[: self.max_rows]
+        k = len(chosen)
+        gradient = np.empty((k, self.model.nv))
+        chains = self.chains
+        distance_gradients(
+            self._point[chosen], self._normal[chosen], shapes.bodies[self._shape[chosen]],
+            chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis, chains.joint_body,
+            data.xanchor, data.xaxis, data.xmat, gradient,
+        )  # fmt: skip
+        sep = self._effective_separation()
+        params = np.array(
+            (
+                sep.reaction_time + sep.stopping_time,
+                sep.intrusion + sep.human_uncertainty + sep.robot_uncertainty,
+                sep.floor,
+                max(sep.min_human_speed, 0.0),
+                self.human_acceleration * self.bodies.extra_delay,
+                sep.evasion_share,
+                sep.evasion_cap,
+                self.gain,
+                self.gain * sep.robot_speed_coefficient / dt,
+                dt,
+            )
+        )
+        separation_rows(
+            self._distance[chosen], self._normal[chosen], self._part[chosen], gradient,
+            parts.velocity, parts.kind, uncertainty, self.acceleration, params,
+            G[:k], h[:k], self.bound[:k],
+        )  # fmt: skip
+        self._chosen = chosen
+        self._clear(k)
+        return k
+
+    def _clear(self, k: int) -> None:
+        self.G[k:] = 0.0
+        self.h[k:] = NO_BOUND
+        self.n_active = k
+        if k == 0:
+            self._chosen = np.zeros(0, dtype=np.intp)
+
+    def compute_qp_inequalities(
+        self, configuration: mink.Configuration, dt: float
+    ) -> mink.Constraint:
+        """The active rows as a mink constraint (inactive when there are none)."""
+        count = self.compute_rows(configuration, dt)
+        if not count:
+            return mink.Constraint()
+        return mink.Constraint(G=self.G[:count].copy(), h=self.h[:count].copy())
+
+    # -- what the rows are ---------------------------------------------------------
+
+    @property
+    def row_kind(self) -> list[str]:
+        """The part kind of each active row."""
+        kinds = self._parts.kind
+        return [PART_KINDS[kinds[j]] for j in self._part[self._chosen].tolist()]
+
+    @property
+    def row_names(self) -> list[str]:
+        """``"separation:<robot geom>/<part>"`` for each active row."""
+        shapes = self._shape[self._chosen].tolist()
+        parts = self._part[self._chosen].tolist()
+        return [
+            f"separation:{self._geom_names[s]}/{self._names[j]}"
+            for s, j in zip(shapes, parts, strict=True)
+        ]
+
+    def min_measured_distance(self) -> float:
+        """Smallest distance among the active rows of measured parts [m] (``inf``: none)."""
+        measured = PART_KINDS.index("measured")
+        best = math.inf
+        for i, j in zip(self._chosen.tolist(), self._part[self._chosen].tolist(), strict=True):
+            if self._parts.kind[j] == measured:
+                best = min(best, float(self._distance[i]))
+        return best
+
+    @property
+    def rows(self) -> list[HumanSeparationRow]:
+        """The active rows of the last :meth:`compute_rows`, one record each."""
+        records = []
+        for row, i in enumerate(self._chosen.tolist()):
+            j = int(self._part[i])
+            n = self._normal[i].copy()
+            p = self._point[i].copy()
+            d = float(self._distance[i])
+            records.append(
+                HumanSeparationRow(
+                    int(self.shapes.geoms[self._shape[i]]),
+                    j,
+                    PART_KINDS[self._parts.kind[j]],
+                    d,
+                    float(self.bound[row]),
+                    p,
+                    p + n * d,
+                    n,
+                )
+            )
+        return records
+
+
+def _default_robot(model: mujoco.MjModel) -> list[int]:
+    """TIAGo's collision geoms, or every colliding geom of a body some joint moves."""
+    try:
+        return robot_collision_geoms(model)
+    except ConfigError:
+        pass
+    moving = [int(model.body_dofnum[b]) > 0 for b in range(model.nbody)]
+    for b in range(1, model.nbody):
+        moving[b] = moving[b] or moving[int(model.body_parentid[b])]
+    return [
+        g
+        for g in range(model.ngeom)
+        if moving[int(model.geom_bodyid[g])]
+        and (model.geom_contype[g] or model.geom_conaffinity[g])
+        and int(model.geom_type[g]) != int(mujoco.mjtGeom.mjGEOM_PLANE)
+    ]
+
+
+__all__ = ["MAX_UNCERTAINTY", "HumanSeparationLimit", "HumanSeparationRow", "separation_rows"]

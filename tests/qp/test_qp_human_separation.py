@@ -1,0 +1,234 @@
+"""HumanSeparationLimit: the person as a value, the rows, and the limit in stock mink."""
+
+from __future__ import annotations
+
+import mink
+import mujoco
+import numpy as np
+import pytest
+from _qp_helpers import gripper, place_hand
+
+from qp_psdapf import ConfigError
+from qp_psdapf.human.bodies import BodyPart, HumanBodies
+from qp_psdapf.qp.limits import (
+    HandSeparationLimit,
+    HumanSeparationLimit,
+    arm_geoms,
+    human_geoms,
+    robot_collision_geoms,
+)
+
+DT = 0.01
+
+
+def _parts_of_scene(model, data, geoms):
+    """The scene's own person geoms as body parts (spheres and capsules)."""
+    parts = []
+    for g in geoms:
+        centre = data.geom_xpos[g]
+        radius = float(model.geom_size[g, 0])
+        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            axis = data.geom_xmat[g].reshape(3, 3)[:, 2] * model.geom_size[g, 1]
+            parts.append(
+                BodyPart.capsule(centre - axis, centre + axis, radius, name=model.geom(g).name)
+            )
+        else:
+            parts.append(BodyPart.sphere(centre, radius, name=model.geom(g).name))
+    return parts
+
+
+def _configuration(scene, q, hand):
+    configuration = mink.Configuration(scene)
+    place_hand(configuration, hand, q)
+    return configuration
+
+
+def test_rows_equal_the_mocap_limit_on_the_same_person(scene, ready):
+    """The value-fed limit and the mocap-fed one make the same row for every pair (exact
+    shapes only; MuJoCo may give a box pair two contacts, of which the closer counts)."""
+    exact = [
+        g
+        for g in robot_collision_geoms(scene)
+        if scene.geom_type[g] != mujoco.mjtGeom.mjGEOM_CYLINDER
+    ]
+    people = human_geoms(scene)
+    old = HandSeparationLimit(
+        scene, robot_geoms=exact, human=people, predicted_hand=None, gain=0.4, max_rows=60
+    )
+    new = HumanSeparationLimit(scene, robot_geoms=exact, gain=0.4, max_rows=60)
+    rng = np.random.default_rng(0)
+    x0 = gripper(scene, ready)
+    hand_body = scene.body("human_hand").id
+    compared = 0
+    for _ in range(20):
+        hand = x0 + rng.normal(0.0, 0.12, 3)
+        velocity = rng.normal(0.0, 0.6, 3)
+        configuration = _configuration(scene, ready, hand)
+        old.set_body_velocity({"human_hand": velocity})
+        old.compute_rows(configuration, DT)
+        parts = [
+            p._replace(velocity=velocity) if scene.geom_bodyid[g] == hand_body else p
+            for p, g in zip(_parts_of_scene(scene, configuration.data, people), people, strict=True)
+        ]
+        new.update(HumanBodies.of(parts))
+        new.compute_rows(configuration, DT)
+        old_pairs: dict[tuple[int, int], int] = {}
+        for i, r in enumerate(old.rows):
+            key = (r.robot_geom, r.human_geom)
+            if key not in old_pairs or r.distance < old.rows[old_pairs[key]].distance:
+                old_pairs[key] = i
+        new_pairs = {(r.robot_geom, people[r.part]): i for i, r in enumerate(new.rows)}
+        assert set(new_pairs) <= set(old_pairs)
+        for key, i_new in new_pairs.items():
+            i_old = old_pairs[key]
+            assert new.rows[i_new].distance == pytest.approx(old.rows[i_old].distance, abs=1e-6)
+            assert new.h[i_new] == pytest.approx(old.h[i_old], abs=1e-6)
+            assert np.allclose(new.G[i_new], old.G[i_old], atol=1e-6)
+            compared += 1
+        for key in set(old_pairs) - set(new_pairs):  # beyond the new detection distance
+            assert old.h[old_pairs[key]] > 0.05
+    assert compared > 20
+
+
+def test_a_row_is_kept_still_violated_moving_in_and_satisfied_moving_out(scene, ready):
+    x0 = gripper(scene, ready)
+    limit = HumanSeparationLimit(scene)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    for gap, inside in ((0.16, False), (0.04, True)):
+        limit.update(HumanBodies.hand(x0 + np.array([gap + 0.045, 0.0, 0.0])))
+        assert limit.compute_rows(configuration, DT) >= 1
+        G, h = limit.G[: limit.n_active], limit.h[: limit.n_active]
+        assert (h.min() < 0.0) == inside  # standing still keeps the rows only outside
+        jac = np.zeros((3, scene.nv))
+        mujoco.mj_jacSite(scene, configuration.data, jac, None, scene.site("gripper").id)
+        towards = np.linalg.lstsq(jac, np.array([0.02, 0.0, 0.0]), rcond=None)[0]
+        assert (G @ towards > h).any()  # moving the gripper 2 cm at the hand breaks a row
+        if not inside:
+            assert (G @ -towards <= h).all()  # moving away keeps them
+
+
+def test_a_far_person_makes_no_row_and_mink_sees_an_inactive_constraint(scene, ready):
+    limit = HumanSeparationLimit(scene)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    limit.update(HumanBodies.hand(gripper(scene, ready) + np.array([1.5, 0.0, 0.0])))
+    assert limit.compute_qp_inequalities(configuration, DT).inactive
+    limit.update(HumanBodies())
+    assert limit.compute_qp_inequalities(configuration, DT).inactive
+
+
+def test_an_approaching_part_has_a_tighter_row_and_a_predicted_one_is_still(scene, ready):
+    x0 = gripper(scene, ready)
+    limit = HumanSeparationLimit(scene)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    hand = x0 + np.array([0.25, 0.0, 0.0])
+    h = {}
+    for label, velocity, kind in (
+        ("still", None, "measured"),
+        ("coming", (-1.0, 0.0, 0.0), "measured"),
+        ("predicted", (-1.0, 0.0, 0.0), "predicted"),
+    ):
+        limit.update(HumanBodies.of([BodyPart.sphere(hand, 0.045, velocity, kind=kind)]))
+        limit.compute_rows(configuration, DT)
+        h[label] = limit.h[: limit.n_active].min()
+    assert h["coming"] < h["still"] - 0.01
+    assert h["predicted"] == pytest.approx(h["still"])
+
+
+def test_a_path_is_kept_from_by_the_arm_only_and_rows_are_named(scene, ready):
+    limit = HumanSeparationLimit(scene, max_rows=20)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    torso = scene.geom("torso_lift_link_collision")
+    centre = configuration.data.geom_xpos[torso.id]
+    path = BodyPart.capsule(
+        centre + np.array((0.3, -0.3, 0.0)),
+        centre + np.array((0.3, 0.3, 0.0)),
+        0.05,
+        kind="path",
+        name="path",
+    )
+    hand = BodyPart.sphere(centre + np.array((0.3, 0.0, 0.0)), 0.045, name="hand")
+    limit.update(HumanBodies.of([path, hand]))
+    limit.compute_rows(configuration, DT)
+    names = limit.row_names
+    assert "separation:torso_lift_link_collision/hand" in names
+    assert "separation:torso_lift_link_collision/path" not in names
+    assert limit.row_kind.count("path") >= 1
+
+
+def test_uncertainty_widens_the_bound_and_the_reach(scene, ready):
+    x0 = gripper(scene, ready)
+    limit = HumanSeparationLimit(scene)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    far = x0 + np.array([0.9, 0.0, 0.0])
+    limit.update(HumanBodies.hand(far))
+    assert limit.compute_rows(configuration, DT) == 0
+    limit.update(HumanBodies.hand(far, uncertainty=0.8))  # a lost track, 0.4 s at 2 m/s
+    assert limit.compute_rows(configuration, DT) >= 1
+    assert limit.h[: limit.n_active].min() < 0.0  # the arm must leave
+
+
+def test_bad_parts_are_refused():
+    with pytest.raises(ConfigError):
+        BodyPart.sphere((0.0, np.nan, 0.0), 0.05)
+    with pytest.raises(ConfigError):
+        BodyPart.sphere((0.0, 0.0, 0.0), -0.05)
+    with pytest.raises(ConfigError):
+        BodyPart.sphere((0.0, 0.0, 0.0), 0.05, kind="ghost")
+    with pytest.raises(ConfigError):
+        HumanBodies.of([], extra_delay=-1.0)
+
+
+def test_in_stock_mink_a_sphere_coming_at_the_arm_is_given_way_to(scene, ready):
+    """mink.solve_ik with mink's CollisionAvoidanceLimit lets a sphere moving at the arm
+    through d_min; the same solve with HumanSeparationLimit instead keeps it."""
+    x0 = gripper(scene, ready)
+    start = x0 + np.array([0.45, 0.0, 0.0])
+    robot = robot_collision_geoms(scene)
+    hand_geom = scene.geom("human_hand_geom").id
+    mocap = scene.body_mocapid[scene.body("human_hand").id]
+    d_min = 0.05
+
+    def hand_at(t):
+        return start + np.array([-0.5 * min(t, 0.8), 0.0, 0.0])
+
+    def episode(limit_of):
+        configuration = mink.Configuration(scene)
+        configuration.update(ready)
+        task = mink.FrameTask("gripper", "site", position_cost=1.0, orientation_cost=0.0)
+        task.set_target_from_configuration(configuration)
+        clearance = []
+        for k in range(150):
+            t = k * DT
+            configuration.data.mocap_pos[mocap] = hand_at(t)
+            configuration.update(configuration.q)
+            clearance.append(
+                min(
+                    mujoco.mj_geomDistance(
+                        scene, configuration.data, g, hand_geom, 10.0, np.zeros(6)
+                    )
+                    for g in robot
+                )
+            )
+            limits = [mink.ConfigurationLimit(scene), mink.VelocityLimit(scene), limit_of(t)]
+            velocity = mink.solve_ik(configuration, [task], DT, "daqp", limits=limits)
+            configuration.integrate_inplace(velocity, DT)
+        return min(clearance)
+
+    names = [scene.geom(g).name for g in robot]
+    stock_limit = mink.CollisionAvoidanceLimit(
+        scene,
+        [(names, ["human_hand_geom"])],
+        minimum_distance_from_collisions=d_min,
+        collision_detection_distance=0.3,
+    )
+    assert episode(lambda t: stock_limit) < d_min
+
+    # The arm's geoms: in a hard QP a row the robot cannot keep (the hand at the head,
+    # which only the slow torso lift moves) is infeasible, and mink raises.
+    ours = HumanSeparationLimit(scene, robot_geoms=arm_geoms(scene, robot))
+
+    def our_limit(t):
+        ours.update(HumanBodies.hand(hand_at(t), (-0.5 if t < 0.8 else 0.0, 0.0, 0.0)))
+        return ours
+
+    assert episode(our_limit) >= d_min
