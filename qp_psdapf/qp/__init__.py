@@ -2,18 +2,14 @@
 
 from __future__ import annotations
 
-from .controller import (
-    METHODS,
-    Command,
-    ControllerConfig,
-    Observation,
-    PsdapfController,
-    TickTiming,
-    TrackedPoint,
-)
+from .config import METHODS, ControllerConfig
+from .controller import PsdapfController
 from .limits import (
     EndEffectorMotionLimit,
+    EnvironmentClearanceLimit,
     HandSeparationLimit,
+    HumanSeparationLimit,
+    RowBlock,
     ScaledVelocityLimit,
     SeparationRow,
     environment_geoms,
@@ -30,6 +26,7 @@ from .tasks import (
     SmoothingTask,
     VelocityRepulsionTask,
 )
+from .values import Command, Observation, TickTiming, TrackedPoint
 
 __all__ = [
     "METHODS",
@@ -38,12 +35,15 @@ __all__ = [
     "ControllerConfig",
     "DistanceRepulsionTask",
     "EndEffectorMotionLimit",
+    "EnvironmentClearanceLimit",
     "GoalAttractionTask",
     "HandSeparationLimit",
+    "HumanSeparationLimit",
     "Observation",
     "ProtectiveSeparation",
     "PsdapfController",
     "PsdapfQP",
+    "RowBlock",
     "ScaledVelocityLimit",
     "SeparationRow",
     "SmoothingTask",

@@ -42,12 +42,12 @@ import scipy.sparse as sp
 from mink.tasks import BaseTask
 
 from ..exceptions import ConfigError, SolverError
-from .limits import EndEffectorMotionLimit, HandSeparationLimit, ScaledVelocityLimit
+from .limits import NO_BOUND, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
 from .tasks import CartesianForceTask, GoalAttractionTask, SmoothingTask
 
 FloatArray = npt.NDArray[np.float64]
 
-_INF = 1e30
+_INF = NO_BOUND
 
 
 @dataclass(frozen=True)
@@ -160,8 +160,9 @@ class PsdapfQP:
         configuration_limit: mink's joint position limit (fused into the box).
         velocity_limit: Scaled joint velocity limit (fused into the box).
         ee_limit: End-effector speed and step bound, or ``None``.
-        separation_limit: Separation limit (the person, and the table through its
-            environment rows), or ``None``.
+        separation_limits: Row blocks (:class:`~qp_psdapf.qp.limits.RowBlock`: the
+            person, the table), stacked in this order; each row gets a slack in the
+            elastic problem, weighted by its kind.
         settings: Solver settings.
     """
 
@@ -172,7 +173,7 @@ class PsdapfQP:
         configuration_limit: mink.ConfigurationLimit,
         velocity_limit: ScaledVelocityLimit,
         ee_limit: EndEffectorMotionLimit | None = None,
-        separation_limit: HandSeparationLimit | None = None,
+        separation_limits: Sequence[RowBlock] = (),
         settings: SolverSettings | None = None,
     ) -> None:
         self.model = model
@@ -180,8 +181,7 @@ class PsdapfQP:
         self.configuration_limit = configuration_limit
         self.velocity_limit = velocity_limit
         self.ee_limit = ee_limit
-        self.separation_limit = separation_limit
-        self.separation_limits = [separation_limit] if separation_limit is not None else []
+        self.separation_limits = list(separation_limits)
         self.settings = settings or SolverSettings()
 
         nv = model.nv
@@ -297,19 +297,19 @@ class PsdapfQP:
                 k = limit.n_rows
                 self.A[r + offset : r + offset + k, :nv] = limit.G
                 self.upper[r + offset : r + offset + k] = limit.h
-                if count:  # environment rows are never negative (see HandSeparationLimit)
+                if count:
                     bounds = limit.h[:count].tolist()
-                    for i in limit.path_rows():
-                        penalties[offset + i] = self.settings.slack_linear_path
-                    predicted = limit.predicted_rows()
-                    for i in predicted:
-                        penalties[offset + i] = self.settings.slack_linear_predicted
-                        predicted_rows.append(offset + i)
-                    lowest = min(lowest, *bounds)
-                    if predicted:
-                        bounds = [b for i, b in enumerate(bounds) if i not in predicted]
-                    if bounds:
-                        lowest_measured = min(lowest_measured, *bounds)
+                    for i, kind in enumerate(limit.row_kind):
+                        if kind == "environment":
+                            continue  # never negative (see EnvironmentClearanceLimit)
+                        if kind == "path":
+                            penalties[offset + i] = self.settings.slack_linear_path
+                        elif kind == "predicted":
+                            penalties[offset + i] = self.settings.slack_linear_predicted
+                            predicted_rows.append(offset + i)
+                        lowest = min(lowest, bounds[i])
+                        if kind != "predicted":
+                            lowest_measured = min(lowest_measured, bounds[i])
                 offset += k
             self.distances_us = (time.perf_counter() - t_rows) * 1e6
             # Standing still (dq = 0) is inside the box and the end-effector bound

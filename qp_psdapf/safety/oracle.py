@@ -54,7 +54,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..exceptions import ConfigError
-from ..qp.controller import _x_axis_to
+from ..rotations import x_axis_quaternion
 from ..servo import ServoReference
 from .escapes import EscapeMotion, escape_library
 from .meter import SeparationMeter
@@ -291,7 +291,7 @@ class EvasionOracle:
             hand = positions[k]
             hand_velocity = velocities[k]
             mocap_pos[self._hand_mocap] = hand
-            mocap_quat[self._hand_mocap] = _x_axis_to(record.elbow[k] - record.hand[k])
+            mocap_quat[self._hand_mocap] = x_axis_quaternion(record.elbow[k] - record.hand[k])
             mocap_pos[self._head_mocap] = record.head[k]
             qpos[: record.q.shape[1]] = record.q[k]
             qvel[: record.q.shape[1]] = record.qvel[k]
@@ -353,7 +353,7 @@ class EvasionOracle:
         for i in range(ticks):
             k = fire + i
             data.mocap_pos[self._hand_mocap] = record.hand[k]
-            data.mocap_quat[self._hand_mocap] = _x_axis_to(record.elbow[k] - record.hand[k])
+            data.mocap_quat[self._hand_mocap] = x_axis_quaternion(record.elbow[k] - record.hand[k])
             data.mocap_pos[self._head_mocap] = record.head[k]
             if i == 0:
                 mujoco.mj_forward(model, data)

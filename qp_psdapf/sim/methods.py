@@ -353,9 +353,11 @@ class MinkCaMethod(Method):
         if np.all(np.isfinite(hand)):
             data.mocap_pos[self._hand] = hand
         if observation.elbow is not None:
-            from ..qp.controller import _x_axis_to
+            from ..rotations import x_axis_quaternion
 
-            data.mocap_quat[self._hand] = _x_axis_to(np.asarray(observation.elbow.position) - hand)
+            data.mocap_quat[self._hand] = x_axis_quaternion(
+                np.asarray(observation.elbow.position) - hand
+            )
         if observation.head is not None:
             data.mocap_pos[self._head] = observation.head.position
         self.ik.sync(q)

@@ -32,9 +32,9 @@ import numpy.typing as npt
 
 from ..human import FaceState, OpenFaceFrame
 from ..qp import Observation, TrackedPoint
-from ..qp.controller import _x_axis_to
 from ..qp.separation import ProtectiveSeparation
 from ..robot import GRIPPER_SITE
+from ..rotations import x_axis_quaternion
 from ..safety.meter import SEPARATION_CAP, SeparationMeter
 from ..servo import ServoReference
 from .config import DROPOUT_DELAY, RANDOM_FAULTS, SimConfig, random_faults
@@ -223,7 +223,7 @@ def run_episode(
         t = k * cfg.control_dt
         truth = spec.person.sample(t)  # type: ignore[attr-defined]
         data.mocap_pos[hand_mocap] = truth.hand
-        data.mocap_quat[hand_mocap] = _x_axis_to(truth.elbow - truth.hand)
+        data.mocap_quat[hand_mocap] = x_axis_quaternion(truth.elbow - truth.hand)
         data.mocap_pos[head_mocap] = truth.head
         data.mocap_quat[head_mocap] = truth.head_quat
 

@@ -146,8 +146,9 @@ def test_lost_face_is_the_cautious_mode(scene, ready):
     f = controller.config.psdapf
     assert command.speed == f.speed_min and command.step_size == f.step_min
     assert command.predicted_hand is not None  # the hand itself, widened
-    predicted = scene.geom("human_hand_predicted_geom").id
-    assert controller.model.geom_size[predicted, 0] == controller.config.lost_face_radius
+    handed = controller.separation_limit.bodies.parts
+    predicted = [p for p in handed if p.kind == "predicted"]
+    assert [p.radius for p in predicted] == [controller.config.lost_face_radius]
     # and no face frame at all for longer than max_face_age counts as lost too
     controller.reset(ready)
     command = controller.step(
@@ -404,7 +405,7 @@ def test_a_prediction_on_the_arm_yields_without_lifting_the_psychological_limits
     controller.step(observation(0.0, ready, hand, face=_turned(0.0)))
     command = controller.step(observation(0.01, ready, hand, face=_turned(0.01)))
     limit = controller.separation_limit
-    measured = [i for i in range(limit.n_active) if i not in limit.predicted_rows()]
+    measured = [i for i, kind in enumerate(limit.row_kind) if kind != "predicted"]
     assert all(limit.h[i] >= 0.0 for i in measured)  # the real hand is outside its bound
     assert command.elastic and not controller.qp.limits_lifted
     assert command.fallback is None
@@ -434,8 +435,7 @@ def test_without_tracker_the_given_hand_is_moved_forward_to_the_tick(scene, read
         elbow=TrackedPoint(1.0 - age, p + np.array([0.25, 0.0, 0.0])),
     )
     controller.step(observation_)
-    body = scene.body("human_hand").id
-    placed = controller.configuration.data.mocap_pos[scene.body_mocapid[body]]
+    placed = _handed(controller, "hand").start
     expected = p + v * age if extrapolate else p
     assert np.allclose(placed, expected, atol=1e-12)
 
@@ -446,11 +446,15 @@ def test_the_tracked_hand_is_extrapolated_to_the_tick(scene, ready):
     controller.reset(ready)
     p0, v = GOAL + np.array([0.45, 0.0, 0.1]), np.array([-0.5, 0.2, 0.0])
     age = 0.05
-    body = scene.body("human_hand").id
     for k in range(60):  # a 30 Hz tracker, 50 ms late, a hand moving at constant speed
         t = k * 0.01
         capture = math.floor((t - age) * 30.0) / 30.0
         hand = TrackedPoint(capture, p0 + v * capture)
         controller.step(Observation(t=t, q=ready, goal=GOAL, hand=hand))
-    placed = controller.configuration.data.mocap_pos[scene.body_mocapid[body]]
+    placed = _handed(controller, "hand").start
     assert np.allclose(placed, p0 + v * t, atol=2e-3)  # where the hand is at the tick
+
+
+def _handed(controller, name):
+    """The part called ``name`` in what the controller handed its separation limit."""
+    return next(p for p in controller.separation_limit.bodies.parts if p.name == name)

@@ -309,10 +309,10 @@ def test_arm_inside_the_table_clearance_does_not_lift_the_psychological_limits(s
         command = controller.step(observation(k * DT, q, far))
         assert not command.elastic  # the table is not a person: no slack, no lifted limits
         assert command.fallback is None
-        limit = controller.qp.separation_limits[0]
+        limit = controller.environment_limit
         table_rows = [
             i
-            for i in range(limit.max_rows, limit.max_rows + limit.n_environment)
+            for i in range(limit.n_active)
             if limit.row_geoms(i)[1] == scene.geom("table_top").id
         ]
         assert table_rows

@@ -174,11 +174,18 @@ def test_a_late_perception_lengthens_the_reaction_time(scene, ready):
         capture = math.floor((t - 0.1) * 30.0) / 30.0  # 100 ms latency
         controller.step(Observation(t=t, q=ready, goal=GOAL, hand=TrackedPoint(capture, hand)))
     nominal = controller.config.tracker.nominal_age
-    late = controller.separation_limit.extra_delay
+    late = controller.separation_limit.bodies.extra_delay
     assert late == pytest.approx(0.1 + 1 / 30 - nominal, abs=0.01)
-    assert controller.separation_limit.separation.reaction_time > (
-        controller.config.separation.reaction_time
-    )
+    rows = controller.separation_limit
+    rows.compute_rows(controller.configuration, DT)
+    on_time = PsdapfController(scene)
+    on_time.reset(ready)
+    on_time.separation_limit.update(rows.bodies._replace(extra_delay=0.0))
+    on_time.configuration.update(ready)
+    on_time.separation_limit.compute_rows(on_time.configuration, DT)
+    # The same person seen late: every row's protective distance is larger.
+    assert rows.n_active and rows.n_active == on_time.separation_limit.n_active
+    assert np.all(rows.bound[: rows.n_active] > on_time.separation_limit.bound[: rows.n_active])
 
 
 finite = st.floats(-3.0, 3.0, allow_nan=False)

@@ -18,8 +18,9 @@ qpsolvers back end can use them), and a fast path the persistent solver
 
 from __future__ import annotations
 
-from .base import NO_BOUND
+from .base import NO_BOUND, ROW_KINDS, RowBlock
 from .end_effector_motion import EndEffectorMotionLimit, polytope_directions
+from .environment_clearance import EnvironmentClearanceLimit
 from .geoms import (
     HAND_BODY,
     HAND_PATH_BODY,
@@ -48,10 +49,13 @@ __all__ = [
     "NO_BOUND",
     "PREDICTED_HAND_BODY",
     "PREDICTED_HAND_GEOM",
+    "ROW_KINDS",
     "EndEffectorMotionLimit",
+    "EnvironmentClearanceLimit",
     "HandSeparationLimit",
     "HumanSeparationLimit",
     "HumanSeparationRow",
+    "RowBlock",
     "ScaledVelocityLimit",
     "SeparationRow",
     "arm_geoms",

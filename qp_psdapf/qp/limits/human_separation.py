@@ -26,7 +26,7 @@ from ...exceptions import ConfigError
 from ...human.bodies import PART_KINDS, PREDICTED, HumanBodies, PartArrays
 from ..geometry import JointChains, RobotShapes, distance_gradients, pair_distances
 from ..separation import ProtectiveSeparation, evasion_room
-from .base import NO_BOUND
+from .base import NO_BOUND, RowBlock
 from .geoms import arm_geoms, geom_ids, robot_collision_geoms
 
 FloatArray = npt.NDArray[np.float64]
@@ -118,7 +118,7 @@ def separation_rows(
             G[row, dof] = coefficient * gradient[row, dof]
 
 
-class HumanSeparationLimit(mink.Limit):
+class HumanSeparationLimit(RowBlock):
     r"""A velocity damper keeping every robot geom away from every body part.
 
     For a pair at distance :math:`d`, with unit normal :math:`n` from the robot witness
@@ -203,6 +203,7 @@ class HumanSeparationLimit(mink.Limit):
         self.separation = separation or ProtectiveSeparation()
         self.gain = float(gain)
         self.max_rows = int(max_rows)
+        self.n_rows = self.max_rows
         self.max_robot_speed = float(max_robot_speed)
         self.speed_margin = float(speed_margin)
         self.human_acceleration = float(human_acceleration)
@@ -378,15 +379,6 @@ class HumanSeparationLimit(mink.Limit):
         self.n_active = k
         if k == 0:
             self._chosen = np.zeros(0, dtype=np.intp)
-
-    def compute_qp_inequalities(
-        self, configuration: mink.Configuration, dt: float
-    ) -> mink.Constraint:
-        """The active rows as a mink constraint (inactive when there are none)."""
-        count = self.compute_rows(configuration, dt)
-        if not count:
-            return mink.Constraint()
-        return mink.Constraint(G=self.G[:count].copy(), h=self.h[:count].copy())
 
     # -- what the rows are ---------------------------------------------------------
 

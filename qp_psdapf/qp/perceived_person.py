@@ -1,0 +1,290 @@
+r"""The person as the controller perceives them, tick by tick, as a :class:`HumanBodies`.
+
+From the observation's hand (through the :class:`~qp_psdapf.human.tracking.HandTracker`,
+or believed as given without one), elbow and head, and from the scene's fixed parts of
+the person (a torso standing across the table), it builds the parts the separation
+limit keeps from:
+
+* the hand, a sphere at the tracked position, with the tracked velocity and the
+  tracker's uncertainty (the reachable set of a lost track, the room a late frame
+  leaves, what a noisier camera adds beyond :math:`Z_d`);
+* the forearm, a capsule from the hand towards the elbow, moving with the hand;
+* the head, a sphere; the fixed parts, where the scene puts them;
+* the predicted hand (:math:`P_{pre}`), a still sphere whose rows may yield;
+* the hand's path, a capsule from the hand as far as it may go over
+  ``path_horizon`` (speeding up at ``path_acceleration``), kept from by the arm; while
+  the track is lost, on from where the hand was last seen, the way it was going, at
+  the largest hand speed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
+from ..human.tracking import HandTracker
+from ..rotations import x_axis_matrix
+from .config import ControllerConfig
+from .limits import HAND_BODY, HEAD_BODY, human_geoms
+from .values import TrackedPoint
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Forearm of a scene without one: from 6 to 28 cm behind the hand, 3.5 cm thick [m].
+_FOREARM = (0.06, 0.28, 0.035)
+
+
+def _vector3(value: npt.ArrayLike) -> FloatArray | None:
+    """``value`` as 3 finite floats, or ``None``."""
+    try:
+        array = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return None
+    if array.shape != (3,) or not math.isfinite(float(array.sum())):
+        return None
+    return array
+
+
+def _unit(direction: FloatArray) -> FloatArray | None:
+    norm = math.sqrt(float(direction @ direction))
+    return None if norm < 1e-9 else direction / norm
+
+
+class PerceivedPerson:
+    """Tracks the observed person and hands the separation limit their body parts.
+
+    Args:
+        model: The scene: its fixed person geoms (names ``human_*`` on bodies that are
+            not mocap) become fixed parts; its hand, forearm and head geoms give
+            their sizes (defaults without them).
+        config: The controller's parameters (tracker, radii, path).
+    """
+
+    def __init__(self, model: mujoco.MjModel, config: ControllerConfig) -> None:
+        self.config = config
+        self.tracker = HandTracker(config.tracker) if config.tracker is not None else None
+        data = mujoco.MjData(model)
+        mujoco.mj_kinematics(model, data)
+        hand_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
+        head_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, HEAD_BODY)
+        self.hand_radius = HAND_RADIUS
+        forearm: tuple[FloatArray, FloatArray, float] | None = (
+            np.array((_FOREARM[0], 0.0, 0.0)),
+            np.array((_FOREARM[1], 0.0, 0.0)),
+            _FOREARM[2],
+        )
+        self._default_head: FloatArray | None = None
+        self.head_radius = 0.10
+        fixed = []
+        for g in human_geoms(model):
+            body = int(model.geom_bodyid[g])
+            radius = float(model.geom_size[g, 0])
+            name = (
+                (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "part")
+                .removeprefix("human_")
+                .removesuffix("_geom")
+            )
+            if body == hand_body:
+                if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
+                    self.hand_radius = radius
+                else:  # the forearm: its segment in the hand body's frame
+                    rot = np.zeros(9)
+                    mujoco.mju_quat2Mat(rot, model.geom_quat[g])
+                    axis = rot.reshape(3, 3)[:, 2] * model.geom_size[g, 1]
+                    forearm = (model.geom_pos[g] - axis, model.geom_pos[g] + axis, radius)
+            elif body == head_body:
+                self._default_head = data.xpos[body].copy()
+                self.head_radius = radius
+            elif model.body_mocapid[body] < 0:
+                centre = data.geom_xpos[g]
+                if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                    axis = data.geom_xmat[g].reshape(3, 3)[:, 2] * model.geom_size[g, 1]
+                    fixed.append(BodyPart.capsule(centre - axis, centre + axis, radius, name=name))
+                else:
+                    fixed.append(BodyPart.sphere(centre, radius, name=name))
+        self.fixed_parts = tuple(fixed)
+        self._forearm = forearm
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the person."""
+        if self.tracker is not None:
+            self.tracker.reset()
+        self._hand_prev: tuple[float, FloatArray] | None = None
+        self.hand_velocity = np.zeros(3)
+        self.hand_state = "none"
+        self.hand_uncertainty = 0.0
+        self._path_uncertainty = 0.0
+        self._heading = np.zeros(3)
+        self._lost_for = 0.0
+        self._forearm_direction = np.array((1.0, 0.0, 0.0))
+        self._head = self._default_head
+        self.extra_delay = 0.0
+
+    @property
+    def known(self) -> bool:
+        """Whether a hand was ever seen."""
+        if self.tracker is not None:
+            return self.hand_state != "none"
+        return self._hand_prev is not None
+
+    # -- measurements ----------------------------------------------------------------
+
+    def update_hand(self, hand: TrackedPoint, position: FloatArray, now: float) -> str | None:
+        """Take the hand measurement; return why the arm must hold still, or ``None``.
+
+        With the tracker, a non-finite, stale or out-of-order measurement is only not
+        believed (the track coasts, then its reachable set grows); the arm holds still
+        only while no hand was ever seen.
+        """
+        t = float(hand.t)
+        if self.tracker is not None:
+            if t <= now + 1e-9:  # a measurement from the future is not believed either
+                self.tracker.update(t, position, now)
+            if not self.tracker.started:
+                self.hand_state = "none"
+                return "no hand measurement yet: holding still"
+            return None
+        if not (math.isfinite(float(position.sum())) and math.isfinite(t)):
+            return "hand measurement is not finite: holding still"
+        if now - t > self.config.max_hand_age:
+            return f"hand measurement is {now - t:.3f} s old: holding still"
+        previous = self._hand_prev
+        if previous is not None and t < previous[0]:
+            return "hand measurement is older than the previous one: holding still"
+        if hand.velocity is not None:
+            velocity = _vector3(hand.velocity)
+            if velocity is not None:
+                self.hand_velocity = velocity
+        elif previous is not None and t > previous[0]:
+            self.hand_velocity = (position - previous[1]) * (1.0 / (t - previous[0]))
+        self._hand_prev = (t, position.copy())
+        return None
+
+    def locate_hand(self, now: float) -> tuple[FloatArray | None, float]:
+        """Where the hand is at ``now`` (``None``: never seen) and the measurement's age [s]."""
+        cfg = self.config
+        if self.tracker is None:
+            if self._hand_prev is None:
+                return None, 0.0
+            age = now - self._hand_prev[0] if cfg.extrapolate_hand else 0.0
+            hand = self._hand_prev[1]
+            return (hand + self.hand_velocity * age if age > 0.0 else hand), age
+        tracker = self.tracker
+        estimate = tracker.estimate(now)
+        self.hand_state = estimate.state
+        if estimate.state == "none":
+            self.hand_velocity = np.zeros(3)
+            self.hand_uncertainty = 0.0
+            return None, 0.0
+        # A camera noisier than the separation's Z_d allows for (three sigma): the rest
+        # goes on the uncertainty.
+        noisy = max(3.0 * estimate.noise - cfg.separation.human_uncertainty, 0.0)
+        self.hand_velocity = estimate.velocity
+        self.hand_uncertainty = estimate.radius + noisy
+        self._heading = estimate.heading
+        self._lost_for = estimate.lost_for
+        self._path_uncertainty = (
+            estimate.radius - tracker.config.max_speed * estimate.lost_for + noisy
+        )
+        if estimate.state == "tracking":
+            # A perception later than usual lengthens the reaction time of the bound;
+            # changes under 5 ms are ignored.
+            late = min(max(tracker.delay(now) - tracker.config.nominal_age, 0.0), 0.5)
+            if abs(late - self.extra_delay) >= 0.005:
+                self.extra_delay = late
+        return estimate.position, 0.0
+
+    def see_elbow(self, elbow: TrackedPoint | None, hand: FloatArray, age: float) -> None:
+        """Point the forearm from the hand towards a finite elbow measurement."""
+        if elbow is None or self.hand_state == "lost":
+            return
+        position = _vector3(elbow.position)
+        if position is None:
+            return
+        if age > 0.0:  # the forearm moves with the hand
+            position = position + self.hand_velocity * age
+        direction = _unit(position - hand)
+        if direction is not None:
+            self._forearm_direction = direction
+
+    def see_head(self, head: TrackedPoint | None) -> FloatArray:
+        """Take a head measurement; return the head's velocity (zero when unknown) [m/s]."""
+        if head is None:
+            return np.zeros(3)
+        position = _vector3(head.position)
+        if position is not None:
+            self._head = position
+        velocity = _vector3(head.velocity) if head.velocity is not None else None
+        return np.zeros(3) if velocity is None else velocity
+
+    # -- the value -------------------------------------------------------------------
+
+    def bodies(
+        self,
+        hand: FloatArray | None,
+        head_velocity: FloatArray,
+        predicted: FloatArray | None,
+        predicted_radius: float,
+    ) -> HumanBodies:
+        """The parts for this tick's rows (see the module docstring)."""
+        parts = list(self.fixed_parts)
+        if self._head is not None:
+            parts.append(
+                BodyPart(self._head, self._head, self.head_radius, head_velocity, name="head")
+            )
+        if hand is not None:
+            v, u = self.hand_velocity, self.hand_uncertainty
+            parts.append(BodyPart(hand, hand, self.hand_radius, v, u, name="hand"))
+            if self._forearm is not None:
+                start, end, radius = self._forearm
+                axis = self._forearm_direction
+                # The forearm's local x runs along the hand-to-elbow direction.
+                rot = x_axis_matrix(axis)
+                parts.append(
+                    BodyPart(hand + rot @ start, hand + rot @ end, radius, v, u, name="forearm")
+                )
+            path = self._path(hand)
+            if path is not None:
+                parts.append(path)
+        if predicted is not None:
+            parts.append(
+                BodyPart(predicted, predicted, predicted_radius, kind="predicted", name="predicted")
+            )
+        return HumanBodies(tuple(parts), self.extra_delay)
+
+    def _path(self, hand: FloatArray) -> BodyPart | None:
+        """The hand's path capsule, ``path_horizon`` ahead at the tracked velocity, or none."""
+        cfg = self.config
+        # While lost, the way the hand was going: the path reaches on from where it was
+        # last seen, as far as the fastest hand could have gone since (plus the horizon).
+        lost = self.hand_state == "lost"
+        v = self._heading if lost else self.hand_velocity
+        speed = math.sqrt(float(v @ v))
+        if cfg.path_horizon <= 0.0 or self.hand_state == "none" or speed < cfg.path_min_speed:
+            return None
+        if lost and self.tracker is not None:
+            v = v * (self.tracker.config.max_speed / speed)
+        horizon = cfg.path_horizon + self._lost_for
+        # A hand on its way may still be speeding up (and the tracker lags it): the path
+        # reaches on as far as an acceleration of path_acceleration takes it.
+        reach = speed * horizon + 0.5 * cfg.path_acceleration * horizon * horizon
+        if lost and self.tracker is not None:
+            reach = self.tracker.config.max_speed * horizon
+        end = hand + v * (reach / speed)
+        return BodyPart(
+            hand,
+            end,
+            cfg.hand_radius,
+            self.hand_velocity,
+            max(self._path_uncertainty, 0.0),
+            kind="path",
+            name="path",
+        )
+
+
+__all__ = ["PerceivedPerson"]

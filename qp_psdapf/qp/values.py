@@ -1,0 +1,128 @@
+"""What the controller reads and answers each tick: observations and commands."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from ..human import FaceState, OpenFaceFrame
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class TrackedPoint(NamedTuple):
+    """A tracked point of the person.
+
+    Attributes:
+        t: Time of the measurement [s] (the controller's clock).
+        position: World position [m], shape (3,).
+        velocity: World velocity [m/s], shape (3,); ``None``: the controller
+            differentiates successive positions.
+    """
+
+    t: float
+    position: npt.ArrayLike
+    velocity: npt.ArrayLike | None = None
+
+
+class Observation(NamedTuple):
+    """What the controller perceives at one tick.
+
+    Attributes:
+        t: Current time [s].
+        q: Joint positions, ``model.nq`` values [rad, m].
+        goal: Gripper goal position [m], shape (3,).
+        hand: The tracked hand centre.
+        elbow: The tracked elbow (the forearm runs from the hand to it), or ``None``.
+        head: The tracked head centre, or ``None``.
+        face: A new OpenFace frame, a ready face state, or ``None`` (no new frame
+            this tick: the last one holds until it is ``max_face_age`` old).
+    """
+
+    t: float
+    q: npt.ArrayLike
+    goal: npt.ArrayLike
+    hand: TrackedPoint
+    elbow: TrackedPoint | None = None
+    head: TrackedPoint | None = None
+    face: OpenFaceFrame | FaceState | None = None
+
+
+class TickTiming(NamedTuple):
+    """Wall time of the parts of one tick [µs].
+
+    Attributes:
+        human_us: Observation checks, face state and hand tracking.
+        kinematics_us: Human bodies into the model, prediction, forward kinematics.
+        assembly_us: QP assembly (tasks, limits), distances included.
+        solve_us: The QP solver.
+        total_us: The whole tick, from the observation to the command.
+        distances_us: Robot–human distances and their gradients (part of assembly).
+    """
+
+    human_us: float
+    kinematics_us: float
+    assembly_us: float
+    solve_us: float
+    total_us: float
+    distances_us: float = 0.0
+
+
+class Command(NamedTuple):
+    r"""The controller's answer for one tick.
+
+    Attributes:
+        t: Time of the observation [s].
+        dq: Joint displacement over the tick [rad, m].
+        qdot: Joint velocity ``dq / dt`` [rad/s, m/s].
+        q_target: Position targets ``q + dq`` [rad, m].
+        velocity_scale: :math:`s`, scale of the joint velocity limits [-].
+        speed: The P-SDAPF speed :math:`V` [m/s].
+        step_size: The P-SDAPF step :math:`S` [m].
+        ee_bound: The gripper's speed bound, :math:`\min(V, S/t_m)` [m/s].
+        active_constraints: Names of the constraints tight at the solution.
+        slack: Largest separation slack used [m] (0 when every bound holds).
+        min_separation: Smallest robot–human surface distance among the rows [m]
+            (``inf`` when no pair is near).
+        predicted_hand: :math:`P_{pre}` [m], or ``None``.
+        net_force: The P-SDAPF net force :math:`F_{att} + \lambda F_{rep} + \lambda F_{rev}`
+            at the gripper [m/s].
+        elastic: Whether this tick solved the elastic problem: the hand came in faster
+            than the damper allows, so the psychological limits were lifted and the
+            separation rows given slack (see :class:`~qp_psdapf.qp.solver.PsdapfQP`).
+        face: The face state used.
+        fallback: Why the QP answer was not used (``None`` when it was).
+        status: The solver status.
+        reached: Whether the gripper is within ``goal_tolerance`` of the goal.
+        timing: Wall time of the tick's parts.
+        hand_state: The hand tracker's state: ``"tracking"``, ``"lost"`` (the
+            reachable set grows) or ``"none"`` (never seen: holding still).
+        hand_uncertainty: Radius of the hand's reachable set beyond the usual [m].
+    """
+
+    t: float
+    dq: FloatArray
+    qdot: FloatArray
+    q_target: FloatArray
+    velocity_scale: float
+    speed: float
+    step_size: float
+    ee_bound: float
+    active_constraints: tuple[str, ...]
+    slack: float
+    min_separation: float
+    predicted_hand: FloatArray | None
+    net_force: FloatArray
+    elastic: bool
+    face: FaceState
+    fallback: str | None
+    status: str
+    reached: bool
+    timing: TickTiming
+    hand_state: str = "tracking"
+    hand_uncertainty: float = 0.0
+
+
+__all__ = ["Command", "Observation", "TickTiming", "TrackedPoint"]
