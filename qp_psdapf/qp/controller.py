@@ -14,7 +14,7 @@ Each tick (period :math:`\Delta t`):
 3. **Forces as costs.** :math:`F_{att}`, :math:`F_{rep}` and :math:`F_{rev}` from
    :mod:`qp_psdapf.fields` (at the current and the predicted hand) become the
    attraction task and two work terms (:mod:`qp_psdapf.qp.tasks`).
-4. **Separation as constraints.** :class:`~qp_psdapf.qp.limits.HandSeparationLimit`
+4. **Separation as constraints.** :class:`~qp_psdapf.qp.limits.HumanSeparationLimit`
    keeps every robot geom from the hand, the forearm (and the rest of the person)
    and the predicted hand, to the ISO/TS 15066 protective distance.
 5. **Solve** (:mod:`qp_psdapf.qp.solver`), and on failure fall back to a retreat

@@ -23,7 +23,7 @@ distance is never below :math:`d_{min} + Z_d + Z_r` (:attr:`ProtectiveSeparation
     S = \max(S_p,\ d_{min} + Z_d + Z_r)
 
 The robot's share :math:`S_r + S_s = (T_r + T_s/2)\, v_r` is linear in the robot's
-approach speed, so :class:`~qp_psdapf.qp.limits.HandSeparationLimit` keeps it as
+approach speed, so :class:`~qp_psdapf.qp.limits.HumanSeparationLimit` keeps it as
 part of the constraint (the faster the robot closes, the farther it must stay)
 instead of fixing :math:`v_r` in advance.
 """

@@ -11,83 +11,18 @@ from _qp_helpers import gripper, place_hand
 from qp_psdapf import ConfigError
 from qp_psdapf.human.bodies import BodyPart, HumanBodies
 from qp_psdapf.qp.limits import (
-    HandSeparationLimit,
     HumanSeparationLimit,
     arm_geoms,
-    human_geoms,
     robot_collision_geoms,
 )
 
 DT = 0.01
 
 
-def _parts_of_scene(model, data, geoms):
-    """The scene's own person geoms as body parts (spheres and capsules)."""
-    parts = []
-    for g in geoms:
-        centre = data.geom_xpos[g]
-        radius = float(model.geom_size[g, 0])
-        if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            axis = data.geom_xmat[g].reshape(3, 3)[:, 2] * model.geom_size[g, 1]
-            parts.append(
-                BodyPart.capsule(centre - axis, centre + axis, radius, name=model.geom(g).name)
-            )
-        else:
-            parts.append(BodyPart.sphere(centre, radius, name=model.geom(g).name))
-    return parts
-
-
 def _configuration(scene, q, hand):
     configuration = mink.Configuration(scene)
     place_hand(configuration, hand, q)
     return configuration
-
-
-def test_rows_equal_the_mocap_limit_on_the_same_person(scene, ready):
-    """The value-fed limit and the mocap-fed one make the same row for every pair (exact
-    shapes only; MuJoCo may give a box pair two contacts, of which the closer counts)."""
-    exact = [
-        g
-        for g in robot_collision_geoms(scene)
-        if scene.geom_type[g] != mujoco.mjtGeom.mjGEOM_CYLINDER
-    ]
-    people = human_geoms(scene)
-    old = HandSeparationLimit(
-        scene, robot_geoms=exact, human=people, predicted_hand=None, gain=0.4, max_rows=60
-    )
-    new = HumanSeparationLimit(scene, robot_geoms=exact, gain=0.4, max_rows=60)
-    rng = np.random.default_rng(0)
-    x0 = gripper(scene, ready)
-    hand_body = scene.body("human_hand").id
-    compared = 0
-    for _ in range(20):
-        hand = x0 + rng.normal(0.0, 0.12, 3)
-        velocity = rng.normal(0.0, 0.6, 3)
-        configuration = _configuration(scene, ready, hand)
-        old.set_body_velocity({"human_hand": velocity})
-        old.compute_rows(configuration, DT)
-        parts = [
-            p._replace(velocity=velocity) if scene.geom_bodyid[g] == hand_body else p
-            for p, g in zip(_parts_of_scene(scene, configuration.data, people), people, strict=True)
-        ]
-        new.update(HumanBodies.of(parts))
-        new.compute_rows(configuration, DT)
-        old_pairs: dict[tuple[int, int], int] = {}
-        for i, r in enumerate(old.rows):
-            key = (r.robot_geom, r.human_geom)
-            if key not in old_pairs or r.distance < old.rows[old_pairs[key]].distance:
-                old_pairs[key] = i
-        new_pairs = {(r.robot_geom, people[r.part]): i for i, r in enumerate(new.rows)}
-        assert set(new_pairs) <= set(old_pairs)
-        for key, i_new in new_pairs.items():
-            i_old = old_pairs[key]
-            assert new.rows[i_new].distance == pytest.approx(old.rows[i_old].distance, abs=1e-6)
-            assert new.h[i_new] == pytest.approx(old.h[i_old], abs=1e-6)
-            assert np.allclose(new.G[i_new], old.G[i_old], atol=1e-6)
-            compared += 1
-        for key in set(old_pairs) - set(new_pairs):  # beyond the new detection distance
-            assert old.h[old_pairs[key]] > 0.05
-    assert compared > 20
 
 
 def test_a_row_is_kept_still_violated_moving_in_and_satisfied_moving_out(scene, ready):

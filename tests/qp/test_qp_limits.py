@@ -12,12 +12,15 @@ from _qp_helpers import gripper, place_hand
 from scipy.optimize import linprog
 
 from qp_psdapf import ConfigError
+from qp_psdapf.human.bodies import HumanBodies
 from qp_psdapf.qp import (
     EndEffectorMotionLimit,
-    HandSeparationLimit,
+    EnvironmentClearanceLimit,
+    HumanSeparationLimit,
     ProtectiveSeparation,
     ScaledVelocityLimit,
     polytope_directions,
+    robot_collision_geoms,
 )
 from qp_psdapf.robot import tiago_limits
 
@@ -36,20 +39,26 @@ def _pair_distance(scene, data, g1, g2):
     return float(mujoco.mj_geomDistance(scene, data, g1, g2, 10.0, np.zeros(6)))
 
 
-def test_separation_gradient_matches_finite_differences(scene, ready):
-    limit = HandSeparationLimit(scene)
+def _hand_rows(scene, q, hand, velocity=None, **options):
+    """A HumanSeparationLimit's rows for one hand (the scene's hand geom put there too)."""
+    limit = HumanSeparationLimit(scene, **options)
     configuration = mink.Configuration(scene)
+    place_hand(configuration, hand, q)
+    limit.update(HumanBodies.hand(hand, velocity))
+    limit.compute_rows(configuration, DT)
+    return limit, configuration
+
+
+def test_separation_gradient_matches_finite_differences(scene, ready):
     hand = _near_forearm_hand(scene, ready)
-    place_hand(configuration, hand, ready)
-    count = limit.compute_rows(configuration, DT)
-    assert count >= 2
+    limit, configuration = _hand_rows(scene, ready, hand)
+    assert limit.n_active >= 2
+    hand_geom = scene.geom("human_hand_geom").id
     coefficient = 1.0 + limit.gain * limit.separation.robot_speed_coefficient / DT
-    checked = 0
     for i, row in enumerate(limit.rows):
-        d = _pair_distance(scene, configuration.data, row.robot_geom, row.human_geom)
-        assert row.distance >= d - 1e-9  # every row is a real contact of the pair
-        if abs(row.distance - d) > 1e-9:
-            continue  # the second contact of a capsule pair, not its closest points
+        d = _pair_distance(scene, configuration.data, row.robot_geom, hand_geom)
+        if scene.geom_type[row.robot_geom] != mujoco.mjtGeom.mjGEOM_CYLINDER:
+            assert row.distance == pytest.approx(d, abs=1e-6)
         # Only the robot's closing speed enlarges the bound: the ISO coefficient applies
         # to rows with h >= 0 (closing is what they limit), 1 to the others.
         gradient = -limit.G[i] / (coefficient if limit.h[i] >= 0.0 else 1.0)
@@ -57,56 +66,22 @@ def test_separation_gradient_matches_finite_differences(scene, ready):
         for j in range(scene.nv):
             dq = np.zeros(scene.nv)
             dq[j] = eps
-            place_hand(configuration, hand, ready + dq)
-            fd = (
-                _pair_distance(scene, configuration.data, row.robot_geom, row.human_geom) - d
-            ) / eps
-            assert fd == pytest.approx(gradient[j], abs=2e-5)
-        place_hand(configuration, hand, ready)
-        checked += 1
-    assert checked >= 2
-
-
-def test_collision_narrowphase_equals_geom_distance_reference(scene):
-    fast = HandSeparationLimit(scene, narrowphase="collision")
-    reference = HandSeparationLimit(scene, narrowphase="geom_distance", max_rows=50)
-    configuration = mink.Configuration(scene)
-    rng = np.random.default_rng(0)
-    limits = tiago_limits()
-    compared = 0
-    for _ in range(20):
-        q = rng.uniform(limits.lower, limits.upper)
-        hand = gripper(scene, q) + rng.normal(size=3) * 0.15
-        place_hand(configuration, hand, q)
-        n_fast = fast.compute_rows(configuration, DT)
-        reference.compute_rows(configuration, DT)
-        assert reference.detection_distance == fast.detection_distance
-        closest = {}
-        for i, row in enumerate(reference.rows):
-            closest.setdefault((row.robot_geom, row.human_geom), (row, i))
-        for i, row in enumerate(fast.rows[:n_fast]):
-            key = (row.robot_geom, row.human_geom)
-            if key not in closest or abs(closest[key][0].distance - row.distance) > 1e-9:
-                continue
-            ref, j = closest[key]
-            assert np.allclose(fast.G[i], reference.G[j], atol=1e-9)
-            assert fast.h[i] == pytest.approx(reference.h[j], abs=1e-12)
-            assert np.allclose(row.robot_point, ref.robot_point, atol=1e-9)
-            compared += 1
-    assert compared >= 10
+            moved, _ = _hand_rows(scene, ready + dq, hand)
+            after = {r.robot_geom: r.distance for r in moved.rows}
+            assert (after[row.robot_geom] - row.distance) / eps == pytest.approx(
+                gradient[j], abs=2e-5
+            )
 
 
 def test_rows_are_satisfied_inside_the_safe_set_and_violated_outside(scene, ready):
-    limit = HandSeparationLimit(scene)
-    configuration = mink.Configuration(scene)
     x = gripper(scene, ready)
-    bound = limit.separation.static_part(0.0)
+    bound = ProtectiveSeparation().static_part(0.0)
     for offset, inside in ((bound + 0.08, True), (bound * 0.5, False)):
         hand = x + np.array([0.0, 0.0, 0.045 + 0.045 + offset])  # above the tool proxy
-        place_hand(configuration, hand, ready)
-        count = limit.compute_rows(configuration, DT)
+        limit, _ = _hand_rows(scene, ready, hand)
+        count = limit.n_active
         assert count >= 1
-        closest = int(np.argmin(limit.row_distance))
+        closest = int(np.argmin([r.distance for r in limit.rows]))
         zero = np.zeros(scene.nv)
         standing_ok = bool(np.all(limit.G[:count] @ zero <= limit.h[:count]))
         assert standing_ok == inside
@@ -120,27 +95,21 @@ def test_rows_are_satisfied_inside_the_safe_set_and_violated_outside(scene, read
 
 
 def test_hand_velocity_is_fed_forward(scene, ready):
-    limit = HandSeparationLimit(scene)
-    configuration = mink.Configuration(scene)
-    x = gripper(scene, ready)
-    hand = x + np.array([0.0, 0.0, 0.3])
-    place_hand(configuration, hand, ready)
-    limit.compute_rows(configuration, DT)
-    closest = int(np.argmin(limit.row_distance))
-    still = limit.h[closest]
-    limit.set_body_velocity({"human_hand": [0.0, 0.0, -0.5]})  # coming down at the tool
-    limit.compute_rows(configuration, DT)
-    closest = int(np.argmin(limit.row_distance))
-    assert limit.h[closest] < still - 0.5 * DT  # the hand's own motion is subtracted
-    assert limit.rows[closest].bound > limit.separation.static_part(0.0)  # and S_h grows
+    hand = gripper(scene, ready) + np.array([0.0, 0.0, 0.3])
+    still, _ = _hand_rows(scene, ready, hand)
+    coming, _ = _hand_rows(scene, ready, hand, (0.0, 0.0, -0.5))  # down at the tool
+    i = int(np.argmin([r.distance for r in still.rows]))
+    j = int(np.argmin([r.distance for r in coming.rows]))
+    assert coming.h[j] < still.h[i] - 0.5 * DT  # the hand's own motion is subtracted
+    assert coming.rows[j].bound > ProtectiveSeparation().static_part(0.0)  # and S_h grows
 
 
 def test_detection_distance_covers_a_hand_at_full_speed(scene):
-    limit = HandSeparationLimit(scene)
+    limit = HumanSeparationLimit(scene)
     sep = limit.separation
-    full = limit.required_detection_distance(sep.max_human_speed, DT)
+    full = limit.detection_distance(sep.max_human_speed, DT)
     assert full >= sep.distance(sep.max_human_speed, 0.0) + sep.max_human_speed * DT
-    assert limit.required_detection_distance(0.0, DT) < full
+    assert limit.detection_distance(0.0, DT) < full
 
 
 def test_protective_separation_distance_by_hand():
@@ -218,7 +187,7 @@ def _table_configuration(scene, ready, height_above_top):
     down onto the table top; bisection finds the angle.
     """
     table_top = scene.geom("table_top").id
-    robot = HandSeparationLimit(scene).robot_geoms
+    robot = robot_collision_geoms(scene)
     data = mujoco.MjData(scene)
     joint = scene.joint("arm_1_joint").qposadr[0]
 
@@ -242,28 +211,20 @@ def _table_configuration(scene, ready, height_above_top):
     return q
 
 
-@pytest.mark.parametrize("narrowphase", ["collision", "geom_distance"])
-def test_environment_rows_keep_the_clearance_from_the_table(scene, ready, narrowphase):
+def test_environment_rows_keep_the_clearance_from_the_table(scene, ready):
     from qp_psdapf.qp import environment_geoms
 
-    limit = HandSeparationLimit(
-        scene,
-        environment=environment_geoms(scene),
-        environment_clearance=0.02,
-        narrowphase=narrowphase,
-    )
-    assert limit.n_rows == limit.max_rows + limit.environment_rows
+    limit = EnvironmentClearanceLimit(scene, clearance=0.02)
     configuration = mink.Configuration(scene)
     far = np.array([3.0, 2.0, 1.5])  # the person out of reach: only the table counts
     table_top = scene.geom("table_top").id
     for gap, inside in ((0.035, True), (0.01, False)):
         q = _table_configuration(scene, ready, gap)
         place_hand(configuration, far, q)
-        assert limit.compute_rows(configuration, DT) == 0
-        assert limit.n_environment >= 1
-        start = limit.max_rows
-        env = range(start, start + limit.n_environment)
+        assert limit.compute_rows(configuration, DT) >= 1
+        env = range(limit.n_active)
         assert all(limit.row_geoms(i)[1] in environment_geoms(scene) for i in env)
+        assert all(kind == "environment" for kind in limit.row_kind)
         table_rows = [i for i in env if limit.row_geoms(i)[1] == table_top]
         assert table_rows
         i = table_rows[0]
@@ -272,7 +233,7 @@ def test_environment_rows_keep_the_clearance_from_the_table(scene, ready, narrow
         robot_geom = limit.row_geoms(i)[0]
         d0 = _pair_distance(scene, configuration.data, robot_geom, table_top)
         assert (d0 > 0.02) == inside
-        expected = limit.environment_gain * (d0 - 0.02) if inside else 0.0
+        expected = limit.gain * (d0 - 0.02) if inside else 0.0
         assert limit.h[i] == pytest.approx(expected, abs=1e-6)
         # The row's gradient is the finite-difference derivative of the table distance.
         for j in range(scene.nv):
@@ -287,13 +248,15 @@ def test_environment_rows_keep_the_clearance_from_the_table(scene, ready, narrow
         down[scene.joint("torso_lift_joint").dofadr[0]] = -0.05
         assert limit.G[i] @ down > limit.h[i]
         constraint = limit.compute_qp_inequalities(configuration, DT)
-        assert constraint.G is not None and constraint.G.shape[0] == limit.n_environment
+        assert constraint.G is not None and constraint.G.shape[0] == limit.n_active
 
 
 def test_environment_rows_reject_overlapping_geom_sets(scene):
-    person = scene.geom(HandSeparationLimit(scene).human_geoms[0]).name
+    from qp_psdapf.qp import robot_collision_geoms
+
+    robot = scene.geom(robot_collision_geoms(scene)[0]).name
     with pytest.raises(ConfigError, match="environment geoms"):
-        HandSeparationLimit(scene, environment=[person])
+        EnvironmentClearanceLimit(scene, environment=[robot])
 
 
 def test_arm_inside_the_table_clearance_does_not_lift_the_psychological_limits(scene, ready):
@@ -311,9 +274,7 @@ def test_arm_inside_the_table_clearance_does_not_lift_the_psychological_limits(s
         assert command.fallback is None
         limit = controller.environment_limit
         table_rows = [
-            i
-            for i in range(limit.n_active)
-            if limit.row_geoms(i)[1] == scene.geom("table_top").id
+            i for i in range(limit.n_active) if limit.row_geoms(i)[1] == scene.geom("table_top").id
         ]
         assert table_rows
         dq = command.q_target - q

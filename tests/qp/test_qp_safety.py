@@ -13,8 +13,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from qp_psdapf import ObservationError
+from qp_psdapf.human.bodies import BodyPart, HumanBodies
 from qp_psdapf.qp import (
-    HandSeparationLimit,
+    HumanSeparationLimit,
     Observation,
     ProtectiveSeparation,
     PsdapfController,
@@ -36,13 +37,15 @@ def test_the_evasion_term_is_the_room_to_reach_the_hand_speed():
 def test_only_the_robot_closing_speed_enlarges_the_bound(scene, ready):
     """A row that asks for a retreat (h < 0) has coefficient 1: backing away does not
     shrink the robot's own bound; a row that limits closing (h >= 0) has 1 + xi c_r/dt."""
-    limit = HandSeparationLimit(scene)
+    limit = HumanSeparationLimit(scene)
     configuration = mink.Configuration(scene)
     x = gripper(scene, ready)
     coefficient = 1.0 + limit.gain * limit.separation.robot_speed_coefficient / DT
     seen = set()
     for offset in (0.06, 0.25):  # inside the bound, then outside it
-        place_hand(configuration, x + np.array([0.0, 0.0, offset]), ready)
+        hand = x + np.array([0.0, 0.0, offset])
+        place_hand(configuration, hand, ready)
+        limit.update(HumanBodies.hand(hand))
         count = limit.compute_rows(configuration, DT)
         assert count
         data = configuration.data
@@ -58,23 +61,30 @@ def test_only_the_robot_closing_speed_enlarges_the_bound(scene, ready):
 
 
 def test_an_uncertain_body_has_a_larger_bound_and_ranks_first(scene, ready):
-    limit = HandSeparationLimit(scene, max_rows=2)
     configuration = mink.Configuration(scene)
     x = gripper(scene, ready)
-    place_hand(configuration, x + np.array([0.0, 0.0, 0.2]), ready)
-    limit.compute_rows(configuration, DT)
-    before = {(r.robot_geom, r.human_geom): r.bound for r in limit.rows}
-    hand_body = scene.body("human_hand").id
-    limit.set_body_uncertainty(hand_body, 0.3)
-    assert limit.detection_distance >= 0.3
-    limit.compute_rows(configuration, DT)
-    after = {(r.robot_geom, r.human_geom): r.bound for r in limit.rows}
-    common = set(before) & set(after)
+    hand = x + np.array([0.0, 0.0, 0.2])
+    place_hand(configuration, hand, ready)
+    certain = BodyPart.sphere(x + np.array([0.0, 0.0, 0.12]), 0.05, name="head")  # nearer
+    one_row = HumanSeparationLimit(scene, max_rows=1)
+    one_row.update(HumanBodies.of([certain, BodyPart.sphere(hand, 0.045)]))
+    one_row.compute_rows(configuration, DT)
+    assert [r.part for r in one_row.rows] == [0]  # the nearer part takes the row
+    one_row.update(HumanBodies.of([certain, BodyPart.sphere(hand, 0.045, uncertainty=0.3)]))
+    one_row.compute_rows(configuration, DT)
+    assert [r.part for r in one_row.rows] == [1]  # the uncertain one ranks first now
+    limit = HumanSeparationLimit(scene)
+    bounds = []
+    for uncertainty in (0.0, 0.3):
+        limit.update(HumanBodies.hand(hand, uncertainty=uncertainty))
+        limit.compute_rows(configuration, DT)
+        bounds.append({r.robot_geom: r.bound for r in limit.rows})
+    common = set(bounds[0]) & set(bounds[1])
     assert common
     for key in common:
-        assert after[key] == pytest.approx(before[key] + 0.3)
+        assert bounds[1][key] == pytest.approx(bounds[0][key] + 0.3)
     with pytest.raises(Exception, match=">= 0"):
-        limit.set_body_uncertainty(hand_body, -1.0)
+        BodyPart.sphere(hand, 0.045, uncertainty=-1.0)
 
 
 def test_in_the_elastic_problem_the_arm_never_closes_on_a_body(scene, ready):

@@ -2,14 +2,16 @@ r"""The QP's hard limits, as mink :class:`~mink.Limit` objects.
 
 Each limit gives linear inequalities :math:`G \Delta q \le h` on the joint
 displacement :math:`\Delta q` of one control tick :math:`\Delta t`
-(``compute_qp_inequalities``, the mink interface, so ``mink.build_ik`` and any
-qpsolvers back end can use them), and a fast path the persistent solver
-(:mod:`qp_psdapf.qp.solver`) reads without reallocating.
+(``compute_qp_inequalities``, the mink interface, so ``mink.solve_ik`` and any
+qpsolvers back end can use them); the row blocks (:class:`RowBlock`) also write their
+rows into preallocated buffers that the persistent solver (:mod:`qp_psdapf.qp.solver`)
+stacks without reallocating and without knowing their types.
 
-* :class:`HandSeparationLimit`: a velocity damper on the distance between every
-  robot collision geom and every human geom (and the hand at its predicted
-  position), with the human's motion fed forward and the ISO/TS 15066 protective
-  distance as the bound.
+* :class:`HumanSeparationLimit`: a velocity damper on the distance between every
+  robot collision geom and every part of every person (handed to it as a value, with
+  velocities and uncertainties: the hand, the forearm, the head, the predicted hand,
+  the hand's path), with the ISO/TS 15066 protective distance as the bound.
+* :class:`EnvironmentClearanceLimit`: the table and the floor, a clearance away.
 * :class:`ScaledVelocityLimit`: the URDF joint velocity limits, scaled by the
   P-SDAPF velocity law.
 * :class:`EndEffectorMotionLimit`: the Cartesian speed and step bound on the
@@ -36,7 +38,6 @@ from .geoms import (
     human_geoms,
     robot_collision_geoms,
 )
-from .hand_separation import HandSeparationLimit, SeparationRow
 from .human_separation import HumanSeparationLimit, HumanSeparationRow
 from .scaled_velocity import ScaledVelocityLimit
 
@@ -52,12 +53,10 @@ __all__ = [
     "ROW_KINDS",
     "EndEffectorMotionLimit",
     "EnvironmentClearanceLimit",
-    "HandSeparationLimit",
     "HumanSeparationLimit",
     "HumanSeparationRow",
     "RowBlock",
     "ScaledVelocityLimit",
-    "SeparationRow",
     "arm_geoms",
     "capsule_pose",
     "environment_geoms",
