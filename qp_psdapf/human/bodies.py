@@ -109,30 +109,60 @@ class BodyPart(NamedTuple):
         return part
 
 
-class PartArrays(NamedTuple):
-    """:class:`HumanBodies` as arrays, one row per part (what the kernels read)."""
-
-    start: FloatArray
-    end: FloatArray
-    radius: FloatArray
-    velocity: FloatArray
-    uncertainty: FloatArray
-    kind: npt.NDArray[np.intp]
-    person: npt.NDArray[np.intp]
-
-
 class HumanBodies(NamedTuple):
     """Everybody's body parts at one instant: the value the separation limit is handed.
 
+    Stored as arrays, one row per part (what the compiled rows read); :attr:`parts`
+    gives them back as :class:`BodyPart` records. Build it with :meth:`of` (from
+    parts) or :meth:`hand` (one hand).
+
     Attributes:
-        parts: The parts, any number, any people.
+        start: One end of each part's core segment [m], (P, 3).
+        end: The other end [m], (P, 3).
+        radius: Radius of each part [m], (P,).
+        velocity: Velocity of each part [m/s], (P, 3).
+        uncertainty: Uncertainty of each part [m], (P,).
+        kind: Index of each part's kind in :data:`PART_KINDS`, (P,).
+        person: Person of each part, (P,).
+        names: Name of each part.
         extra_delay: How much later than usual the perception behind them runs [s]:
             the separation's reaction time grows by it, and every part may be faster
             than seen by the speed it could gain meanwhile.
     """
 
-    parts: tuple[BodyPart, ...] = ()
+    start: FloatArray = np.zeros((0, 3))
+    end: FloatArray = np.zeros((0, 3))
+    radius: FloatArray = np.zeros(0)
+    velocity: FloatArray = np.zeros((0, 3))
+    uncertainty: FloatArray = np.zeros(0)
+    kind: npt.NDArray[np.intp] = np.zeros(0, dtype=np.intp)
+    person: npt.NDArray[np.intp] = np.zeros(0, dtype=np.intp)
+    names: tuple[str, ...] = ()
     extra_delay: float = 0.0
+
+    @classmethod
+    def of(cls, parts: Sequence[BodyPart], extra_delay: float = 0.0) -> HumanBodies:
+        """From any sequence of parts (checked by their constructors).
+
+        Raises:
+            ConfigError: A negative or non-finite ``extra_delay``.
+        """
+        delay = float(extra_delay)
+        if not (math.isfinite(delay) and delay >= 0.0):
+            raise ConfigError(f"extra_delay must be >= 0 s, got {extra_delay!r}")
+        if not parts:
+            return cls(extra_delay=delay)
+        return cls(
+            np.array([p.start for p in parts], dtype=float),
+            np.array([p.end for p in parts], dtype=float),
+            np.array([p.radius for p in parts], dtype=float),
+            np.array([p.velocity for p in parts], dtype=float),
+            np.array([p.uncertainty for p in parts], dtype=float),
+            np.array([PART_KINDS.index(p.kind) for p in parts], dtype=np.intp),
+            np.array([p.person for p in parts], dtype=np.intp),
+            tuple(p.name for p in parts),
+            delay,
+        )
 
     @classmethod
     def hand(
@@ -143,38 +173,29 @@ class HumanBodies(NamedTuple):
         uncertainty: float = 0.0,
     ) -> HumanBodies:
         """One hand, a sphere: the shorthand for the common case."""
-        return cls((BodyPart.sphere(position, radius, velocity, uncertainty=uncertainty),))
+        return cls.of([BodyPart.sphere(position, radius, velocity, uncertainty=uncertainty)])
 
-    @classmethod
-    def of(cls, parts: Sequence[BodyPart], extra_delay: float = 0.0) -> HumanBodies:
-        """From any sequence of parts, checked."""
-        delay = float(extra_delay)
-        if not (math.isfinite(delay) and delay >= 0.0):
-            raise ConfigError(f"extra_delay must be >= 0 s, got {extra_delay!r}")
-        return cls(tuple(parts), delay)
+    @property
+    def parts(self) -> tuple[BodyPart, ...]:
+        """The parts as records."""
+        return tuple(
+            BodyPart(
+                self.start[i],
+                self.end[i],
+                float(self.radius[i]),
+                self.velocity[i],
+                float(self.uncertainty[i]),
+                PART_KINDS[int(self.kind[i])],
+                int(self.person[i]),
+                self.names[i],
+            )
+            for i in range(len(self.names))
+        )
 
     @property
     def people(self) -> int:
         """How many people the parts belong to."""
-        return len({p.person for p in self.parts})
-
-    def arrays(self) -> PartArrays:
-        """The parts stacked into arrays."""
-        parts = self.parts
-        if not parts:
-            empty3 = np.zeros((0, 3))
-            empty = np.zeros(0)
-            index = np.zeros(0, dtype=np.intp)
-            return PartArrays(empty3, empty3, empty, empty3, empty, index, index)
-        return PartArrays(
-            np.array([p.start for p in parts], dtype=float),
-            np.array([p.end for p in parts], dtype=float),
-            np.array([p.radius for p in parts], dtype=float),
-            np.array([p.velocity for p in parts], dtype=float),
-            np.array([p.uncertainty for p in parts], dtype=float),
-            np.array([PART_KINDS.index(p.kind) for p in parts], dtype=np.intp),
-            np.array([p.person for p in parts], dtype=np.intp),
-        )
+        return len(set(self.person.tolist()))
 
 
 __all__ = [
@@ -185,5 +206,4 @@ __all__ = [
     "PREDICTED",
     "BodyPart",
     "HumanBodies",
-    "PartArrays",
 ]

@@ -292,7 +292,11 @@ class PsdapfController:
             dq, fallback = self._retreat(dt), f"solver: {result.status}"
             status = result.status
         else:
-            dq, status = result.dq, result.status
+            # The solver's own tolerance may leave a joint a hair past its box: never
+            # past the joint's speed limit (the box the QP had, lifted or not).
+            nv = self.model.nv
+            dq = np.clip(result.dq, self.qp.lower[:nv], self.qp.upper[:nv])
+            status = result.status
         if fallback is not None:
             self.fallbacks += 1
         if self.smoothing is not None:

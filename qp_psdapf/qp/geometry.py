@@ -132,23 +132,24 @@ def _closest_on_segments(
 ) -> tuple[float, float]:
     """Parameters ``(s, t)`` of the closest points of ``[p0, p1]`` and ``[q0, q1]``.
 
-    Ericson, *Real-Time Collision Detection*, 5.1.9 (clamped, degenerate-safe).
+    Ericson, *Real-Time Collision Detection*, 5.1.9 (clamped, degenerate-safe); in
+    scalars, so the kernel allocates nothing.
     """
-    d1 = p1 - p0
-    d2 = q1 - q0
-    r = p0 - q0
-    a = float(d1 @ d1)
-    e = float(d2 @ d2)
-    f = float(d2 @ r)
+    d1x, d1y, d1z = p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]
+    d2x, d2y, d2z = q1[0] - q0[0], q1[1] - q0[1], q1[2] - q0[2]
+    rx, ry, rz = p0[0] - q0[0], p0[1] - q0[1], p0[2] - q0[2]
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
     eps = 1e-18
     if a <= eps and e <= eps:
         return 0.0, 0.0
     if a <= eps:
         return 0.0, _clamp01(f / e)
-    c = float(d1 @ r)
+    c = d1x * rx + d1y * ry + d1z * rz
     if e <= eps:
         return _clamp01(-c / a), 0.0
-    b = float(d1 @ d2)
+    b = d1x * d2x + d1y * d2y + d1z * d2z
     denom = a * e - b * b
     s = _clamp01((b * f - c * e) / denom) if denom > eps else 0.0
     t = (b * s + f) / e
@@ -162,77 +163,55 @@ def _closest_on_segments(
 
 
 @numba.njit(cache=True)
-def _box_signed_distance(p: FloatArray, half: FloatArray) -> float:
-    """Signed distance of the local point ``p`` to the box ``[-half, half]`` [m]."""
-    outside = 0.0
-    inside = -1e300
-    for k in range(3):
-        qk = abs(p[k]) - half[k]
-        if qk > 0.0:
-            outside += qk * qk
-        inside = max(inside, qk)
-    return math.sqrt(outside) + min(inside, 0.0)
-
-
-@numba.njit(cache=True)
-def _box_witness(p: FloatArray, half: FloatArray, point: FloatArray, normal: FloatArray) -> None:
-    """Closest box point to the local point ``p`` and the outward normal there."""
-    outside = False
-    for k in range(3):
-        if abs(p[k]) > half[k]:
-            outside = True
-    if outside:
-        norm = 0.0
-        for k in range(3):
-            point[k] = min(max(p[k], -half[k]), half[k])
-            normal[k] = p[k] - point[k]
-            norm += normal[k] * normal[k]
-        norm = math.sqrt(norm)
-        for k in range(3):
-            normal[k] /= norm
-        return
-    # Inside: the nearest face.
-    best, axis = -1e300, 0
-    for k in range(3):
-        qk = abs(p[k]) - half[k]
-        if qk > best:
-            best, axis = qk, k
-    for k in range(3):
-        point[k] = p[k]
-        normal[k] = 0.0
-    sign = 1.0 if p[axis] >= 0.0 else -1.0
-    point[axis] = sign * half[axis]
-    normal[axis] = sign
+def _box_sd(px: float, py: float, pz: float, ex: float, ey: float, ez: float) -> float:
+    """Signed distance of the local point ``p`` to the box ``[-e, e]`` [m]."""
+    qx, qy, qz = abs(px) - ex, abs(py) - ey, abs(pz) - ez
+    ox, oy, oz = max(qx, 0.0), max(qy, 0.0), max(qz, 0.0)
+    return math.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, qy, qz), 0.0)
 
 
 @numba.njit(cache=True)
 def _capsule_pair(
-    r0: FloatArray,
-    r1: FloatArray,
+    geom_pos: FloatArray,
+    rot: FloatArray,
+    half_length: float,
     robot_radius: float,
     h0: FloatArray,
     h1: FloatArray,
     radius: float,
-    centre: FloatArray,
+    segment: FloatArray,
     robot_point: FloatArray,
     normal: FloatArray,
 ) -> float:
-    """Distance of two capsules; writes the robot witness point and the normal."""
+    """Distance of a robot capsule (centre, axis ``rot[:, 2]``) and a part; writes witnesses."""
+    ax, ay, az = rot[0, 2] * half_length, rot[1, 2] * half_length, rot[2, 2] * half_length
+    segment[0, 0], segment[1, 0] = geom_pos[0] - ax, geom_pos[0] + ax
+    segment[0, 1], segment[1, 1] = geom_pos[1] - ay, geom_pos[1] + ay
+    segment[0, 2], segment[1, 2] = geom_pos[2] - az, geom_pos[2] + az
+    r0, r1 = segment[0], segment[1]
     s, t = _closest_on_segments(r0, r1, h0, h1)
-    c1 = r0 + s * (r1 - r0)
-    c2 = h0 + t * (h1 - h0)
-    n = c2 - c1
-    core = math.sqrt(n @ n)
+    c1x = r0[0] + s * (r1[0] - r0[0])
+    c1y = r0[1] + s * (r1[1] - r0[1])
+    c1z = r0[2] + s * (r1[2] - r0[2])
+    nx = h0[0] + t * (h1[0] - h0[0]) - c1x
+    ny = h0[1] + t * (h1[1] - h0[1]) - c1y
+    nz = h0[2] + t * (h1[2] - h0[2]) - c1z
+    core = math.sqrt(nx * nx + ny * ny + nz * nz)
     if core < 1e-9:
         # Cores touch: no direction from the closest points; use the centres' line.
-        n = 0.5 * (h0 + h1) - centre
-        core_c = math.sqrt(n @ n)
-        n = np.array((0.0, 0.0, 1.0)) if core_c < 1e-9 else n / core_c
+        nx = 0.5 * (h0[0] + h1[0]) - geom_pos[0]
+        ny = 0.5 * (h0[1] + h1[1]) - geom_pos[1]
+        nz = 0.5 * (h0[2] + h1[2]) - geom_pos[2]
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if norm < 1e-9:
+            nx, ny, nz, norm = 0.0, 0.0, 1.0, 1.0
+        nx, ny, nz = nx / norm, ny / norm, nz / norm
     else:
-        n = n / core
-    for k in range(3):
-        normal[k] = n[k]
-        robot_point[k] = c1[k] + robot_radius * n[k]
+        nx, ny, nz = nx / core, ny / core, nz / core
+    normal[0], normal[1], normal[2] = nx, ny, nz
+    robot_point[0] = c1x + robot_radius * nx
+    robot_point[1] = c1y + robot_radius * ny
+    robot_point[2] = c1z + robot_radius * nz
     return core - robot_radius - radius
 
 
@@ -248,43 +227,63 @@ def _box_pair(
     normal: FloatArray,
 ) -> float:
     """Distance of a box (centre, rotation, half-sizes) and a capsule; writes witnesses."""
-    a = rot.T @ (h0 - centre)
-    b = rot.T @ (h1 - centre)
-    d = b - a
-    lo, hi = 0.0, 1.0
-    if d @ d > 1e-18:
+    ex, ey, ez = half[0], half[1], half[2]
+    # The part's segment in the box frame: a = R^T (h0 - c), d = R^T (h1 - h0).
+    ux, uy, uz = h0[0] - centre[0], h0[1] - centre[1], h0[2] - centre[2]
+    ax = rot[0, 0] * ux + rot[1, 0] * uy + rot[2, 0] * uz
+    ay = rot[0, 1] * ux + rot[1, 1] * uy + rot[2, 1] * uz
+    az = rot[0, 2] * ux + rot[1, 2] * uy + rot[2, 2] * uz
+    wx, wy, wz = h1[0] - h0[0], h1[1] - h0[1], h1[2] - h0[2]
+    dx = rot[0, 0] * wx + rot[1, 0] * wy + rot[2, 0] * wz
+    dy = rot[0, 1] * wx + rot[1, 1] * wy + rot[2, 1] * wz
+    dz = rot[0, 2] * wx + rot[1, 2] * wy + rot[2, 2] * wz
+    t = 0.0
+    best = _box_sd(ax, ay, az, ex, ey, ez)
+    if dx * dx + dy * dy + dz * dz > 1e-18:
+        lo, hi = 0.0, 1.0
         x1 = hi - _GOLDEN * (hi - lo)
         x2 = lo + _GOLDEN * (hi - lo)
-        f1 = _box_signed_distance(a + x1 * d, half)
-        f2 = _box_signed_distance(a + x2 * d, half)
+        f1 = _box_sd(ax + x1 * dx, ay + x1 * dy, az + x1 * dz, ex, ey, ez)
+        f2 = _box_sd(ax + x2 * dx, ay + x2 * dy, az + x2 * dz, ex, ey, ez)
         for _ in range(_SEARCH_STEPS):
             if f1 <= f2:
                 hi, x2, f2 = x2, x1, f1
                 x1 = hi - _GOLDEN * (hi - lo)
-                f1 = _box_signed_distance(a + x1 * d, half)
+                f1 = _box_sd(ax + x1 * dx, ay + x1 * dy, az + x1 * dz, ex, ey, ez)
             else:
                 lo, x1, f1 = x1, x2, f2
                 x2 = lo + _GOLDEN * (hi - lo)
-                f2 = _box_signed_distance(a + x2 * d, half)
-        t = 0.5 * (lo + hi)
+                f2 = _box_sd(ax + x2 * dx, ay + x2 * dy, az + x2 * dz, ex, ey, ez)
         # The search brackets an interior minimum; the ends may be lower still.
-        best = _box_signed_distance(a + t * d, half)
-        for end in (0.0, 1.0):
-            value = _box_signed_distance(a + end * d, half)
+        mid = 0.5 * (lo + hi)
+        for candidate in (mid, 1.0):
+            cx, cy, cz = ax + candidate * dx, ay + candidate * dy, az + candidate * dz
+            value = _box_sd(cx, cy, cz, ex, ey, ez)
             if value < best:
-                best, t = value, end
-    else:
-        t = 0.0
-        best = _box_signed_distance(a, half)
-    p = a + t * d
-    local_point = np.empty(3)
-    local_normal = np.empty(3)
-    _box_witness(p, half, local_point, local_normal)
-    world_point = centre + rot @ local_point
-    world_normal = rot @ local_normal
+                best, t = value, candidate
+    px, py, pz = ax + t * dx, ay + t * dy, az + t * dz
+    # The closest box point and the outward normal there, in the box frame.
+    if abs(px) > ex or abs(py) > ey or abs(pz) > ez:
+        bx, by, bz = min(max(px, -ex), ex), min(max(py, -ey), ey), min(max(pz, -ez), ez)
+        nx, ny, nz = px - bx, py - by, pz - bz
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+        nx, ny, nz = nx / norm, ny / norm, nz / norm
+    else:  # inside: the nearest face
+        bx, by, bz = px, py, pz
+        nx, ny, nz = 0.0, 0.0, 0.0
+        qx, qy, qz = abs(px) - ex, abs(py) - ey, abs(pz) - ez
+        if qx >= qy and qx >= qz:
+            sign = 1.0 if px >= 0.0 else -1.0
+            bx, nx = sign * ex, sign
+        elif qy >= qz:
+            sign = 1.0 if py >= 0.0 else -1.0
+            by, ny = sign * ey, sign
+        else:
+            sign = 1.0 if pz >= 0.0 else -1.0
+            bz, nz = sign * ez, sign
     for k in range(3):
-        robot_point[k] = world_point[k]
-        normal[k] = world_normal[k]
+        robot_point[k] = centre[k] + rot[k, 0] * bx + rot[k, 1] * by + rot[k, 2] * bz
+        normal[k] = rot[k, 0] * nx + rot[k, 1] * ny + rot[k, 2] * nz
     return best - radius
 
 
@@ -334,36 +333,34 @@ def pair_distances(
     """
     count = 0
     n_parts = part_start.shape[0]
+    centre = np.empty(3)
+    segment = np.empty((2, 3))
     for i in range(kind.shape[0]):
         g = geoms[i]
         rot = geom_mat[g].reshape(3, 3)
-        centre = geom_pos[g] + rot @ offset[i]
+        o = offset[i]
+        for k in range(3):
+            centre[k] = geom_pos[g, k] + rot[k, 0] * o[0] + rot[k, 1] * o[1] + rot[k, 2] * o[2]
         for j in range(n_parts):
             if not allowed[i, j]:
                 continue
             h0 = part_start[j]
             h1 = part_end[j]
-            mid = 0.5 * (h0 + h1)
-            gap = mid - centre
-            half_length = 0.5 * math.sqrt((h1 - h0) @ (h1 - h0))
-            bound = math.sqrt(gap @ gap) - rbound[i] - half_length - part_radius[j]
-            if bound > reach[j]:
+            mx = 0.5 * (h0[0] + h1[0]) - centre[0]
+            my = 0.5 * (h0[1] + h1[1]) - centre[1]
+            mz = 0.5 * (h0[2] + h1[2]) - centre[2]
+            lx, ly, lz = h1[0] - h0[0], h1[1] - h0[1], h1[2] - h0[2]
+            half_length = 0.5 * math.sqrt(lx * lx + ly * ly + lz * lz)
+            gap = math.sqrt(mx * mx + my * my + mz * mz) - rbound[i] - half_length
+            if gap - part_radius[j] > reach[j]:
                 continue
             point = out_point[count]
             normal = out_normal[count]
             if kind[i] == CAPSULE:
-                axis = np.array((rot[0, 2], rot[1, 2], rot[2, 2])) * size[i, 1]
                 d = _capsule_pair(
-                    centre - axis,
-                    centre + axis,
-                    size[i, 0],
-                    h0,
-                    h1,
-                    part_radius[j],
-                    centre,
-                    point,
-                    normal,
-                )
+                    centre, rot, size[i, 1], size[i, 0], h0, h1, part_radius[j],
+                    segment, point, normal,
+                )  # fmt: skip
             else:
                 d = _box_pair(centre, rot, size[i], h0, h1, part_radius[j], point, normal)
             if d > reach[j]:

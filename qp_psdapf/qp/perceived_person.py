@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
+from ..human.bodies import HAND_RADIUS, MEASURED, PATH, PREDICTED, BodyPart, HumanBodies
 from ..human.tracking import HandTracker
 from ..rotations import x_axis_matrix
 from .config import ControllerConfig
@@ -33,6 +33,10 @@ from .limits import HAND_BODY, HEAD_BODY, human_geoms
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
+
+_ZERO3 = np.zeros(3)
+#: A part as the tick assembles it: start, end, radius, velocity, uncertainty, kind, name.
+_Row = tuple[FloatArray, FloatArray, float, FloatArray, float, int, str]
 
 #: Forearm of a scene without one: from 6 to 28 cm behind the hand, 3.5 cm thick [m].
 _FOREARM = (0.06, 0.28, 0.035)
@@ -107,6 +111,9 @@ class PerceivedPerson:
                 else:
                     fixed.append(BodyPart.sphere(centre, radius, name=name))
         self.fixed_parts = tuple(fixed)
+        self._fixed: tuple[_Row, ...] = tuple(
+            (p.start, p.end, p.radius, p.velocity, p.uncertainty, MEASURED, p.name) for p in fixed
+        )
         self._forearm = forearm
         self.reset()
 
@@ -232,33 +239,46 @@ class PerceivedPerson:
         predicted_radius: float,
     ) -> HumanBodies:
         """The parts for this tick's rows (see the module docstring)."""
-        parts = list(self.fixed_parts)
+        # One row per part: start, end, radius, velocity, uncertainty, kind, name.
+        rows: list[_Row] = list(self._fixed)
         if self._head is not None:
-            parts.append(
-                BodyPart(self._head, self._head, self.head_radius, head_velocity, name="head")
-            )
+            head = self._head
+            rows.append((head, head, self.head_radius, head_velocity, 0.0, MEASURED, "head"))
         if hand is not None:
             v, u = self.hand_velocity, self.hand_uncertainty
-            parts.append(BodyPart(hand, hand, self.hand_radius, v, u, name="hand"))
+            rows.append((hand, hand, self.hand_radius, v, u, MEASURED, "hand"))
             if self._forearm is not None:
                 start, end, radius = self._forearm
-                axis = self._forearm_direction
                 # The forearm's local x runs along the hand-to-elbow direction.
-                rot = x_axis_matrix(axis)
-                parts.append(
-                    BodyPart(hand + rot @ start, hand + rot @ end, radius, v, u, name="forearm")
+                rot = x_axis_matrix(self._forearm_direction)
+                rows.append(
+                    (hand + rot @ start, hand + rot @ end, radius, v, u, MEASURED, "forearm")
                 )
             path = self._path(hand)
             if path is not None:
-                parts.append(path)
+                room = max(self._path_uncertainty, 0.0)
+                rows.append((hand, path, self.config.hand_radius, v, room, PATH, "path"))
         if predicted is not None:
-            parts.append(
-                BodyPart(predicted, predicted, predicted_radius, kind="predicted", name="predicted")
+            rows.append(
+                (predicted, predicted, predicted_radius, _ZERO3, 0.0, PREDICTED, "predicted")
             )
-        return HumanBodies(tuple(parts), self.extra_delay)
+        if not rows:
+            return HumanBodies(extra_delay=self.extra_delay)
+        starts, ends, radii, velocities, uncertainties, kinds, names = zip(*rows, strict=True)
+        return HumanBodies(
+            np.array(starts, dtype=float),
+            np.array(ends, dtype=float),
+            np.array(radii, dtype=float),
+            np.array(velocities, dtype=float),
+            np.array(uncertainties, dtype=float),
+            np.array(kinds, dtype=np.intp),
+            np.zeros(len(names), dtype=np.intp),
+            names,
+            self.extra_delay,
+        )
 
-    def _path(self, hand: FloatArray) -> BodyPart | None:
-        """The hand's path capsule, ``path_horizon`` ahead at the tracked velocity, or none."""
+    def _path(self, hand: FloatArray) -> FloatArray | None:
+        """The far end of the hand's path capsule, ``path_horizon`` ahead, or ``None``."""
         cfg = self.config
         # While lost, the way the hand was going: the path reaches on from where it was
         # last seen, as far as the fastest hand could have gone since (plus the horizon).
@@ -275,16 +295,7 @@ class PerceivedPerson:
         reach = speed * horizon + 0.5 * cfg.path_acceleration * horizon * horizon
         if lost and self.tracker is not None:
             reach = self.tracker.config.max_speed * horizon
-        end = hand + v * (reach / speed)
-        return BodyPart(
-            hand,
-            end,
-            cfg.hand_radius,
-            self.hand_velocity,
-            max(self._path_uncertainty, 0.0),
-            kind="path",
-            name="path",
-        )
+        return np.asarray(hand + v * (reach / speed))
 
 
 __all__ = ["PerceivedPerson"]

@@ -23,7 +23,7 @@ import numpy.typing as npt
 
 from ...arm_limits import ArmLimits
 from ...exceptions import ConfigError
-from ...human.bodies import PART_KINDS, PREDICTED, HumanBodies, PartArrays
+from ...human.bodies import PART_KINDS, PREDICTED, HumanBodies
 from ..geometry import JointChains, RobotShapes, distance_gradients, pair_distances
 from ..separation import ProtectiveSeparation, evasion_room
 from .base import NO_BOUND, RowBlock
@@ -240,27 +240,43 @@ class HumanSeparationLimit(RowBlock):
         self.bound = np.zeros(self.max_rows)
         self.n_active = 0
         self.bodies = HumanBodies()
-        self._parts: PartArrays = self.bodies.arrays()
         self._names: tuple[str, ...] = ()
+        self._layout: tuple[object, ...] = ()
         self._allowed = np.zeros((len(robot), 0), dtype=bool)
         self._reserve(0)
         self._chosen = np.zeros(0, dtype=np.intp)
+        self._reach_override: FloatArray | None = None
         self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Compile (or load from numba's cache) the kernels now, not at the first tick."""
+        configuration = mink.Configuration(self.model)
+        far = np.full(3, 1e3)
+        self.update(HumanBodies.hand(far))
+        self._reach_override = np.full(1, 1e4)
+        self.compute_rows(configuration, 0.01)
+        self._reach_override = None
+        self.update(HumanBodies())
 
     # -- the person ----------------------------------------------------------------
 
     def update(self, bodies: HumanBodies) -> None:
         """Take the people's body parts for the next rows."""
         self.bodies = bodies
-        parts = bodies.arrays()
-        self._parts = parts
-        count = len(bodies.parts)
-        one_person = bodies.people <= 1
+        layout = (bodies.names, bodies.kind.tobytes(), bodies.person.tobytes())
+        if layout == self._layout:
+            return  # the same parts as last tick: names, pairs and buffers hold
+        self._layout = layout
+        count = len(bodies.names)
+        people = bodies.person.tolist()
+        one_person = len(set(people)) <= 1
         self._names = tuple(
-            p.name if one_person else f"person{p.person}.{p.name}" for p in bodies.parts
+            name if one_person else f"person{who}.{name}"
+            for name, who in zip(bodies.names, people, strict=True)
         )
         allowed = np.ones((len(self.shapes.geoms), count), dtype=bool)
-        path = parts.kind == PART_KINDS.index("path")
+        path = bodies.kind == PART_KINDS.index("path")
         if path.any():
             allowed[:, path] = self._path_shape[:, None]
         self._allowed = allowed
@@ -319,7 +335,7 @@ class HumanSeparationLimit(RowBlock):
         Returns:
             The number of active rows.
         """
-        parts = self._parts
+        parts = self.bodies
         count_parts = parts.radius.shape[0]
         G, h = self.G, self.h
         if count_parts == 0:
@@ -329,6 +345,8 @@ class HumanSeparationLimit(RowBlock):
         speeds = np.sqrt(np.einsum("ij,ij->i", parts.velocity, parts.velocity))
         uncertainty = np.minimum(parts.uncertainty, MAX_UNCERTAINTY)
         reach = self.detection_distance(float(speeds.max()) + 0.05, dt) + uncertainty
+        if self._reach_override is not None:  # the warm-up: every kernel must run
+            reach = self._reach_override
         shapes = self.shapes
         found = pair_distances(
             shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
@@ -385,7 +403,7 @@ class HumanSeparationLimit(RowBlock):
     @property
     def row_kind(self) -> list[str]:
         """The part kind of each active row."""
-        kinds = self._parts.kind
+        kinds = self.bodies.kind
         return [PART_KINDS[kinds[j]] for j in self._part[self._chosen].tolist()]
 
     @property
@@ -403,7 +421,7 @@ class HumanSeparationLimit(RowBlock):
         measured = PART_KINDS.index("measured")
         best = math.inf
         for i, j in zip(self._chosen.tolist(), self._part[self._chosen].tolist(), strict=True):
-            if self._parts.kind[j] == measured:
+            if self.bodies.kind[j] == measured:
                 best = min(best, float(self._distance[i]))
         return best
 
@@ -420,7 +438,7 @@ class HumanSeparationLimit(RowBlock):
                 HumanSeparationRow(
                     int(self.shapes.geoms[self._shape[i]]),
                     j,
-                    PART_KINDS[self._parts.kind[j]],
+                    PART_KINDS[self.bodies.kind[j]],
                     d,
                     float(self.bound[row]),
                     p,

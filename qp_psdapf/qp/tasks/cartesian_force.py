@@ -1,0 +1,101 @@
+"""A Cartesian force at the gripper as a work term, and the two P-SDAPF repulsions."""
+
+from __future__ import annotations
+
+import mink
+import mujoco
+import numpy as np
+import numpy.typing as npt
+from mink.tasks import BaseTask
+
+from ...exceptions import ConfigError
+from ...robot import GRIPPER_SITE
+from .sites import site_id
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class CartesianForceTask(BaseTask):
+    r"""A force on the ``gripper`` site, as the linear (work) term of the objective.
+
+    .. math::
+
+        H = 0, \qquad c = -\lambda\, w\, \sigma \Delta t\, J_p^\top F
+
+    Minimising :math:`c^\top \Delta q` rewards moving the site along :math:`F`;
+    the attraction task's quadratic bounds the step, so together they add
+    :math:`\lambda \sigma \Delta t F` to the site's displacement when ``w`` equals
+    the attraction cost squared (the controller's default).
+
+    Attributes:
+        force: :math:`F` [m/s], set by :meth:`set_force` each tick.
+        weight: :math:`\lambda` [-], the force's individual weight.
+        reference: :math:`w`, the attraction cost squared [1/m²].
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        weight: float = 1.0,
+        reference: float = 1.0,
+        site: str = GRIPPER_SITE,
+    ) -> None:
+        """Build the task (``weight`` >= 0, ``reference`` > 0)."""
+        if not weight >= 0.0:
+            raise ConfigError(f"{type(self).__name__} weight must be >= 0, got {weight!r}")
+        if not reference > 0.0:
+            raise ConfigError(f"{type(self).__name__} reference must be > 0, got {reference!r}")
+        self.model = model
+        self.site = site
+        self.site_id = site_id(model, site)
+        self.weight = float(weight)
+        self.reference = float(reference)
+        self.force = np.zeros(3)
+        self.sigma = 1.0
+        self.dt = 0.01
+        self._jac = np.zeros((3, model.nv))
+
+    def set_force(self, force: npt.ArrayLike, sigma: float, dt: float) -> None:
+        r"""Set :math:`F` [m/s], the speed scale :math:`\sigma` and the tick :math:`\Delta t` [s].
+
+        Args:
+            force: The force, shape (3,) [m/s].
+            sigma: Speed scale [-].
+            dt: Control period [s].
+        """
+        self.force = np.asarray(force, dtype=float).copy()
+        self.sigma = float(sigma)
+        self.dt = float(dt)
+
+    def linear_term(self, jacobian: FloatArray) -> FloatArray:
+        """:math:`c` for a given site Jacobian (shared with the persistent solver)."""
+        scale = -self.weight * self.reference * self.sigma * self.dt
+        return np.asarray(scale * (self.force @ jacobian))
+
+    def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
+        r""":math:`(H, c) = (0, -\lambda w \sigma \Delta t J_p^T F)`."""
+        mujoco.mj_jacSite(self.model, configuration.data, self._jac, None, self.site_id)
+        nv = self.model.nv
+        return mink.Objective(np.zeros((nv, nv)), self.linear_term(self._jac))
+
+
+class DistanceRepulsionTask(CartesianForceTask):
+    r"""The distance repulsion :math:`F_{rep} = F_{rep1} + F_{rep2}` as a work term.
+
+    :math:`F_{rep}` is :func:`qp_psdapf.fields.repulsive_force`, evaluated at the
+    hand (and, for P-SDAPF, at its predicted position :math:`P_{pre}`); the
+    controller computes it and hands it over with :meth:`set_force`.
+    """
+
+
+class VelocityRepulsionTask(CartesianForceTask):
+    r"""The velocity repulsion :math:`F_{rev}` as a work term.
+
+    :math:`F_{rev}` is :func:`qp_psdapf.fields.velocity_repulsive_force_safe`
+    (the paper's magnitude, always pointing away from the hand; the literal form
+    pulls towards it, see ``docs/interpretation.md``), evaluated with the
+    predicted hand velocity :math:`V_{pre}` for P-SDAPF.
+    """
+
+
+__all__ = ["CartesianForceTask", "DistanceRepulsionTask", "VelocityRepulsionTask"]

@@ -1,0 +1,84 @@
+"""The attraction to the goal: a residual task on the gripper site."""
+
+from __future__ import annotations
+
+import mink
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from ...exceptions import ConfigError
+from ...robot import GRIPPER_SITE
+from .sites import site_id
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class GoalAttractionTask(mink.Task):
+    r"""Attraction of the ``gripper`` site to the goal position (paper's :math:`F_{att}`).
+
+    .. math::
+
+        e(q) = x(q) - x_g, \qquad J(q) = J_p(q), \qquad
+        \alpha = \sigma\, k_{att} \Delta t
+
+    so that the task's first-order dynamics :math:`J \Delta q = -\alpha e` is the
+    attractive force :math:`F_{att} = k_{att}(x_g - x)` applied for one tick, scaled
+    by :math:`\sigma`. The error is in the world frame (unlike mink's
+    :class:`~mink.FrameTask`, whose error is a body twist).
+
+    Attributes:
+        site: Site name.
+        k_att: Attraction gain :math:`k_{att}` [1/s].
+        goal: Goal position :math:`x_g` [m].
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        cost: float = 1.0,
+        k_att: float = 1.0,
+        site: str = GRIPPER_SITE,
+    ) -> None:
+        """Build the task.
+
+        Args:
+            model: MuJoCo model.
+            cost: Weight :math:`w_a` of the position residual [1/m].
+            k_att: Attraction gain :math:`k_{att}` [1/s] (> 0).
+            site: The end-effector site.
+        """
+        if not cost > 0.0:
+            raise ConfigError(f"GoalAttractionTask cost must be > 0, got {cost!r}")
+        if not k_att > 0.0:
+            raise ConfigError(f"GoalAttractionTask k_att must be > 0, got {k_att!r}")
+        super().__init__(cost=np.full(3, float(cost)), gain=0.0)
+        self.model = model
+        self.site = site
+        self.site_id = site_id(model, site)
+        self.k_att = float(k_att)
+        self.goal = np.full(3, np.nan)
+        self._jac = np.zeros((3, model.nv))
+
+    def set_goal(self, goal: npt.ArrayLike) -> None:
+        """Set the goal position [m]."""
+        goal = np.asarray(goal, dtype=float)
+        if goal.shape != (3,) or not np.all(np.isfinite(goal)):
+            raise ConfigError(f"goal must be a finite 3-vector, got {goal!r}")
+        self.goal = goal.copy()
+
+    def set_scale(self, sigma: float, dt: float) -> None:
+        r"""Set :math:`\alpha = \sigma k_{att} \Delta t` (clipped to mink's [0, 1])."""
+        self.gain = float(min(max(sigma * self.k_att * dt, 0.0), 1.0))
+
+    def compute_error(self, configuration: mink.Configuration) -> FloatArray:
+        """:math:`x - x_g` [m] (NaN until :meth:`set_goal`)."""
+        return np.asarray(configuration.data.site_xpos[self.site_id] - self.goal)
+
+    def compute_jacobian(self, configuration: mink.Configuration) -> FloatArray:
+        """The site's translational Jacobian, shape (3, nv)."""
+        mujoco.mj_jacSite(self.model, configuration.data, self._jac, None, self.site_id)
+        return self._jac.copy()
+
+
+__all__ = ["GoalAttractionTask"]

@@ -1,0 +1,62 @@
+"""Joint acceleration regulariser: the step stays close to the previous one."""
+
+from __future__ import annotations
+
+import mink
+import mujoco
+import numpy as np
+import numpy.typing as npt
+from mink.tasks import BaseTask
+
+from ...exceptions import ConfigError
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class SmoothingTask(BaseTask):
+    r"""Keeps this tick's joint motion close to the last tick's (a joint acceleration cost).
+
+    .. math::
+
+        \tfrac12 \lVert W (\Delta q - \Delta q_{prev}) \rVert^2, \qquad
+        H = W^2, \quad c = -W^2 \Delta q_{prev}
+
+    with :math:`W` diagonal. The hard rows switch on and off as robot–human pairs
+    come within reach, and without this term the arm follows them at once: the
+    tool turns sharply and the elbow jerks. With it, a change of motion spreads
+    over a few ticks. In steady motion (:math:`\Delta q = \Delta q_{prev}`) it
+    costs nothing; from rest it acts as extra damping, so it stays small next to
+    the attraction (with the controller's default the unconstrained tool step
+    keeps a cosine above 0.95 with the P-SDAPF net force, tested).
+
+    Attributes:
+        cost: Per-joint weights :math:`W`, shape (nv,) [1/rad].
+        previous: :math:`\Delta q_{prev}` [rad], set by :meth:`set_previous`.
+    """
+
+    def __init__(self, model: mujoco.MjModel, cost: npt.ArrayLike) -> None:
+        """Build the task (``cost`` >= 0: one weight for every joint, or one each)."""
+        weights = np.asarray(cost, dtype=float)
+        if weights.ndim > 1 or (weights.ndim == 1 and weights.shape != (model.nv,)):
+            raise ConfigError(f"SmoothingTask cost must be a scalar or shape ({model.nv},)")
+        weights = np.broadcast_to(weights, (model.nv,)).copy()
+        if not np.all(np.isfinite(weights) & (weights >= 0.0)):
+            raise ConfigError(f"SmoothingTask cost must be finite and >= 0, got {cost!r}")
+        self.model = model
+        self.cost = weights
+        self.previous = np.zeros(model.nv)
+
+    def set_previous(self, dq: npt.ArrayLike | None) -> None:
+        r"""Set :math:`\Delta q_{prev}` [rad] (``None``: start from rest)."""
+        if dq is None:
+            self.previous[:] = 0.0
+        else:
+            self.previous[:] = np.asarray(dq, dtype=float)
+
+    def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
+        r""":math:`(H, c) = (W^2, -W^2 \Delta q_{prev})`."""
+        w2 = self.cost * self.cost
+        return mink.Objective(np.diag(w2), -w2 * self.previous)
+
+
+__all__ = ["SmoothingTask"]
