@@ -29,10 +29,14 @@ import numpy as np
 import numpy.typing as npt
 
 from .human import FaceState
+from .human.bodies import BodyPart, HumanBodies
 from .qp import ControllerConfig, Observation, PsdapfController, SolverSettings, TrackedPoint
 from .qp.limits import human_geoms, robot_collision_geoms
 from .robot import READY_QPOS, TiagoOptions
 from .scenes import load_scene
+from .sim.methods import Method, MethodOutput, QpMethod
+from .sim.runner import run_episode
+from .sim.scenarios import ScenarioOptions, build_scenario, scenario_model
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -57,6 +61,10 @@ class BenchResult:
     elastic_ticks: int
     fallbacks: int
     osqp_refinements: int
+    first_tick_us: float = math.nan
+    scaling: dict[str, float] | None = None
+    realtime_factor: float = math.nan
+    realtime_factor_null: float = math.nan
 
     @property
     def speedup_vs_mink_osqp(self) -> float:
@@ -81,6 +89,10 @@ class BenchResult:
             "qp_psdapf_daqp_p99_us": self.qp_psdapf_daqp_p99_us,
             "speedup_vs_mink_osqp": self.speedup_vs_mink_osqp,
             "speedup_vs_mink_daqp": self.speedup_vs_mink_daqp,
+            "first_tick_us": self.first_tick_us,
+            "scaling": self.scaling or {},
+            "realtime_factor": self.realtime_factor,
+            "realtime_factor_null": self.realtime_factor_null,
             "breakdown_median_us": self.breakdown_median_us,
             "separation_rows_median": self.rows_median,
             "elastic_ticks": self.elastic_ticks,
@@ -150,12 +162,78 @@ class _StockMink:
         self.configuration.integrate_inplace(velocity, DT)
 
 
-def run_benchmark(ticks: int = 2000, progress: Callable[[int], None] | None = None) -> BenchResult:
+def _other_parts(hand: FloatArray, velocity: FloatArray, people: int) -> HumanBodies:
+    """The other parts of the scaling runs.
+
+    The first person's second hand and forearm; with ``people=2`` also a second person
+    beside them: two hands, two forearms and a head.
+    """
+    parts = []
+    offsets = [np.array([0.0, -0.3, 0.0])]
+    if people > 1:
+        offsets += [np.array([0.1, 0.35, 0.05]), np.array([0.1, 0.6, 0.0])]
+    for i, offset in enumerate(offsets):
+        centre = hand + offset
+        person = 0 if i == 0 else 1
+        parts.append(BodyPart.sphere(centre, 0.045, velocity, person=person, name=f"hand{i}"))
+        parts.append(
+            BodyPart.capsule(
+                centre + np.array([0.06, 0.0, 0.0]),
+                centre + np.array([0.28, 0.0, 0.0]),
+                0.035,
+                velocity,
+                person=person,
+                name=f"forearm{i}",
+            )
+        )
+    if people > 1:
+        head = hand + np.array([0.55, 0.45, 0.55])
+        parts.append(BodyPart.sphere(head, 0.10, person=1, name="head"))
+    return HumanBodies.of(parts)
+
+
+class _StandStill(Method):
+    """A controller that does nothing: what the simulator costs on its own."""
+
+    name = "stand_still"
+
+    def reset(self, q0: FloatArray) -> None:
+        """Nothing to forget."""
+
+    def step(self, observation: Observation) -> MethodOutput:
+        """Hold the joints where they are."""
+        q = np.asarray(observation.q, dtype=float)
+        return MethodOutput(q, None, 0.0, 0.0, math.nan, 0.0, False, 0, False, None, 0.0)
+
+
+def realtime_factors(duration: float = 20.0) -> tuple[float, float]:
+    """Simulated over wall time of a ``head_turn`` episode: ``qp_psdapf``, then standing still."""
+    model = scenario_model()
+    factors = []
+    for method in (QpMethod(model, "qp_psdapf"), _StandStill()):
+        spec = build_scenario("head_turn", 0, ScenarioOptions(duration=duration))
+        start = time.perf_counter()
+        run_episode(model, spec, method)
+        factors.append(duration / (time.perf_counter() - start))
+    return factors[0], factors[1]
+
+
+def run_benchmark(
+    ticks: int = 2000,
+    progress: Callable[[int], None] | None = None,
+    realtime: bool = True,
+) -> BenchResult:
     """Time the three controllers, interleaved, for ``ticks`` control ticks each.
+
+    Also, on the same stream: the first tick of a freshly built controller, and the
+    tick with a second hand and a second person (``scaling``); and, with ``realtime``,
+    how much faster than real time a 20 s ``head_turn`` runs with ``qp_psdapf`` and
+    with a controller that does nothing.
 
     Args:
         ticks: Number of ticks (>= 10).
         progress: Called with the tick index, for a progress bar.
+        realtime: Whether to measure the real-time factors (about 4 s).
 
     Returns:
         Medians and 99th percentiles [µs], and QP-P-SDAPF's tick breakdown.
@@ -168,18 +246,32 @@ def run_benchmark(ticks: int = 2000, progress: Callable[[int], None] | None = No
     ours.reset(q0)
     ours_daqp = PsdapfController(model, ControllerConfig(solver=SolverSettings(solver="daqp")))
     ours_daqp.reset(q0)
+    scaled = {"2_hands": PsdapfController(model), "2_people": PsdapfController(model)}
+    for controller in scaled.values():
+        controller.reset(q0)
     stock = {name: _StockMink(model, q0, name) for name in ("osqp", "daqp")}
     data = mink.Configuration(model)
     data.update(q0)
     x0 = data.data.site("gripper").xpos.copy()
     hand_at = hand_path(x0)
 
-    times: dict[str, list[float]] = {k: [] for k in ("ours", "ours_daqp", "osqp", "daqp")}
+    keys = ("ours", "ours_daqp", "osqp", "daqp", "2_hands", "2_people")
+    times: dict[str, list[float]] = {k: [] for k in keys}
     parts: dict[str, list[float]] = {
         k: [] for k in ("human", "kinematics", "distances", "assembly", "solve")
     }
     rows: list[int] = []
-    q = {"ours": q0.copy(), "ours_daqp": q0.copy()}
+    q = {name: q0.copy() for name in ("ours", "ours_daqp", *scaled)}
+    first = PsdapfController(model)
+    first.reset(q0)
+    hand0 = hand_at(0.0)
+    start = time.perf_counter()
+    first.step(
+        Observation(
+            t=0.0, q=q0, goal=_goal(x0, 0.0), hand=TrackedPoint(0.0, hand0), face=FaceState(t=0.0)
+        )
+    )
+    first_tick = (time.perf_counter() - start) * 1e6
     previous = hand_at(-DT)
     elastic = 0
     with warnings.catch_warnings():
@@ -191,7 +283,11 @@ def run_benchmark(ticks: int = 2000, progress: Callable[[int], None] | None = No
             previous = hand
             goal = _goal(x0, t)
             face = FaceState(t=t)
-            for name, controller in (("ours", ours), ("ours_daqp", ours_daqp)):
+            controllers = (("ours", ours), ("ours_daqp", ours_daqp), *scaled.items())
+            for name, controller in controllers:
+                others = None
+                if name in scaled:
+                    others = _other_parts(hand, velocity, 2 if name == "2_people" else 1)
                 observation = Observation(
                     t=t,
                     q=q[name],
@@ -199,6 +295,7 @@ def run_benchmark(ticks: int = 2000, progress: Callable[[int], None] | None = No
                     hand=TrackedPoint(t, hand, velocity),
                     elbow=TrackedPoint(t, hand + np.array([0.25, 0.0, 0.0])),
                     face=face,
+                    others=others,
                 )
                 start = time.perf_counter()
                 command = controller.step(observation)
@@ -223,6 +320,8 @@ def run_benchmark(ticks: int = 2000, progress: Callable[[int], None] | None = No
     def median(values: list[float]) -> float:
         return float(np.median(values))
 
+    factors = realtime_factors() if realtime else (math.nan, math.nan)
+
     def p99(values: list[float]) -> float:
         return float(np.percentile(values, 99))
 
@@ -241,4 +340,12 @@ def run_benchmark(ticks: int = 2000, progress: Callable[[int], None] | None = No
         elastic_ticks=int(elastic),
         fallbacks=int(ours.fallbacks),
         osqp_refinements=ours.qp.refinements,
+        first_tick_us=first_tick,
+        scaling={
+            "1_hand": median(times["ours"]),
+            "2_hands": median(times["2_hands"]),
+            "2_people": median(times["2_people"]),
+        },
+        realtime_factor=factors[0],
+        realtime_factor_null=factors[1],
     )

@@ -55,4 +55,10 @@ def run(args: argparse.Namespace) -> int:
         f"separation rows (median) {result.rows_median:.0f}; elastic ticks {result.elastic_ticks}; "
         f"fallbacks {result.fallbacks}; OSQP refinements {result.osqp_refinements}"
     )
+    scaling = ", ".join(f"{k} {v:.1f}" for k, v in (result.scaling or {}).items())
+    print(f"first tick {result.first_tick_us:.0f} us; tick median by people [us]: {scaling}")
+    print(
+        f"closed loop, 20 s head_turn: {result.realtime_factor:.1f}x real time with qp_psdapf, "
+        f"{result.realtime_factor_null:.1f}x with a controller that does nothing"
+    )
     return 0

@@ -192,6 +192,53 @@ class HumanBodies(NamedTuple):
             for i in range(len(self.names))
         )
 
+    def merged(self, other: HumanBodies) -> HumanBodies:
+        """These parts and ``other``'s (the larger extra delay of the two)."""
+        if not other.names:
+            return self
+        if not self.names:
+            return other._replace(extra_delay=max(self.extra_delay, other.extra_delay))
+        return HumanBodies(
+            np.concatenate((self.start, other.start)),
+            np.concatenate((self.end, other.end)),
+            np.concatenate((self.radius, other.radius)),
+            np.concatenate((self.velocity, other.velocity)),
+            np.concatenate((self.uncertainty, other.uncertainty)),
+            np.concatenate((self.kind, other.kind)),
+            np.concatenate((self.person, other.person)),
+            self.names + other.names,
+            max(self.extra_delay, other.extra_delay),
+        )
+
+    def check(self) -> str | None:
+        """What is malformed about this value (``None``: nothing).
+
+        Shapes that disagree, non-finite numbers, negative radii or uncertainties,
+        unknown kinds.
+        """
+        count = len(self.names)
+        shapes = (
+            self.start.shape == (count, 3)
+            and self.end.shape == (count, 3)
+            and self.velocity.shape == (count, 3)
+            and self.radius.shape == (count,)
+            and self.uncertainty.shape == (count,)
+            and self.kind.shape == (count,)
+            and self.person.shape == (count,)
+        )
+        if not shapes:
+            return f"body part arrays do not all have {count} rows"
+        numbers = (self.start, self.end, self.velocity, self.radius, self.uncertainty)
+        if not all(np.all(np.isfinite(a)) for a in numbers):
+            return "body parts must be finite"
+        if np.any(self.radius < 0.0) or np.any(self.uncertainty < 0.0):
+            return "body part radii and uncertainties must be >= 0"
+        if np.any((self.kind < 0) | (self.kind >= len(PART_KINDS))):
+            return f"body part kinds must index {PART_KINDS}"
+        if not (math.isfinite(self.extra_delay) and self.extra_delay >= 0.0):
+            return "extra_delay must be >= 0 s"
+        return None
+
     @property
     def people(self) -> int:
         """How many people the parts belong to."""

@@ -42,6 +42,7 @@ from mink.tasks import BaseTask
 from .. import fields as eq
 from ..exceptions import ObservationError
 from ..human import FaceState, HandState, HumanStateEstimator, OpenFaceFrame
+from ..human.bodies import HumanBodies
 from ..robot import GRIPPER_SITE
 from .config import ControllerConfig
 from .limits import (
@@ -59,7 +60,7 @@ from .tasks import (
     SmoothingTask,
     VelocityRepulsionTask,
 )
-from .values import Command, Observation, TickTiming
+from .values import Command, Observation, TickTiming, TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -175,6 +176,32 @@ class PsdapfController:
         self.fallbacks = 0
         self.ticks = 0
         self.reset()
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """One tick on a still scene, then forget it: the first real tick is not slow.
+
+        It builds the solver's workspace and loads the compiled kernels. (A loop
+        that must not meet a full garbage collection freezes what it set up, as the
+        simulator's episode loop does: ``gc.collect(); gc.freeze()`` before,
+        ``gc.unfreeze()`` after.)
+        """
+        q = (
+            np.clip(
+                self.model.qpos0,
+                np.where(self.model.jnt_limited, self.model.jnt_range[:, 0], -np.inf),
+                np.where(self.model.jnt_limited, self.model.jnt_range[:, 1], np.inf),
+            )
+            if self.model.nq == self.model.njnt
+            else self.model.qpos0.copy()
+        )
+        self.configuration.update(q)
+        x = self.configuration.data.site_xpos[self._site].copy()
+        far = x + np.array([0.0, 0.0, 100.0])
+        self.step(Observation(t=0.0, q=q, goal=x, hand=TrackedPoint(0.0, far)))
+        self.reset()
+        if self.posture is not None:
+            self.posture.target_q = None
 
     # -- state ---------------------------------------------------------------------
 
@@ -231,6 +258,11 @@ class PsdapfController:
         goal = _vector("goal", observation.goal, 3)
         if not (_finite(q) and _finite(goal)):
             raise ObservationError("q and goal must be finite")
+        others = observation.others
+        if others is not None:
+            problem = others.check() if isinstance(others, HumanBodies) else "not HumanBodies"
+            if problem is not None:
+                raise ObservationError(f"observation.others: {problem}")
         self._t_prev = obs_t
 
         # 1. The person.
@@ -256,9 +288,12 @@ class PsdapfController:
         head_velocity = person.see_head(observation.head)
         predicted = self._predict(face, hand, obs_t) if person.known else None
         radius = cfg.hand_radius if face.valid else cfg.lost_face_radius
-        self.separation_limit.update(
-            person.bodies(seen, head_velocity, None if predicted is None else predicted[0], radius)
+        bodies = person.bodies(
+            seen, head_velocity, None if predicted is None else predicted[0], radius
         )
+        if others is not None:
+            bodies = bodies.merged(others)
+        self.separation_limit.update(bodies)
         self.configuration.update(q)
         x = data.site_xpos[self._site].copy()
         v_ee = _ZERO3 if self._x_prev is None else (x - self._x_prev) * (1.0 / dt)

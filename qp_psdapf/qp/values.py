@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..human import FaceState, OpenFaceFrame
+from ..human.bodies import HumanBodies
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -39,6 +40,10 @@ class Observation(NamedTuple):
         head: The tracked head centre, or ``None``.
         face: A new OpenFace frame, a ready face state, or ``None`` (no new frame
             this tick: the last one holds until it is ``max_face_age`` old).
+        others: Further body parts, already tracked (where they are at this tick,
+            their velocities and uncertainties): the other hand, a second person.
+            Each is guarded like the hand; ``hand``, ``elbow`` and ``head`` are the
+            shorthand for the first person's tracked hand.
     """
 
     t: float
@@ -48,6 +53,7 @@ class Observation(NamedTuple):
     elbow: TrackedPoint | None = None
     head: TrackedPoint | None = None
     face: OpenFaceFrame | FaceState | None = None
+    others: HumanBodies | None = None
 
 
 class TickTiming(NamedTuple):

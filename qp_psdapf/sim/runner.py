@@ -22,6 +22,7 @@ method.
 
 from __future__ import annotations
 
+import gc
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -219,85 +220,94 @@ def run_episode(
     ee_previous = data.site_xpos[site].copy()
     hand_previous: FloatArray | None = None
 
-    for k in range(n):
-        t = k * cfg.control_dt
-        truth = spec.person.sample(t)  # type: ignore[attr-defined]
-        data.mocap_pos[hand_mocap] = truth.hand
-        data.mocap_quat[hand_mocap] = x_axis_quaternion(truth.elbow - truth.hand)
-        data.mocap_pos[head_mocap] = truth.head
-        data.mocap_quat[head_mocap] = truth.head_quat
+    # What the episode set up stays out of the cyclic collector while it runs, so a
+    # full collection cannot land in the loop; released after.
+    gc.collect()
+    gc.freeze()
+    try:
+        for k in range(n):
+            t = k * cfg.control_dt
+            truth = spec.person.sample(t)  # type: ignore[attr-defined]
+            data.mocap_pos[hand_mocap] = truth.hand
+            data.mocap_quat[hand_mocap] = x_axis_quaternion(truth.elbow - truth.hand)
+            data.mocap_pos[head_mocap] = truth.head
+            data.mocap_quat[head_mocap] = truth.head_quat
 
-        # Goal phases: the next goal becomes current once this one is reached and held.
-        ee = data.site_xpos[site].copy()
-        goal = goals[goal_index]
-        if float(np.linalg.norm(ee - goal)) <= spec.goal_tolerance:
-            if reached_at is None:
-                reached_at = t
-            if goal_index + 1 < len(goals) and t - reached_at >= spec.hold:
-                goal_index += 1
-                goal = goals[goal_index]
-                reached_at = None
-        else:
-            reached_at = None if goal_index + 1 < len(goals) else reached_at
-        if spec.attach is not None:
-            spec.attach(t, data, goal_index, reached_at is not None)
+            # Goal phases: the next goal becomes current once this one is reached and held.
+            ee = data.site_xpos[site].copy()
+            goal = goals[goal_index]
+            if float(np.linalg.norm(ee - goal)) <= spec.goal_tolerance:
+                if reached_at is None:
+                    reached_at = t
+                if goal_index + 1 < len(goals) and t - reached_at >= spec.hold:
+                    goal_index += 1
+                    goal = goals[goal_index]
+                    reached_at = None
+            else:
+                reached_at = None if goal_index + 1 < len(goals) else reached_at
+            if spec.attach is not None:
+                spec.attach(t, data, goal_index, reached_at is not None)
 
-        t_capture, measured, velocity = perception.observe(t, ee)
-        frames = spec.face.frames(face_t, t) if reads_face else []  # type: ignore[attr-defined]
-        face_t = t
-        face_frame: OpenFaceFrame | None = frames[-1] if frames else None
-        observation = Observation(
-            t=t,
-            q=data.qpos[:8].copy(),
-            goal=goal,
-            hand=TrackedPoint(t_capture, measured["hand"], velocity["hand"]),
-            elbow=TrackedPoint(t_capture, measured["elbow"]),
-            head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
-            face=face_frame,
-        )
-        output = method.step(observation)
-        predicted = output.predicted_hand
-        data.mocap_pos[ghost] = predicted if predicted is not None else (0.0, 0.0, -100.0)
+            t_capture, measured, velocity = perception.observe(t, ee)
+            frames = spec.face.frames(face_t, t) if reads_face else []  # type: ignore[attr-defined]
+            face_t = t
+            face_frame: OpenFaceFrame | None = frames[-1] if frames else None
+            observation = Observation(
+                t=t,
+                q=data.qpos[:8].copy(),
+                goal=goal,
+                hand=TrackedPoint(t_capture, measured["hand"], velocity["hand"]),
+                elbow=TrackedPoint(t_capture, measured["elbow"]),
+                head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
+                face=face_frame,
+            )
+            output = method.step(observation)
+            predicted = output.predicted_hand
+            data.mocap_pos[ghost] = predicted if predicted is not None else (0.0, 0.0, -100.0)
 
-        # True separation and the protective distance at this tick.
-        clearance, _, closing = meter.closest(data.qpos, data.mocap_pos, data.mocap_quat, data.qvel)
-        ee_speed = float(np.linalg.norm(ee - ee_previous)) / cfg.control_dt if k else 0.0
-        hand_speed = (
-            0.0
-            if hand_previous is None
-            else float(np.linalg.norm(truth.hand - hand_previous)) / cfg.control_dt
-        )
-        hand_previous = truth.hand.copy()
-        ee_previous = ee
-        face = output.face
-        log.append(
-            t=t,
-            q=data.qpos[:8],
-            qvel=data.qvel[:8],
-            reference=servo.value,
-            ee=ee,
-            goal=goal,
-            hand=truth.hand,
-            elbow=truth.elbow,
-            hand_measured=measured["hand"],
-            hand_measured_t=t_capture,
-            hand_velocity_measured=velocity["hand"],
-            predicted_hand=predicted,
-            head=truth.head,
-            separation=clearance,
-            closing_speed=closing,
-            protective=sep.distance(hand_speed, ee_speed),
-            face=face,
-            true_expression=int(truth.expression),
-            true_attentive=bool(truth.attentive),
-            turn_angle=float(truth.turn_angle),
-            output=output,
-        )
+            # True separation and the protective distance at this tick.
+            clearance, _, closing = meter.closest(
+                data.qpos, data.mocap_pos, data.mocap_quat, data.qvel
+            )
+            ee_speed = float(np.linalg.norm(ee - ee_previous)) / cfg.control_dt if k else 0.0
+            hand_speed = (
+                0.0
+                if hand_previous is None
+                else float(np.linalg.norm(truth.hand - hand_previous)) / cfg.control_dt
+            )
+            hand_previous = truth.hand.copy()
+            ee_previous = ee
+            face = output.face
+            log.append(
+                t=t,
+                q=data.qpos[:8],
+                qvel=data.qvel[:8],
+                reference=servo.value,
+                ee=ee,
+                goal=goal,
+                hand=truth.hand,
+                elbow=truth.elbow,
+                hand_measured=measured["hand"],
+                hand_measured_t=t_capture,
+                hand_velocity_measured=velocity["hand"],
+                predicted_hand=predicted,
+                head=truth.head,
+                separation=clearance,
+                closing_speed=closing,
+                protective=sep.distance(hand_speed, ee_speed),
+                face=face,
+                true_expression=int(truth.expression),
+                true_attentive=bool(truth.attentive),
+                turn_angle=float(truth.turn_angle),
+                output=output,
+            )
 
-        # The servos track an integrated reference (qp_psdapf.servo).
-        dq = np.asarray(output.q_target, dtype=float) - observation.q
-        servo.advance(dq, data.qpos[:8])
-        servo.step(data, cfg.control_dt, cfg.physics)
+            # The servos track an integrated reference (qp_psdapf.servo).
+            dq = np.asarray(output.q_target, dtype=float) - observation.q
+            servo.advance(dq, data.qpos[:8])
+            servo.step(data, cfg.control_dt, cfg.physics)
+    finally:
+        gc.unfreeze()
 
     meta = {
         "scenario": spec.scenario,

@@ -458,3 +458,66 @@ def test_the_tracked_hand_is_extrapolated_to_the_tick(scene, ready):
 def _handed(controller, name):
     """The part called ``name`` in what the controller handed its separation limit."""
     return next(p for p in controller.separation_limit.bodies.parts if p.name == name)
+
+
+def test_a_second_hand_is_guarded_like_the_first(scene, ready):
+    """The tracked hand far away; the other hand (``others``) comes at the gripper at
+    0.5 m/s and stops past where it was: the arm gives way to it and keeps d_min."""
+    from qp_psdapf.human.bodies import BodyPart, HumanBodies
+    from qp_psdapf.qp.geometry import RobotShapes, pair_distances
+    from qp_psdapf.qp.limits import robot_collision_geoms
+
+    x0 = gripper(scene, ready)
+    start = x0 + np.array([0.0, 0.45, 0.0])
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    far = x0 + np.array([1.0, 0.0, 0.3])
+    geoms = robot_collision_geoms(scene)
+    shapes = RobotShapes.from_model(scene, geoms)
+    data = mujoco.MjData(scene)
+    q = ready.copy()
+    closest = np.inf
+    for k in range(150):
+        t = k * 0.01
+        other = start + np.array([0.0, -0.5 * min(t, 0.8), 0.0])
+        velocity = (0.0, -0.5 if t < 0.8 else 0.0, 0.0)
+        others = HumanBodies.of([BodyPart.sphere(other, 0.045, velocity, name="left_hand")])
+        obs = observation(t, q, far, goal=x0)._replace(others=others)
+        command = controller.step(obs)
+        assert command.fallback is None
+        q = command.q_target
+        data.qpos[:] = q
+        mujoco.mj_kinematics(scene, data)
+        n = len(geoms)
+        out = (
+            np.zeros(n),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros(n, np.intp),
+            np.zeros(n, np.intp),
+        )
+        found = pair_distances(
+            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
+            data.geom_xpos, data.geom_xmat, other[None], other[None], np.array([0.045]),
+            np.ones((n, 1), bool), np.array([10.0]), *out,
+        )  # fmt: skip
+        closest = min(closest, float(out[0][:found].min()))
+    assert closest >= 0.05
+    assert "left_hand" in controller.separation_limit.bodies.names
+
+
+def test_malformed_other_parts_are_refused_and_nothing_is_lost(scene, ready):
+    from qp_psdapf.human.bodies import HumanBodies
+
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    controller.step(observation(0.0, ready, GOAL + np.array([0.4, 0.0, 0.0])))
+    bad = HumanBodies.hand(GOAL)._replace(radius=np.array([np.nan]))
+    with pytest.raises(ObservationError, match="others"):
+        controller.step(observation(0.01, ready, GOAL)._replace(others=bad))
+    with pytest.raises(ObservationError, match="others"):
+        controller.step(observation(0.01, ready, GOAL)._replace(others="hand"))
+    # The refused ticks changed nothing: the next one at 0.01 s is accepted.
+    assert (
+        controller.step(observation(0.01, ready, GOAL + np.array([0.4, 0.0, 0.0]))).fallback is None
+    )
