@@ -22,7 +22,7 @@ give the distance's gradient in the joints,
     \frac{\partial d}{\partial q} = -n^\top J_{p_r}(q),
 
 the translational Jacobian of the robot witness point, built here from the joints'
-axes and anchors (:func:`point_jacobians`), tested against ``mj_jac``.
+axes and anchors (:func:`distance_gradients`), tested against ``mj_jac``.
 
 Everything runs in numba (``cache=True``: compiled once per machine, then loaded); a
 tick's pairs cost a few microseconds where MuJoCo's collision pipeline, fed through
@@ -409,56 +409,6 @@ def _column(
 
 
 @numba.njit(cache=True)
-def point_jacobians(
-    points: FloatArray,
-    bodies: IntArray,
-    chain: npt.NDArray[np.bool_],
-    dof_kind: IntArray,
-    dof_joint: IntArray,
-    dof_axis: IntArray,
-    joint_body: IntArray,
-    xanchor: FloatArray,
-    xaxis: FloatArray,
-    xmat: FloatArray,
-    out: FloatArray,
-) -> None:
-    """Translational Jacobians of world points fixed to bodies, (k, 3, nv) into ``out``.
-
-    Args:
-        points: World points [m], (k, 3).
-        bodies: Body each point is fixed to, (k,).
-        chain: Whether each degree of freedom moves each body, (nbody, nv).
-        dof_kind: Joint type of each degree of freedom (MuJoCo's ``mjtJoint``), (nv,).
-        dof_joint: Joint of each degree of freedom, (nv,).
-        dof_axis: Index of the degree of freedom within its joint, (nv,).
-        joint_body: Body of each joint, (njnt,).
-        xanchor: ``data.xanchor``, the joints' anchors [m], (njnt, 3).
-        xaxis: ``data.xaxis``, the joints' axes, (njnt, 3).
-        xmat: ``data.xmat``, (nbody, 9).
-        out: Written, (k, 3, nv).
-    """
-    col = np.empty(3)
-    for i in range(points.shape[0]):
-        for dof in range(dof_kind.shape[0]):
-            if chain[bodies[i], dof]:
-                _column(
-                    points[i],
-                    dof,
-                    dof_kind,
-                    dof_joint,
-                    dof_axis,
-                    joint_body,
-                    xanchor,
-                    xaxis,
-                    xmat,
-                    col,
-                )
-                out[i, :, dof] = col
-            else:
-                out[i, :, dof] = 0.0
-
-
-@numba.njit(cache=True)
 def distance_gradients(
     points: FloatArray,
     normals: FloatArray,
@@ -479,14 +429,14 @@ def distance_gradients(
         points: Robot witness points [m], (k, 3).
         normals: Unit normals from the robot towards the other body, (k, 3).
         bodies: Robot body of each point, (k,).
-        chain: See :func:`point_jacobians`.
-        dof_kind: See :func:`point_jacobians`.
-        dof_joint: See :func:`point_jacobians`.
-        dof_axis: See :func:`point_jacobians`.
-        joint_body: See :func:`point_jacobians`.
-        xanchor: See :func:`point_jacobians`.
-        xaxis: See :func:`point_jacobians`.
-        xmat: See :func:`point_jacobians`.
+        chain: Whether each degree of freedom moves each body, (nbody, nv).
+        dof_kind: Joint type of each degree of freedom (MuJoCo's ``mjtJoint``), (nv,).
+        dof_joint: Joint of each degree of freedom, (nv,).
+        dof_axis: Index of the degree of freedom within its joint, (nv,).
+        joint_body: Body of each joint, (njnt,).
+        xanchor: ``data.xanchor``, the joints' anchors [m], (njnt, 3).
+        xaxis: ``data.xaxis``, the joints' axes, (njnt, 3).
+        xmat: ``data.xmat``, (nbody, 9).
         out: Written, (k, nv).
     """
     col = np.empty(3)
@@ -512,7 +462,7 @@ def distance_gradients(
 
 
 class JointChains(NamedTuple):
-    """What :func:`point_jacobians` needs from the model, computed once."""
+    """What :func:`distance_gradients` needs from the model, computed once."""
 
     chain: npt.NDArray[np.bool_]
     dof_kind: IntArray
@@ -548,5 +498,4 @@ __all__ = [
     "RobotShapes",
     "distance_gradients",
     "pair_distances",
-    "point_jacobians",
 ]

@@ -8,14 +8,13 @@ measures both on a private copy of the model where only robot–human pairs coll
 
 from __future__ import annotations
 
-import copy
 from typing import NamedTuple
 
 import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..qp.limits import human_geoms, robot_collision_geoms
+from ..qp.limits import collision_only_model, human_geoms, robot_collision_geoms
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -49,23 +48,7 @@ class SeparationMeter:
     def __init__(self, model: mujoco.MjModel) -> None:
         robot = robot_collision_geoms(model)
         people = human_geoms(model)
-        meter = copy.copy(model)
-        meter.geom_contype[:] = 0
-        meter.geom_conaffinity[:] = 0
-        meter.geom_margin[:] = 0.0
-        meter.geom_gap[:] = 0.0
-        meter.geom_contype[robot] = 1
-        meter.geom_conaffinity[people] = 1
-        meter.geom_margin[people] = SEPARATION_CAP
-        meter.body_contype[:] = 0
-        meter.body_conaffinity[:] = 0
-        meter.body_margin[:] = 0.0
-        for g in range(model.ngeom):
-            body = model.geom_bodyid[g]
-            meter.body_contype[body] |= meter.geom_contype[g]
-            meter.body_conaffinity[body] |= meter.geom_conaffinity[g]
-            meter.body_margin[body] = max(meter.body_margin[body], meter.geom_margin[g])
-        meter.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+        meter = collision_only_model(model, robot, people, SEPARATION_CAP)
         self.model = meter
         self._data = mujoco.MjData(meter)
         self._is_robot = np.zeros(model.ngeom, dtype=bool)

@@ -44,6 +44,7 @@ from ..planners import PlainApf, Psdapf, PsdapfConfig, Sdapf, TaskSpacePlanner
 from ..qp import ControllerConfig, Observation, PsdapfController
 from ..qp.limits import environment_geoms, human_geoms, robot_collision_geoms
 from ..robot import GRIPPER_SITE
+from ..rotations import x_axis_quaternion
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -353,8 +354,6 @@ class MinkCaMethod(Method):
         if np.all(np.isfinite(hand)):
             data.mocap_pos[self._hand] = hand
         if observation.elbow is not None:
-            from ..rotations import x_axis_quaternion
-
             data.mocap_quat[self._hand] = x_axis_quaternion(
                 np.asarray(observation.elbow.position) - hand
             )

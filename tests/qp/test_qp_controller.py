@@ -8,7 +8,7 @@ import mink
 import mujoco
 import numpy as np
 import pytest
-from _qp_helpers import GOAL, gripper, observation, run
+from _qp_helpers import GOAL, gripper, observation, one_part_pairs, run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -464,7 +464,6 @@ def test_a_second_hand_is_guarded_like_the_first(scene, ready):
     """The tracked hand far away; the other hand (``others``) comes at the gripper at
     0.5 m/s and stops past where it was: the arm gives way to it and keeps d_min."""
     from qp_psdapf.human.bodies import BodyPart, HumanBodies
-    from qp_psdapf.qp.geometry import RobotShapes, pair_distances
     from qp_psdapf.qp.limits import robot_collision_geoms
 
     x0 = gripper(scene, ready)
@@ -473,7 +472,6 @@ def test_a_second_hand_is_guarded_like_the_first(scene, ready):
     controller.reset(ready)
     far = x0 + np.array([1.0, 0.0, 0.3])
     geoms = robot_collision_geoms(scene)
-    shapes = RobotShapes.from_model(scene, geoms)
     data = mujoco.MjData(scene)
     q = ready.copy()
     closest = np.inf
@@ -488,20 +486,8 @@ def test_a_second_hand_is_guarded_like_the_first(scene, ready):
         q = command.q_target
         data.qpos[:] = q
         mujoco.mj_kinematics(scene, data)
-        n = len(geoms)
-        out = (
-            np.zeros(n),
-            np.zeros((n, 3)),
-            np.zeros((n, 3)),
-            np.zeros(n, np.intp),
-            np.zeros(n, np.intp),
-        )
-        found = pair_distances(
-            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
-            data.geom_xpos, data.geom_xmat, other[None], other[None], np.array([0.045]),
-            np.ones((n, 1), bool), np.array([10.0]), *out,
-        )  # fmt: skip
-        closest = min(closest, float(out[0][:found].min()))
+        _, distance, _, _ = one_part_pairs(scene, data, geoms, other, other, 0.045)
+        closest = min(closest, float(distance.min()))
     assert closest >= 0.05
     assert "left_hand" in controller.separation_limit.bodies.names
 

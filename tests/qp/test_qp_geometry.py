@@ -5,8 +5,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from _qp_helpers import one_part_pairs
 
-from qp_psdapf.qp.geometry import JointChains, RobotShapes, pair_distances, point_jacobians
+from qp_psdapf.qp.geometry import JointChains, RobotShapes, distance_gradients
 
 SHAPES = """
 <mujoco>
@@ -49,34 +50,12 @@ def _part_segment(model, data):
 
 
 def _distances(model, data, names):
-    geoms = [model.geom(n).id for n in names]
-    shapes = RobotShapes.from_model(model, geoms)
     start, end, radius = _part_segment(model, data)
-    r = len(geoms)
-    out = (
-        np.zeros(r),
-        np.zeros((r, 3)),
-        np.zeros((r, 3)),
-        np.zeros(r, np.intp),
-        np.zeros(r, np.intp),
+    count, distance, point, normal = one_part_pairs(
+        model, data, [model.geom(n).id for n in names], start, end, radius
     )
-    count = pair_distances(
-        shapes.geoms,
-        shapes.kind,
-        shapes.size,
-        shapes.offset,
-        shapes.rbound,
-        data.geom_xpos,
-        data.geom_xmat,
-        start[None],
-        end[None],
-        np.array([radius]),
-        np.ones((r, 1), bool),
-        np.array([10.0]),
-        *out,
-    )
-    assert count == r
-    return out
+    assert count == len(names)
+    return distance, point, normal
 
 
 def _random_state(model, data, rng):
@@ -100,7 +79,7 @@ def test_distances_and_witnesses_match_mujoco_for_every_shape():
     inside = 0
     for _ in range(300):
         _random_state(model, data, rng)
-        distance, point, normal, _, _ = _distances(model, data, EXACT)
+        distance, point, normal = _distances(model, data, EXACT)
         for i, name in enumerate(EXACT):
             g = model.geom(name).id
             expected = mujoco.mj_geomDistance(model, data, g, part, 10.0, fromto)
@@ -138,37 +117,20 @@ def test_a_pair_beyond_its_reach_is_skipped():
     data.mocap_pos[0] = (3.0, 0.0, 0.0)
     mujoco.mj_kinematics(model, data)
     geoms = [model.geom(n).id for n in EXACT]
-    shapes = RobotShapes.from_model(model, geoms)
     start, end, radius = _part_segment(model, data)
-    r = len(geoms)
-    out = (
-        np.zeros(r),
-        np.zeros((r, 3)),
-        np.zeros((r, 3)),
-        np.zeros(r, np.intp),
-        np.zeros(r, np.intp),
-    )
-    args = (
-        shapes.geoms,
-        shapes.kind,
-        shapes.size,
-        shapes.offset,
-        shapes.rbound,
-        data.geom_xpos,
-        data.geom_xmat,
-        start[None],
-        end[None],
-        np.array([radius]),
-    )
-    assert pair_distances(*args, np.ones((r, 1), bool), np.array([0.5]), *out) == 0
-    assert pair_distances(*args, np.zeros((r, 1), bool), np.array([10.0]), *out) == 0
+    assert one_part_pairs(model, data, geoms, start, end, radius, reach=0.5)[0] == 0
+    assert one_part_pairs(model, data, geoms, start, end, radius, allowed=False)[0] == 0
 
 
 def test_point_jacobians_match_mj_jac_for_free_ball_hinge_and_slide_joints():
+    """With the world axes as normals, the gradients are minus the points' Jacobians."""
     model, data = _model()
     chains = JointChains.from_model(model)
     rng = np.random.default_rng(3)
-    bodies = np.array([model.body(n).id for n in ("robot", "link", "tip")], dtype=np.intp)
+    bodies = np.repeat(
+        np.array([model.body(n).id for n in ("robot", "link", "tip")], dtype=np.intp), 3
+    )
+    axes = np.tile(np.eye(3), (3, 1))
     expected = np.zeros((3, model.nv))
     for _ in range(20):
         _random_state(model, data, rng)
@@ -177,12 +139,12 @@ def test_point_jacobians_match_mj_jac_for_free_ball_hinge_and_slide_joints():
         data.qpos[3:7] /= np.linalg.norm(data.qpos[3:7])
         mujoco.mj_kinematics(model, data)
         mujoco.mj_comPos(model, data)
-        points = rng.normal(size=(3, 3))
-        out = np.zeros((3, 3, model.nv))
-        point_jacobians(points, bodies, *chains, data.xanchor, data.xaxis, data.xmat, out)
-        for i, body in enumerate(bodies):
-            mujoco.mj_jac(model, data, expected, None, points[i], int(body))
-            assert np.allclose(out[i], expected, atol=1e-12)
+        points = np.repeat(rng.normal(size=(3, 3)), 3, axis=0)
+        out = np.zeros((9, model.nv))
+        distance_gradients(points, axes, bodies, *chains, data.xanchor, data.xaxis, data.xmat, out)
+        for i in range(3):
+            mujoco.mj_jac(model, data, expected, None, points[3 * i], int(bodies[3 * i]))
+            assert np.allclose(-out[3 * i : 3 * i + 3], expected, atol=1e-12)
 
 
 def test_the_distance_gradient_matches_finite_differences_on_tiago(table_model):
@@ -200,30 +162,9 @@ def test_the_distance_gradient_matches_finite_differences_on_tiago(table_model):
     def distances(q):
         data.qpos[:] = q
         mujoco.mj_kinematics(model, data)
-        out = (
-            np.zeros(r),
-            np.zeros((r, 3)),
-            np.zeros((r, 3)),
-            np.zeros(r, np.intp),
-            np.zeros(r, np.intp),
-        )
-        n = pair_distances(
-            shapes.geoms,
-            shapes.kind,
-            shapes.size,
-            shapes.offset,
-            shapes.rbound,
-            data.geom_xpos,
-            data.geom_xmat,
-            hand[None],
-            hand[None] + (0.1, 0, 0),
-            np.array([0.045]),
-            np.ones((r, 1), bool),
-            np.array([10.0]),
-            *out,
-        )
-        assert n == r
-        return out
+        found = one_part_pairs(model, data, geoms, hand, hand + np.array([0.1, 0, 0]), 0.045)
+        assert found[0] == r
+        return found[1:]
 
     q0 = model.key_qpos[0].copy() if model.nkey else np.zeros(model.nq)
     limited = model.jnt_range[:, 1] > model.jnt_range[:, 0]
@@ -234,10 +175,12 @@ def test_the_distance_gradient_matches_finite_differences_on_tiago(table_model):
         data.qpos[:] = q
         mujoco.mj_kinematics(model, data)
         hand = data.site("gripper").xpos + rng.normal(0, 0.15, 3)
-        _, point, normal, _, _ = distances(q)
-        jac = np.zeros((r, 3, model.nv))
-        point_jacobians(point[:r], shapes.bodies, *chains, data.xanchor, data.xaxis, data.xmat, jac)
-        gradient = -np.einsum("ik,ikv->iv", normal, jac)
+        _, point, normal = distances(q)
+        gradient = np.zeros((r, model.nv))
+        distance_gradients(
+            point[:r], normal[:r], shapes.bodies, *chains, data.xanchor, data.xaxis, data.xmat,
+            gradient,
+        )  # fmt: skip
         eps = 1e-6
         for dof in range(model.nv):
             plus, minus = q.copy(), q.copy()

@@ -20,7 +20,6 @@ environment geoms collide, with the reach of a tick as the environment's margin,
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Sequence
 
 import mink
@@ -30,7 +29,7 @@ import numpy.typing as npt
 
 from ...exceptions import ConfigError
 from .base import NO_BOUND, RowBlock
-from .geoms import environment_geoms, geom_ids, robot_collision_geoms
+from .geoms import collision_only_model, environment_geoms, geom_ids, robot_collision_geoms
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -85,32 +84,7 @@ class EnvironmentClearanceLimit(RowBlock):
         # A pair can bind once the robot may close its gap to the clearance within a
         # tick: v_r dt > gain (d - clearance).
         reach = self.clearance + float(max_robot_speed) * max_dt / self.gain
-        cm = copy.copy(model)
-        cm.geom_contype[:] = 0
-        cm.geom_conaffinity[:] = 0
-        cm.geom_margin[:] = 0.0
-        cm.geom_gap[:] = 0.0
-        cm.geom_contype[robot] = 1
-        cm.geom_conaffinity[scenery] = 1
-        cm.geom_margin[scenery] = reach
-        cm.body_margin[:] = 0.0
-        for g in scenery:
-            body = model.geom_bodyid[g]
-            cm.body_margin[body] = max(cm.body_margin[body], reach)
-        cm.geom_condim[:] = 1  # frictionless: one constraint row (the normal) per contact
-        cm.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
-        cm.opt.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
-        disable = mujoco.mjtDisableBit
-        cm.opt.disableflags &= ~int(disable.mjDSBL_CONTACT)
-        cm.opt.disableflags |= int(disable.mjDSBL_LIMIT) | int(disable.mjDSBL_EQUALITY)
-        cm.opt.disableflags |= int(disable.mjDSBL_FRICTIONLOSS)
-        # The broadphase filters bodies by the union of their geoms' bits, computed at
-        # compile time: recompute it for the new settings.
-        cm.body_contype[:] = 0
-        cm.body_conaffinity[:] = 0
-        for g in range(model.ngeom):
-            cm.body_contype[model.geom_bodyid[g]] |= cm.geom_contype[g]
-            cm.body_conaffinity[model.geom_bodyid[g]] |= cm.geom_conaffinity[g]
+        cm = collision_only_model(model, robot, scenery, reach, constraints=True)
         self._collision_model = cm
         self._is_robot = np.zeros(model.ngeom, dtype=bool)
         self._is_robot[robot] = True

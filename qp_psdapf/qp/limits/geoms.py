@@ -6,6 +6,7 @@ Names of the person's bodies and geoms in every scene built by
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 
@@ -92,6 +93,49 @@ def environment_geoms(model: mujoco.MjModel) -> list[int]:
     ]
 
 
+def collision_only_model(
+    model: mujoco.MjModel,
+    first: Sequence[int],
+    second: Sequence[int],
+    margin: float,
+    constraints: bool = False,
+) -> mujoco.MjModel:
+    """A copy of ``model`` in which only pairs of a ``first`` and a ``second`` geom collide.
+
+    The ``second`` geoms carry ``margin`` [m] as contact margin, so ``mj_collision``
+    reports every such pair closer than it. The broad phase's per-body bits and
+    margins are recomputed for the new settings (MuJoCo computes them at compile
+    time). With ``constraints``, contacts become frictionless single rows
+    (``condim = 1``, dense Jacobian, limits and equalities off) so that
+    ``mj_makeConstraint`` gives each pair's distance gradient in ``efc_J``.
+    """
+    cm = copy.copy(model)
+    cm.geom_contype[:] = 0
+    cm.geom_conaffinity[:] = 0
+    cm.geom_margin[:] = 0.0
+    cm.geom_gap[:] = 0.0
+    cm.geom_contype[list(first)] = 1
+    cm.geom_conaffinity[list(second)] = 1
+    cm.geom_margin[list(second)] = margin
+    cm.body_contype[:] = 0
+    cm.body_conaffinity[:] = 0
+    cm.body_margin[:] = 0.0
+    for g in range(model.ngeom):
+        body = model.geom_bodyid[g]
+        cm.body_contype[body] |= cm.geom_contype[g]
+        cm.body_conaffinity[body] |= cm.geom_conaffinity[g]
+        cm.body_margin[body] = max(cm.body_margin[body], cm.geom_margin[g])
+    disable = mujoco.mjtDisableBit
+    cm.opt.disableflags &= ~int(disable.mjDSBL_CONTACT)
+    if constraints:
+        cm.geom_condim[:] = 1
+        cm.opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+        cm.opt.cone = mujoco.mjtCone.mjCONE_PYRAMIDAL
+        cm.opt.disableflags |= int(disable.mjDSBL_LIMIT) | int(disable.mjDSBL_EQUALITY)
+        cm.opt.disableflags |= int(disable.mjDSBL_FRICTIONLOSS)
+    return cm
+
+
 def geom_ids(model: mujoco.MjModel, geoms: Sequence[int | str]) -> list[int]:
     """Geom ids of ``geoms`` (ids or names).
 
@@ -137,6 +181,7 @@ __all__ = [
     "PREDICTED_HAND_GEOM",
     "arm_geoms",
     "capsule_pose",
+    "collision_only_model",
     "environment_geoms",
     "geom_ids",
     "human_geoms",
