@@ -138,3 +138,40 @@ def _obs(t, q, hand):
     from _qp_helpers import observation
 
     return observation(t, q, np.asarray(hand, dtype=float))
+
+
+def test_the_fast_path_and_mink_solve_ik_on_the_same_blocks_give_the_same_dq(scene, ready):
+    """Our assembled QP (DAQP, exact) against ``mink.solve_ik`` fed the very same tasks
+    and limits through mink's own contract (each limit's ``compute_qp_inequalities``),
+    on ticks where standing still keeps every row (mink has no elastic mode)."""
+    config = ControllerConfig(solver=SolverSettings(solver="daqp"))
+    controller = PsdapfController(scene, config)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+    dt = config.dt
+    compared = constrained = 0
+    for k, (_t, _q, _command) in enumerate(run(controller, ready, _hand_path(x0), 160)):
+        if k % 4:
+            continue
+        qp = controller.qp
+        ours = qp.solve(controller.configuration, dt)
+        if qp.elastic or ours.dq is None:
+            continue
+        limits = [
+            controller.configuration_limit,
+            controller.velocity_limit,
+            controller.ee_limit,
+            *qp.separation_limits,
+        ]
+        velocity = mink.solve_ik(
+            controller.configuration,
+            controller.tasks,
+            dt,
+            "daqp",
+            damping=qp.settings.damping,
+            limits=limits,
+        )
+        assert np.abs(velocity * dt - ours.dq).max() < 1e-9, k
+        compared += 1
+        constrained += controller.separation_limit.n_active > 0
+    assert compared >= 30 and constrained >= 10
