@@ -55,8 +55,10 @@ from .limits import (
 from .perceived_person import PerceivedPerson
 from .solver import PsdapfQP
 from .tasks import (
+    DampingTask,
     DistanceRepulsionTask,
     GoalAttractionTask,
+    PostureTask,
     SmoothingTask,
     VelocityRepulsionTask,
 )
@@ -119,7 +121,7 @@ class PsdapfController:
             model, cfg.velocity_repulsion_weight, reference
         )
         self.posture = (
-            mink.PostureTask(model, cost=cfg.posture_cost, gain=cfg.posture_gain)
+            PostureTask(model, cost=cfg.posture_cost, gain=cfg.posture_gain)
             if cfg.posture_cost > 0
             else None
         )
@@ -127,9 +129,7 @@ class PsdapfController:
         # lean on the slow torso lift (0.07 m/s) as hard as on the arm (2-4.6 rad/s).
         speed_limits = ScaledVelocityLimit(model).velocity
         self.damping = (
-            mink.DampingTask(
-                model, cost=cfg.damping_cost * float(speed_limits.mean()) / speed_limits
-            )
+            DampingTask(model, cost=cfg.damping_cost * float(speed_limits.mean()) / speed_limits)
             if cfg.damping_cost > 0
             else None
         )

@@ -43,7 +43,7 @@ from mink.tasks import BaseTask
 
 from ..exceptions import ConfigError, SolverError
 from .limits import NO_BOUND, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
-from .tasks import CartesianForceTask, GoalAttractionTask, SmoothingTask
+from .tasks import ObjectiveTerm
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -385,36 +385,21 @@ class PsdapfQP:
         H: FloatArray,
         c: FloatArray,
     ) -> None:
-        r"""The objective of the controller's own task set, in a handful of numpy calls.
+        """Every task adds itself in place (:class:`~qp_psdapf.qp.tasks.ObjectiveTerm`).
 
-        The same numbers as :meth:`_objective_generic` (tested): the attraction's
-        :math:`w^2 J^\top J` and :math:`w^2 \alpha J^\top e`, the forces' work terms, and
-        the diagonal posture and damping terms with the posture's pull.
+        The same numbers as :meth:`_objective_generic` (tested); the terms acting
+        through the end-effector site are summed as one 3-vector first.
         """
-        data = configuration.data
-        attraction = self._attraction
-        assert attraction is not None  # _fast implies exactly one attraction task
-        w2 = float(attraction.cost[0]) ** 2
-        np.matmul(jac.T, jac, out=H)
-        H *= w2 * scale
-        H.flat[:: self.nv + 1] += self._diagonal * scale
-        # Every linear term acting through the site Jacobian, summed as one 3-vector.
-        e = (data.site_xpos[self._ee_site] - attraction.goal).tolist()
-        k_a = w2 * attraction.gain
-        fx, fy, fz = k_a * e[0], k_a * e[1], k_a * e[2]
-        for force in self._forces:
-            g = -force.weight * force.reference * force.sigma * force.dt
-            if g:
-                fv = force.force.tolist()
-                fx, fy, fz = fx + g * fv[0], fy + g * fv[1], fz + g * fv[2]
-        np.matmul(np.array((fx * scale, fy * scale, fz * scale)), jac, out=c)
-        posture = self._posture
-        if posture is not None and posture.gain > 0.0:
-            if posture.target_q is None:
-                raise ConfigError("PostureTask: set_target() first")
-            c += (self._posture_pull * scale) * (data.qpos - posture.target_q)
-        for smoothing in self._smoothing:
-            c -= (smoothing.cost * smoothing.cost * scale) * smoothing.previous
+        H[:] = 0.0
+        c[:] = 0.0
+        force = self._site_force
+        force[:] = 0.0
+        for term in self._terms:
+            term.add_to_objective(configuration, jac, H, c, force)
+        c += force @ jac
+        H.flat[:: self.nv + 1] += self.settings.damping
+        H *= scale
+        c *= scale
 
     def _objective_generic(
         self,
@@ -424,71 +409,35 @@ class PsdapfQP:
         H: FloatArray,
         c: FloatArray,
     ) -> None:
-        """Mink's objective, task by task (any mink task)."""
+        """Mink's objective through mink's contract, task by task (any mink task)."""
         nv = self.nv
         H[:] = 0.0
         c[:] = 0.0
         mu_total = 0.0
         for task in self.tasks:
-            if isinstance(task, GoalAttractionTask) and task.site_id == self._ee_site:
-                w = task.cost
-                wj = w[:, None] * jac
-                we = w * (-task.gain * task.compute_error(configuration))
+            residual = task.compute_qp_residual(configuration)
+            if residual is None:
+                H_task, c_task = task.compute_qp_objective(configuration)
+                H += H_task
+                c += c_task
+            else:
+                wj, we, mu = residual
                 H += wj.T @ wj
                 c -= we @ wj
-                mu_total += task.lm_damping * float(we @ we)
-            elif isinstance(task, CartesianForceTask) and task.site_id == self._ee_site:
-                c += task.linear_term(jac)
-            else:
-                residual = task.compute_qp_residual(configuration)
-                if residual is None:
-                    H_task, c_task = task.compute_qp_objective(configuration)
-                    H += H_task
-                    c += c_task
-                else:
-                    wj, we, mu = residual
-                    H += wj.T @ wj
-                    c -= we @ wj
-                    mu_total += mu
+                mu_total += mu
         H.flat[:: nv + 1] += self.settings.damping + mu_total
         H *= scale
         c *= scale
 
     def _plan_objective(self) -> None:
-        """Decide whether the fast objective applies, and precompute its constants."""
-        attraction = [t for t in self.tasks if isinstance(t, GoalAttractionTask)]
-        forces = [t for t in self.tasks if isinstance(t, CartesianForceTask)]
-        diagonal = [
-            t
-            for t in self.tasks
-            if isinstance(t, mink.PostureTask) and t._v_ids is None and t.lm_damping == 0.0
-        ]
-        postures = [t for t in diagonal if not isinstance(t, mink.DampingTask)]
-        smoothing = [t for t in self.tasks if isinstance(t, SmoothingTask)]
-        known = len(attraction) + len(forces) + len(diagonal) + len(smoothing) == len(self.tasks)
+        """Whether every task can add itself in place (the fast path)."""
+        terms = [t for t in self.tasks if isinstance(t, ObjectiveTerm)]
+        self._terms = terms
+        self._site_force = np.zeros(3)
         self._fast = (
-            known
-            and self._simple_joints
-            and len(attraction) == 1
-            and len(postures) <= 1
-            and attraction[0].site_id == self._ee_site
-            and attraction[0].lm_damping == 0.0
-            and bool(np.all(attraction[0].cost == attraction[0].cost[0]))
-            and all(f.site_id == self._ee_site for f in forces)
-        )
-        self._attraction = attraction[0] if attraction else None
-        self._forces = forces
-        self._posture = postures[0] if postures else None
-        diagonal_weights = np.full(self.nv, self.settings.damping)
-        for task in diagonal:
-            diagonal_weights += task.cost * task.cost
-        for smoothing_task in smoothing:
-            diagonal_weights += smoothing_task.cost * smoothing_task.cost
-        self._diagonal = diagonal_weights
-        self._smoothing = smoothing
-        posture = self._posture
-        self._posture_pull = (
-            np.zeros(self.nv) if posture is None else posture.cost * posture.cost * posture.gain
+            self._simple_joints
+            and len(terms) == len(self.tasks)
+            and all(t.site_id in (-1, self._ee_site) for t in terms)
         )
 
     def _dof_to_qpos(self, dofs: npt.NDArray[np.int_]) -> npt.NDArray[np.int_]:

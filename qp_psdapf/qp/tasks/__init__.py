@@ -30,12 +30,17 @@ from __future__ import annotations
 
 from .cartesian_force import CartesianForceTask, DistanceRepulsionTask, VelocityRepulsionTask
 from .goal_attraction import GoalAttractionTask
+from .objective_term import ObjectiveTerm
+from .regularisation import DampingTask, PostureTask
 from .smoothing import SmoothingTask
 
 __all__ = [
     "CartesianForceTask",
+    "DampingTask",
     "DistanceRepulsionTask",
     "GoalAttractionTask",
+    "ObjectiveTerm",
+    "PostureTask",
     "SmoothingTask",
     "VelocityRepulsionTask",
 ]

@@ -10,12 +10,13 @@ from mink.tasks import BaseTask
 
 from ...exceptions import ConfigError
 from ...robot import GRIPPER_SITE
+from .objective_term import ObjectiveTerm
 from .sites import site_id
 
 FloatArray = npt.NDArray[np.float64]
 
 
-class CartesianForceTask(BaseTask):
+class CartesianForceTask(BaseTask, ObjectiveTerm):
     r"""A force on the ``gripper`` site, as the linear (work) term of the objective.
 
     .. math::
@@ -71,6 +72,17 @@ class CartesianForceTask(BaseTask):
         """:math:`c` for a given site Jacobian (shared with the persistent solver)."""
         scale = -self.weight * self.reference * self.sigma * self.dt
         return np.asarray(scale * (self.force @ jacobian))
+
+    def add_to_objective(
+        self,
+        configuration: mink.Configuration,
+        site_jacobian: FloatArray,
+        H: FloatArray,
+        c: FloatArray,
+        site_force: FloatArray,
+    ) -> None:
+        r""":math:`f \mathrel{+}= -\lambda w \sigma \Delta t F` (no quadratic part)."""
+        site_force += (-self.weight * self.reference * self.sigma * self.dt) * self.force
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
         r""":math:`(H, c) = (0, -\lambda w \sigma \Delta t J_p^T F)`."""

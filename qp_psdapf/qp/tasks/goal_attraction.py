@@ -9,12 +9,13 @@ import numpy.typing as npt
 
 from ...exceptions import ConfigError
 from ...robot import GRIPPER_SITE
+from .objective_term import ObjectiveTerm
 from .sites import site_id
 
 FloatArray = npt.NDArray[np.float64]
 
 
-class GoalAttractionTask(mink.Task):
+class GoalAttractionTask(mink.Task, ObjectiveTerm):
     r"""Attraction of the ``gripper`` site to the goal position (paper's :math:`F_{att}`).
 
     .. math::
@@ -79,6 +80,22 @@ class GoalAttractionTask(mink.Task):
         """The site's translational Jacobian, shape (3, nv)."""
         mujoco.mj_jacSite(self.model, configuration.data, self._jac, None, self.site_id)
         return self._jac.copy()
+
+    def add_to_objective(
+        self,
+        configuration: mink.Configuration,
+        site_jacobian: FloatArray,
+        H: FloatArray,
+        c: FloatArray,
+        site_force: FloatArray,
+    ) -> None:
+        r""":math:`H \mathrel{+}= J^\top W^2 J`, :math:`f \mathrel{+}= \alpha W^2 e`."""
+        w2 = self.cost * self.cost
+        H += site_jacobian.T @ (w2[:, None] * site_jacobian)
+        weighted_error = self.cost * (self.gain * self.compute_error(configuration))
+        site_force += self.cost * weighted_error
+        if self.lm_damping > 0.0:  # mink's Levenberg-Marquardt term
+            H.flat[:: H.shape[0] + 1] += self.lm_damping * float(weighted_error @ weighted_error)
 
 
 __all__ = ["GoalAttractionTask"]

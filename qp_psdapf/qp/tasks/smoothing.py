@@ -9,11 +9,12 @@ import numpy.typing as npt
 from mink.tasks import BaseTask
 
 from ...exceptions import ConfigError
+from .objective_term import ObjectiveTerm
 
 FloatArray = npt.NDArray[np.float64]
 
 
-class SmoothingTask(BaseTask):
+class SmoothingTask(BaseTask, ObjectiveTerm):
     r"""Keeps this tick's joint motion close to the last tick's (a joint acceleration cost).
 
     .. math::
@@ -52,6 +53,19 @@ class SmoothingTask(BaseTask):
             self.previous[:] = 0.0
         else:
             self.previous[:] = np.asarray(dq, dtype=float)
+
+    def add_to_objective(
+        self,
+        configuration: mink.Configuration,
+        site_jacobian: FloatArray,
+        H: FloatArray,
+        c: FloatArray,
+        site_force: FloatArray,
+    ) -> None:
+        r""":math:`H \mathrel{+}= W^2`, :math:`c \mathrel{-}= W^2 \Delta q_{prev}`."""
+        w2 = self.cost * self.cost
+        H.flat[:: H.shape[0] + 1] += w2
+        c -= w2 * self.previous
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
         r""":math:`(H, c) = (W^2, -W^2 \Delta q_{prev})`."""
