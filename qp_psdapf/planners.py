@@ -43,6 +43,7 @@ import numpy.typing as npt
 from . import fields as eq
 from .exceptions import ConfigError, ObservationError
 from .human.state import FaceState, HandState
+from .speed_step import SpeedAndStep
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -537,14 +538,12 @@ class Psdapf(Sdapf):
         cfg = config or PsdapfConfig()
         super().__init__(cfg)
         self.config: PsdapfConfig = cfg
-        self._speed = cfg.speed
-        self._psy_step = cfg.step_max
+        self._rules = SpeedAndStep(cfg)
 
     def reset(self, x0: npt.ArrayLike | None = None) -> None:
         """Forget the past, start from ``x0`` [m] at nominal speed and maximum step."""
         super().reset(x0)
-        self._speed = self.config.speed
-        self._psy_step = self.config.step_max
+        self._rules.reset()
 
     def _obstacles(self, hand: HandState) -> tuple[FloatArray, FloatArray]:
         """The predicted hand, and the current one unless ``use_current_hand`` is off."""
@@ -566,41 +565,16 @@ class Psdapf(Sdapf):
     @property
     def speed_setpoint(self) -> float:
         """The adapted speed :math:`V` of the last period [m/s]."""
-        return self._speed
+        return self._rules.speed
 
     def _speed_setpoint(self, face: FaceState | None, dt: float) -> float:
         """Advance the speed and step rules by one period; return the speed [m/s]."""
-        c = self.config
-        e_x, h, a_h, abnormal = (0, 0, 0.0, False)
-        if face is not None:
-            e_x, h, a_h, abnormal = face.e_x, face.attention, face.a_h, face.abnormal
-            if not math.isfinite(a_h):
-                a_h = math.pi / 2.0  # an unknown turn counts as the largest one
-        self._speed = float(
-            eq.psdapf_speed(
-                self._speed,
-                c.v_max * dt,
-                a_h,
-                e_x,
-                c.v_b * dt,
-                h,
-                speed_min=c.speed_min,
-                speed_max=c.speed,
-                v_up=c.v_up * dt,
-            )
-        )
-        self._psy_step = float(
-            eq.psdapf_step_size(
-                self._psy_step,
-                abnormal,
-                c.step_min,
-                c.step_max,
-                c.step_decrement * dt,
-                c.step_increment * dt,
-            )
-        )
-        return self._speed
+        if face is None:
+            self._rules.advance(0, 0, 0.0, False, dt)
+        else:
+            self._rules.advance(face.e_x, face.attention, face.a_h, face.abnormal, dt)
+        return self._rules.speed
 
     def _limit_step(self, step: float) -> float:
         """The psychological step caps the step of Eq. S, which is floored at ``step_min``."""
-        return min(max(step, self.config.step_min), self._psy_step)
+        return min(max(step, self.config.step_min), self._rules.step)

@@ -12,7 +12,7 @@ from ..human import DEFAULT_HUMAN_FRAME, ArmMotionModel, HumanFrame
 from ..human.tracking import TrackerConfig
 from ..planners import PsdapfConfig
 from .separation import ProtectiveSeparation
-from .solver import SolverSettings
+from .solver_settings import SolverSettings
 
 Method = Literal["qp_psdapf", "qp_no_prediction", "qp_no_psych"]
 METHODS: tuple[str, ...] = ("qp_psdapf", "qp_no_prediction", "qp_no_psych")

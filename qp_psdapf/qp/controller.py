@@ -44,6 +44,7 @@ from ..exceptions import ObservationError
 from ..human import FaceState, HandState, HumanStateEstimator, OpenFaceFrame
 from ..human.bodies import HumanBodies
 from ..robot import GRIPPER_SITE
+from ..speed_step import SpeedAndStep
 from .config import ControllerConfig
 from .limits import (
     EndEffectorMotionLimit,
@@ -114,6 +115,7 @@ class PsdapfController:
 
         self.configuration = mink.Configuration(model)
         self.estimator = HumanStateEstimator()
+        self.speed_step = SpeedAndStep(cfg.psdapf)
         self.attraction = GoalAttractionTask(model, cost=cfg.attraction_cost, k_att=cfg.k_att)
         reference = cfg.attraction_cost**2
         self.repulsion = DistanceRepulsionTask(model, cfg.repulsion_weight, reference)
@@ -207,9 +209,7 @@ class PsdapfController:
 
     def reset(self, q: npt.ArrayLike | None = None) -> None:
         """Forget the past: nominal speed and maximum step, no hand or face history."""
-        f = self.config.psdapf
-        self._speed = f.speed
-        self._step = f.step_max
+        self.speed_step.reset()
         self._t_prev: float | None = None
         self._x_prev: FloatArray | None = None
         self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
@@ -276,7 +276,7 @@ class PsdapfController:
         # 2. Psychological limits.
         self._advance_speed_and_step(face, dt)
         f = cfg.psdapf
-        ee_bound = min(self._speed, self._step / f.t_m)
+        ee_bound = min(self.speed_step.speed, self.speed_step.step / f.t_m)
         velocity_scale = min(1.0, ee_bound / f.speed)
 
         # 3. The person as a value for the separation rows, then kinematics.
@@ -315,7 +315,7 @@ class PsdapfController:
         if self.posture is not None and self.posture.target_q is None:
             self.posture.set_target(q)
         self.velocity_limit.scale = max(velocity_scale, 1e-6)
-        self.ee_limit.speed, self.ee_limit.step_rate = ee_bound, self._step / f.t_m
+        self.ee_limit.speed, self.ee_limit.step_rate = ee_bound, self.speed_step.step / f.t_m
 
         # 5. Solve, or fall back.
         result = self.qp.solve(self.configuration, dt)
@@ -356,8 +356,8 @@ class PsdapfController:
             qdot=dq / dt,
             q_target=q + dq,
             velocity_scale=velocity_scale,
-            speed=self._speed,
-            step_size=self._step,
+            speed=self.speed_step.speed,
+            step_size=self.speed_step.step,
             ee_bound=ee_bound,
             active_constraints=self._active(dq, result.slack, dt) if fallback is None else (),
             slack=slack,
@@ -397,37 +397,13 @@ class PsdapfController:
         return state
 
     def _advance_speed_and_step(self, face: FaceState, dt: float) -> None:
-        f = self.config.psdapf
+        rules = self.speed_step
         if not self.config.uses_psychology:
-            self._speed, self._step = f.speed, f.step_max
-            return
-        if not face.valid:  # cautious mode: slowest at once
-            self._speed, self._step = f.speed_min, f.step_min
-            return
-        a_h = face.a_h if math.isfinite(face.a_h) else math.pi / 2.0
-        self._speed = float(
-            eq.psdapf_speed(
-                self._speed,
-                f.v_max * dt,
-                a_h,
-                face.e_x,
-                f.v_b * dt,
-                face.attention,
-                speed_min=f.speed_min,
-                speed_max=f.speed,
-                v_up=f.v_up * dt,
-            )
-        )
-        self._step = float(
-            eq.psdapf_step_size(
-                self._step,
-                face.abnormal,
-                f.step_min,
-                f.step_max,
-                f.step_decrement * dt,
-                f.step_increment * dt,
-            )
-        )
+            rules.nominal()
+        elif not face.valid:
+            rules.cautious()
+        else:
+            rules.advance(face.e_x, face.attention, face.a_h, face.abnormal, dt)
 
     def _predict(
         self, face: FaceState, hand: FloatArray, now: float

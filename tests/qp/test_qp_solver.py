@@ -63,7 +63,7 @@ def test_objective_is_mink_build_ik_scaled(scene, ready):
     assert np.allclose(qp.P[:nv, :nv] / qp.cost_scale, problem.P, rtol=1e-10, atol=1e-14)
     assert np.allclose(qp.q[:nv] / qp.cost_scale, problem.q, rtol=1e-10, atol=1e-14)
     # The generic path (task by task) gives the same numbers as the fast one.
-    qp._fast = False
+    qp.objective.fast = False
     qp.assemble(controller.configuration, controller.config.dt)
     assert np.allclose(qp.P[:nv, :nv] / qp.cost_scale, problem.P, rtol=1e-10, atol=1e-14)
     assert np.allclose(qp.q[:nv] / qp.cost_scale, problem.q, rtol=1e-10, atol=1e-14)

@@ -1,0 +1,192 @@
+r"""One persistent OSQP workspace over a block of the controller's QP data.
+
+The QP keeps dense images of its matrices (``P``, ``A``) and vectors (``q``,
+``lower``, ``upper``) whose sparsity never changes; the workspace reads their
+values through fixed index maps each tick and warm-starts from the last solution.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+import scipy.sparse as sp
+
+from .limits import NO_BOUND
+from .solver_settings import SolverSettings
+
+FloatArray = npt.NDArray[np.float64]
+
+_INF = NO_BOUND
+
+
+class QpData(Protocol):
+    """What a workspace reads: the QP's dense images and its settings."""
+
+    P: FloatArray
+    q: FloatArray
+    A: FloatArray
+    lower: FloatArray
+    upper: FloatArray
+    settings: SolverSettings
+
+
+class OsqpWorkspace:
+    r"""One OSQP workspace over the top-left block of a :class:`PsdapfQP`'s data.
+
+    Its sparsity is fixed at construction (from the masks); each :meth:`solve`
+    copies the current values in through fixed index maps and warm-starts from the
+    previous solution.
+
+    With ``anchor``, one decoupled variable :math:`z` is appended,
+    :math:`\min \tfrac12 z^2 - z` s.t. :math:`z \le 0`: its constraint is always active
+    (multiplier 1), so OSQP's solution polishing always has an active set to work
+    on. Without it, OSQP prints "Polishing not needed" to stdout from C on every
+    tick at which no constraint is active.
+    """
+
+    _SOLVED = (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
+
+    def __init__(
+        self,
+        qp: QpData,
+        n: int,
+        m: int,
+        p_mask: npt.NDArray[np.bool_],
+        a_mask: npt.NDArray[np.bool_],
+        anchor: bool = False,
+    ) -> None:
+        import osqp
+
+        self.qp = qp
+        self.n = n
+        self.m = m
+        self.anchor = anchor
+        extra = 1 if anchor else 0
+        self._q = np.zeros(n + extra)
+        self._lower = np.zeros(m + extra)
+        self._upper = np.zeros(m + extra)
+        if anchor:
+            self._q[n] = -1.0
+            self._lower[m] = -_INF
+            self._upper[m] = 0.0
+        p_full = np.zeros((n + extra, n + extra), dtype=bool)
+        p_full[:n, :n] = p_mask
+        a_full = np.zeros((m + extra, n + extra), dtype=bool)
+        a_full[:m, :n] = a_mask
+        if anchor:
+            p_full[n, n] = True
+            a_full[m, n] = True
+        p_csc = sp.csc_matrix(p_full.astype(float))
+        a_csc = sp.csc_matrix(a_full.astype(float))
+        # Index maps read the qp's dense images; the anchor's entries (value 1) are
+        # read from a one-element array appended behind them.
+        self._p_index = csc_index(p_csc)
+        self._a_index = csc_index(a_csc)
+        self._p_anchor = self._p_index[0] == n
+        self._a_anchor = self._a_index[0] == m
+        self._px = np.ones(len(self._p_index[0]))
+        self._ax = np.ones(len(self._a_index[0]))
+        self._p_keep = (self._p_index[0][~self._p_anchor], self._p_index[1][~self._p_anchor])
+        self._a_keep = (self._a_index[0][~self._a_anchor], self._a_index[1][~self._a_anchor])
+        self._load()
+        p_csc.data = self._px.copy()
+        a_csc.data = self._ax.copy()
+        s = qp.settings
+        solver = osqp.OSQP()
+        solver.setup(
+            P=p_csc,
+            q=self._q.copy(),
+            A=a_csc,
+            l=self._lower.copy(),
+            u=self._upper.copy(),
+            verbose=False,
+            eps_abs=s.eps_abs,
+            eps_rel=s.eps_rel,
+            polishing=s.polish,
+            warm_starting=True,
+            check_termination=s.check_termination,
+            max_iter=s.max_iter,
+            **s.osqp_options,
+        )
+        self.solver = solver
+        # The raw workspace skips the Python wrapper's per-call bookkeeping (tens of
+        # µs); fall back to the public interface if a future osqp lacks it.
+        raw = getattr(solver, "_solver", None)
+        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
+        self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
+        self._fresh = True
+        self.refinements = 0
+        self.dual: FloatArray | None = None
+
+    def _load(self) -> None:
+        """Copy the qp's current values into this workspace's arrays."""
+        qp, n, m = self.qp, self.n, self.m
+        self._q[:n] = qp.q[:n]
+        self._lower[:m] = qp.lower[:m]
+        self._upper[:m] = qp.upper[:m]
+        if self.anchor:
+            self._px[~self._p_anchor] = qp.P[self._p_keep]
+            self._ax[~self._a_anchor] = qp.A[self._a_keep]
+        else:
+            self._px = qp.P[self._p_index]
+            self._ax = qp.A[self._a_index]
+
+    def solve(self) -> tuple[FloatArray | None, str, int]:
+        """Load this tick's values, solve warm, refine when polishing did not certify.
+
+        Returns:
+            ``(x, status, iterations)``; ``x`` is ``None`` unless OSQP solved it.
+        """
+        raw = self._raw
+        if not self._fresh:
+            self._load()
+            q, lower, upper, px, ax = self._q, self._lower, self._upper, self._px, self._ax
+            if raw is not None:
+                raw.update_data_vec(q=q, l=lower, u=upper)
+                raw.update_data_mat(P_x=px, P_i=None, A_x=ax, A_i=None)
+            else:
+                self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
+        self._fresh = False
+        x, status_val, status, iterations, exact = self._run()
+        if not exact and status_val in self._SOLVED and self.qp.settings.polish:
+            # Polishing did not certify this answer: tighten the tolerances, finish
+            # the ADMM iterations from where they stopped, and restore them.
+            s = self.qp.settings
+            self.solver.update_settings(eps_abs=s.refine_eps, eps_rel=s.refine_eps)
+            x, status_val, status, more, exact = self._run()
+            iterations += more
+            self.solver.update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel)
+            self.refinements += 1
+        if status_val not in self._SOLVED:
+            self.dual = None
+            return None, str(status), int(iterations)
+        raw = self._raw
+        y = raw.solution.y if raw is not None else self.solver.solve(raise_error=False).y
+        self.dual = np.array(y[: self.m], dtype=float)
+        return np.array(x[: self.n], dtype=float), str(status), int(iterations)
+
+    def _run(self) -> tuple[FloatArray, int, str, int, bool]:
+        """One OSQP solve; ``exact`` when polishing produced a KKT point."""
+        raw = self._raw
+        if raw is not None:
+            raw.solve()
+            info = raw.info
+            x = raw.solution.x
+        else:
+            result = self.solver.solve(raise_error=False)
+            info, x = result.info, result.x
+        tol = self.qp.settings.kkt_tolerance
+        exact = info.status_polish == 1 and info.prim_res <= tol and info.dual_res <= tol
+        return x, int(info.status_val), str(info.status), int(info.iter), bool(exact)
+
+
+def csc_index(matrix: sp.csc_matrix) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """(row, column) of every stored entry of a CSC matrix, in storage order."""
+    rows = matrix.indices.astype(np.intp)
+    cols = np.repeat(np.arange(matrix.shape[1], dtype=np.intp), np.diff(matrix.indptr))
+    return rows, cols
+
+
+__all__ = ["OsqpWorkspace", "QpData", "csc_index"]

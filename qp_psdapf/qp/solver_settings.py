@@ -1,0 +1,120 @@
+"""How the controller's QP is solved, and what one solve returns."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+import qpsolvers
+
+from ..exceptions import ConfigError, SolverError
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    r"""How the QP is solved.
+
+    Attributes:
+        solver: ``"osqp"`` (persistent workspace, the default), ``"daqp"`` (called
+            directly on the dense problem) or any other name in
+            ``qpsolvers.available_solvers`` (through qpsolvers, from scratch each tick).
+        eps_abs: OSQP absolute tolerance [-]. Loose on purpose: ADMM only has to find
+            the active set, which polishing then solves exactly.
+        eps_rel: OSQP relative tolerance [-].
+        polish: OSQP solution polishing: solves the KKT system of the guessed active
+            set, giving the exact optimum when the guess is right.
+        kkt_tolerance: A polished answer is accepted when its primal and dual
+            residuals are below this (the objective is scaled to order one) [-];
+            otherwise the ADMM iterations continue to ``refine_eps`` and polish again.
+        refine_eps: OSQP tolerances for that refinement [-].
+        check_termination: OSQP checks convergence every this many iterations; the
+            problem is small, so checking often pays.
+        max_iter: OSQP iteration cap.
+        slack_quadratic: :math:`\rho_2`, quadratic slack penalty [1/(m² s²)].
+        slack_linear: :math:`\rho_1` for rows of the tracked hand and forearm
+            [1/(m s²)]; the objective is scaled by :math:`1/\Delta t^2`
+            (:attr:`PsdapfQP.cost_scale`). It is an exact penalty (the slack stays
+            zero whenever the hard problem is feasible) while it exceeds every row's
+            multiplier: at the default weights the largest we saw was 11
+            (``head_turn`` at 0.5 and 1.0 m/s), well below 100.
+        slack_linear_predicted: :math:`\rho_1` for rows of the predicted hand;
+            lower, because a prediction may be wrong while a measurement is not.
+        slack_linear_path: :math:`\rho_1` for rows of the hand's path capsule;
+            higher than the hand's own: when the arm cannot keep every bound (a hand
+            faster than it, a lost track whose reachable set grows faster than the
+            arm can back away), getting out of the hand's way comes first, since
+            backing along it is what a hand that keeps coming catches.
+        damping: Levenberg-Marquardt damping on the diagonal of :math:`H`, as
+            ``mink.build_ik``'s ``damping``.
+        osqp_options: Further OSQP settings passed to its ``setup`` (e.g. ``rho``).
+    """
+
+    solver: str = "osqp"
+    eps_abs: float = 1e-3
+    eps_rel: float = 1e-3
+    polish: bool = True
+    kkt_tolerance: float = 1e-7
+    refine_eps: float = 1e-7
+    check_termination: int = 5
+    max_iter: int = 4000
+    slack_quadratic: float = 100.0
+    slack_linear: float = 1e4
+    slack_linear_predicted: float = 10.0
+    slack_linear_path: float = 1e5
+    damping: float = 1e-12
+    osqp_options: dict[str, float | int | bool] = dataclasses.field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.solver != "osqp" and self.solver not in qpsolvers.available_solvers:
+            raise SolverError(
+                f"QP solver {self.solver!r} is not available; installed: "
+                f"{', '.join(qpsolvers.available_solvers)}"
+            )
+        for name in (
+            "eps_abs",
+            "eps_rel",
+            "kkt_tolerance",
+            "refine_eps",
+            "slack_quadratic",
+            "slack_linear",
+            "slack_linear_predicted",
+            "slack_linear_path",
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ConfigError(f"SolverSettings.{name} must be > 0, got {value!r}")
+        if self.check_termination < 1 or self.max_iter < 1:
+            raise ConfigError("SolverSettings.check_termination and max_iter must be >= 1")
+        if self.damping < 0.0:
+            raise ConfigError("SolverSettings.damping must be >= 0")
+
+
+class SolveResult(NamedTuple):
+    """The outcome of one solve.
+
+    Attributes:
+        dq: Joint displacement [rad or m], or ``None`` when the solver failed.
+        slack: Slack of each separation row [m] (zeros when none is used).
+        status: The solver's status string (``"solved"`` on success).
+        iterations: Solver iterations (0 when unknown).
+        assembly_us: Time spent assembling the problem, distances included [µs].
+        solve_us: Time spent in the solver [µs].
+        distances_us: The part of ``assembly_us`` spent on robot–human distances [µs].
+    """
+
+    dq: FloatArray | None
+    slack: FloatArray
+    status: str
+    iterations: int
+    assembly_us: float
+    solve_us: float
+    distances_us: float = 0.0
+
+
+__all__ = ["SolveResult", "SolverSettings"]
