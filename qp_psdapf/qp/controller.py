@@ -41,11 +41,13 @@ from mink.tasks import BaseTask
 
 from .. import fields as eq
 from ..exceptions import ObservationError
-from ..human import FaceState, HandState, HumanStateEstimator, OpenFaceFrame
+from ..human import FaceState, HumanStateEstimator, OpenFaceFrame
 from ..human.bodies import HumanBodies
 from ..robot import GRIPPER_SITE
 from ..speed_step import SpeedAndStep
+from .active_constraints import active_constraints
 from .config import ControllerConfig
+from .forces import repulsive_forces
 from .limits import (
     EndEffectorMotionLimit,
     EnvironmentClearanceLimit,
@@ -54,6 +56,7 @@ from .limits import (
     ScaledVelocityLimit,
 )
 from .perceived_person import PerceivedPerson
+from .retreat import retreat
 from .solver import PsdapfQP
 from .tasks import (
     DampingTask,
@@ -212,7 +215,6 @@ class PsdapfController:
         self.speed_step.reset()
         self._t_prev: float | None = None
         self._x_prev: FloatArray | None = None
-        self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
         self._face = FaceState(
             t=-math.inf, valid=False, e_x=1, attention=1, lost_reason="no face yet"
         )
@@ -286,7 +288,7 @@ class PsdapfController:
         if seen is not None:
             person.see_elbow(observation.elbow, seen, age)
         head_velocity = person.see_head(observation.head)
-        predicted = self._predict(face, hand, obs_t) if person.known else None
+        predicted = person.predict(face, hand, obs_t) if person.known else None
         radius = cfg.hand_radius if face.valid else cfg.lost_face_radius
         bodies = person.bodies(
             seen, head_velocity, None if predicted is None else predicted[0], radius
@@ -301,7 +303,8 @@ class PsdapfController:
         t2 = time.perf_counter()
 
         # 4. Forces -> task parameters; limits.
-        f_rep, f_rev = self._repulsion(x, v_ee, goal, hand, predicted)
+        points = [(hand, person.hand_velocity)] + ([] if predicted is None else [predicted])
+        f_rep, f_rev = repulsive_forces(cfg.psdapf, x, v_ee, goal, points)
         f_att = eq.attractive_force(x, goal, cfg.k_att)
         f_net = (
             f_att + cfg.repulsion_weight * f_rep + cfg.velocity_repulsion_weight * f_rev
@@ -324,7 +327,7 @@ class PsdapfController:
             dq = np.zeros(self.model.nv)
             status = result.status
         elif result.dq is None:
-            dq, fallback = self._retreat(dt), f"solver: {result.status}"
+            dq, fallback = retreat(self.separation_limit, self.qp), f"solver: {result.status}"
             status = result.status
         else:
             # The solver's own tolerance may leave a joint a hair past its box: never
@@ -359,7 +362,11 @@ class PsdapfController:
             speed=self.speed_step.speed,
             step_size=self.speed_step.step,
             ee_bound=ee_bound,
-            active_constraints=self._active(dq, result.slack, dt) if fallback is None else (),
+            active_constraints=(
+                active_constraints(self.qp, dq, result.slack, dt, self._dof_names)
+                if fallback is None
+                else ()
+            ),
             slack=slack,
             min_separation=min_sep,
             predicted_hand=None if predicted is None else predicted[0],
@@ -404,133 +411,3 @@ class PsdapfController:
             rules.cautious()
         else:
             rules.advance(face.e_x, face.attention, face.a_h, face.abnormal, dt)
-
-    def _predict(
-        self, face: FaceState, hand: FloatArray, now: float
-    ) -> tuple[FloatArray, FloatArray] | None:
-        """:math:`(P_{pre}, V_{pre})` for this tick, or ``None``.
-
-        Fresh from a turn, held (``prediction_hold``), or the current hand widened
-        when the face is lost.
-        """
-        cfg = self.config
-        if not cfg.uses_prediction:
-            return None
-        if not face.valid:
-            return hand.copy(), self.person.hand_velocity.copy()
-        state = None
-        if face.attention or not cfg.arm_motion.require_attention:
-            state = cfg.arm_motion.predict(
-                HandState(t=face.t, position=hand, velocity=self.person.hand_velocity),
-                face,
-                cfg.human_frame,
-            )
-        if state is not None and state.predicted_position is not None:
-            p_pre = np.asarray(state.predicted_position)
-            v_pre = np.asarray(state.predicted_velocity)
-            self._held_prediction = (now, p_pre, v_pre)
-            return p_pre, v_pre
-        held = self._held_prediction
-        if held is not None and now - held[0] <= cfg.prediction_hold:
-            return held[1], held[2]
-        self._held_prediction = None
-        return None
-
-    def _repulsion(
-        self,
-        x: FloatArray,
-        v_ee: FloatArray,
-        goal: FloatArray,
-        hand: FloatArray,
-        predicted: tuple[FloatArray, FloatArray] | None,
-    ) -> tuple[FloatArray, FloatArray]:
-        """:math:`F_{rep}` and :math:`F_{rev}` summed over the obstacle points."""
-        f = self.config.psdapf
-        points = [(hand, self.person.hand_velocity)]
-        if predicted is not None:
-            points.append(predicted)
-        # Both fields vanish beyond their influence radii: skip far obstacles cheaply.
-        f_rep, f_rev = _ZERO3, _ZERO3
-        for x_o, v_o in points:
-            p = _distance(x, x_o)
-            if p < f.p0:
-                f_rep = f_rep + eq.repulsive_force(x, goal, x_o, f.k_rep, f.p0, f.n)
-            if p < f.p_max:
-                f_rev = f_rev + eq.velocity_repulsive_force_safe(
-                    x, v_ee, x_o, v_o, f.k_ro, f.p_min, f.p_max, f.gamma
-                )
-        return f_rep, f_rev
-
-    def _retreat(self, dt: float) -> FloatArray:
-        """Move the robot's witness points away from the person, within the box; else stop."""
-        limit = self.separation_limit
-        nv = self.model.nv
-        if limit.n_active == 0:
-            return np.zeros(nv)
-        weights = np.array([1.0 / max(r.distance, 1e-3) for r in limit.rows])
-        direction = -(weights @ limit.G[: limit.n_active])
-        lo, hi = self.qp.lower[:nv], self.qp.upper[:nv]
-        if not np.all(np.isfinite(direction)) or not np.any(direction):
-            return np.zeros(nv)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratios = np.where(
-                direction > 0, hi / direction, np.where(direction < 0, lo / direction, np.inf)
-            )
-        scale = float(np.min(ratios))
-        if not (math.isfinite(scale) and scale > 0.0):
-            return np.zeros(nv)
-        return np.asarray(direction * scale)
-
-    def _active(self, dq: FloatArray, slack: FloatArray, dt: float) -> tuple[str, ...]:
-        """Names of the constraints active at the solution.
-
-        From OSQP's multipliers when available (non-zero = active), else from the
-        primal: rows within 1e-6 of their bound.
-        """
-        qp = self.qp
-        nv, n_ee = self.model.nv, qp.n_ee
-        limit = self.separation_limit
-        count = limit.n_active
-        dual = qp.last_dual
-        if dual is not None:
-            active = np.flatnonzero(np.abs(dual) > 1e-9).tolist()
-        else:
-            tol = 1e-6
-            rows = (
-                np.concatenate([dq >= qp.upper[:nv] - tol, dq <= qp.lower[:nv] + tol])
-                .reshape(2, nv)
-                .any(axis=0)
-            )
-            active = np.flatnonzero(rows).tolist()
-            if n_ee and not qp.elastic:
-                ee = qp.A[nv : nv + n_ee, :nv] @ dq >= self.ee_limit.bound(dt) - tol
-                active += (nv + np.flatnonzero(ee)).tolist()
-            if count:
-                tight = limit.G[:count] @ dq - slack[:count] >= limit.h[:count] - tol
-                active += (nv + n_ee + np.flatnonzero(tight)).tolist()
-        if not active:
-            return ()
-        names: list[str] = []
-        ee_named = False
-        for row in active:
-            if row < nv:
-                names.append(self._dof_names[row])
-            elif row < nv + n_ee:
-                if not ee_named:
-                    names.append(self.ee_limit.binding)
-                    ee_named = True
-            else:
-                i = row - nv - n_ee
-                for block in qp.separation_limits:
-                    if i < block.n_rows:
-                        if i < block.n_active:
-                            names.append(block.row_names[i])
-                        break
-                    i -= block.n_rows
-        return tuple(names)
-
-
-def _distance(a: FloatArray, b: FloatArray) -> float:
-    """Euclidean distance of two 3-vectors, in plain floats (cheaper than numpy here)."""
-    dx, dy, dz = float(a[0] - b[0]), float(a[1] - b[1]), float(a[2] - b[2])
-    return math.sqrt(dx * dx + dy * dy + dz * dz)

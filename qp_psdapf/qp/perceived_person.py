@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from ..human import FaceState, HandState
 from ..human.bodies import HAND_RADIUS, MEASURED, PATH, PREDICTED, BodyPart, HumanBodies
 from ..human.tracking import HandTracker
 from ..rotations import x_axis_matrix
@@ -131,6 +132,7 @@ class PerceivedPerson:
         self._forearm_direction = np.array((1.0, 0.0, 0.0))
         self._head = self._default_head
         self.extra_delay = 0.0
+        self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
 
     @property
     def known(self) -> bool:
@@ -228,6 +230,39 @@ class PerceivedPerson:
             self._head = position
         velocity = _vector3(head.velocity) if head.velocity is not None else None
         return np.zeros(3) if velocity is None else velocity
+
+    # -- the prediction ----------------------------------------------------------
+
+    def predict(
+        self, face: FaceState, hand: FloatArray, now: float
+    ) -> tuple[FloatArray, FloatArray] | None:
+        """:math:`(P_{pre}, V_{pre})` for this tick, or ``None``.
+
+        Fresh from a turn, held (``prediction_hold``), or the current hand widened
+        when the face is lost.
+        """
+        cfg = self.config
+        if not cfg.uses_prediction:
+            return None
+        if not face.valid:
+            return hand.copy(), self.hand_velocity.copy()
+        state = None
+        if face.attention or not cfg.arm_motion.require_attention:
+            state = cfg.arm_motion.predict(
+                HandState(t=face.t, position=hand, velocity=self.hand_velocity),
+                face,
+                cfg.human_frame,
+            )
+        if state is not None and state.predicted_position is not None:
+            p_pre = np.asarray(state.predicted_position)
+            v_pre = np.asarray(state.predicted_velocity)
+            self._held_prediction = (now, p_pre, v_pre)
+            return p_pre, v_pre
+        held = self._held_prediction
+        if held is not None and now - held[0] <= cfg.prediction_hold:
+            return held[1], held[2]
+        self._held_prediction = None
+        return None
 
     # -- the value -------------------------------------------------------------------
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from _qp_helpers import one_part_pairs
 
-from qp_psdapf.qp.geometry import JointChains, RobotShapes, distance_gradients
+from qp_psdapf.qp.geometry import RobotShapes
+from qp_psdapf.qp.gradients import JointChains, distance_gradients
 
 SHAPES = """
 <mujoco>

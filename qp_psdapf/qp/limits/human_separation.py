@@ -13,109 +13,27 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
 
 import mink
 import mujoco
-import numba
 import numpy as np
 import numpy.typing as npt
 
 from ...arm_limits import ArmLimits
 from ...exceptions import ConfigError
-from ...human.bodies import PART_KINDS, PREDICTED, HumanBodies
-from ..geometry import JointChains, RobotShapes, distance_gradients, pair_distances
-from ..separation import ProtectiveSeparation, evasion_room
+from ...human.bodies import PART_KINDS, HumanBodies
+from ..geometry import RobotShapes, pair_distances
+from ..gradients import JointChains, distance_gradients
+from ..separation import ProtectiveSeparation
 from .base import NO_BOUND, RowBlock
 from .geoms import arm_geoms, geom_ids, robot_collision_geoms
+from .separation_rows import HumanSeparationRow, separation_rows
 
 FloatArray = npt.NDArray[np.float64]
 
 #: Largest uncertainty radius a part's rows take [m]: beyond it every pair is in reach
 #: anyway, and the detection distance stays finite.
 MAX_UNCERTAINTY = 1.5
-
-
-class HumanSeparationRow(NamedTuple):
-    """One active row of :class:`HumanSeparationLimit`, for reporting and tests.
-
-    Attributes:
-        robot_geom: Robot geom id.
-        part: Index of the body part in the :class:`HumanBodies` value.
-        kind: The part's kind (``"measured"``, ``"predicted"`` or ``"path"``).
-        distance: Surface distance [m] (negative: penetration).
-        bound: The protective distance the row keeps, without the robot-speed share [m].
-        robot_point: Witness point on the robot [m].
-        human_point: Witness point on the part [m].
-        normal: Unit vector from the robot point towards the part.
-    """
-
-    robot_geom: int
-    part: int
-    kind: str
-    distance: float
-    bound: float
-    robot_point: FloatArray
-    human_point: FloatArray
-    normal: FloatArray
-
-
-@numba.njit(cache=True)
-def separation_rows(
-    distance: FloatArray,
-    normal: FloatArray,
-    part: npt.NDArray[np.intp],
-    gradient: FloatArray,
-    velocity: FloatArray,
-    kind: npt.NDArray[np.intp],
-    uncertainty: FloatArray,
-    acceleration: FloatArray,
-    params: FloatArray,
-    G: FloatArray,
-    h: FloatArray,
-    bound: FloatArray,
-) -> None:
-    r"""The rows of :class:`HumanSeparationLimit` for the chosen pairs (its docstring).
-
-    Args:
-        distance: Surface distance of each chosen pair [m], (k,).
-        normal: Unit normal from the robot towards the part, (k, 3).
-        part: Part of each pair, (k,).
-        gradient: :math:`\partial d / \partial q` of each pair, (k, nv).
-        velocity: Velocity of each part [m/s], (P, 3).
-        kind: Kind of each part (index in ``PART_KINDS``), (P,).
-        uncertainty: Uncertainty of each part [m], (P,).
-        acceleration: Acceleration limit of each degree of freedom [rad/s², m/s²], (nv,).
-        params: ``(T_r + T_s, C + Z_d + Z_r, floor, min human speed, unseen speed,
-            evasion share, evasion cap, gain, gain (T_r + T_s/2)/dt, dt)``.
-        G: Written, (k, nv).
-        h: Written, (k,).
-        bound: Written: the protective distance of each row [m], (k,).
-    """
-    k_human, constant, floor, speed_floor = params[0], params[1], params[2], params[3]
-    unseen, share, cap, gain = params[4], params[5], params[6], params[7]
-    robot_coefficient, dt = params[8], params[9]
-    nv = gradient.shape[1]
-    for row in range(distance.shape[0]):
-        j = part[row]
-        n = normal[row]
-        closing = 0.0  # > 0: moving away; a predicted part is where it will be: still
-        if kind[j] != PREDICTED:
-            v = velocity[j]
-            closing = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
-        approach = max(-closing, speed_floor) + unseen
-        reach = 0.0  # the acceleration the witness point can reach along the normal
-        for dof in range(nv):
-            reach += abs(gradient[row, dof]) * acceleration[dof]
-        b = k_human * approach + constant + evasion_room(approach, reach, share, cap)
-        b = max(b, floor) + uncertainty[j]
-        bound[row] = b
-        h_row = gain * (distance[row] - b) + closing * dt
-        h[row] = h_row
-        # Only the robot's closing speed enlarges the bound.
-        coefficient = -1.0 - robot_coefficient if h_row >= 0.0 else -1.0
-        for dof in range(nv):
-            G[row, dof] = coefficient * gradient[row, dof]
 
 
 class HumanSeparationLimit(RowBlock):

@@ -1,0 +1,143 @@
+r"""Distance gradients in the joints, from the joints' axes and anchors, compiled.
+
+For a robot witness point :math:`p` fixed to a body and the unit normal :math:`n` of
+its pair, :math:`\partial d / \partial q = -n^\top J_p`, with column :math:`j` of the
+point's translational Jacobian :math:`a_j \times (p - o_j)` for a hinge (axis
+:math:`a_j`, anchor :math:`o_j`), :math:`a_j` for a slide, the world axes for a free
+joint's translation and the body frame's axes for its rotation and a ball's; equal
+to ``mj_jac`` (tested).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import mujoco
+import numba
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+
+
+@numba.njit(cache=True)
+def _column(
+    p: FloatArray,
+    dof: int,
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
+    col: FloatArray,
+) -> None:
+    """Column ``dof`` of the translational Jacobian of the world point ``p``."""
+    kind = dof_kind[dof]
+    joint = dof_joint[dof]
+    k = dof_axis[dof]
+    if kind == 2:  # slide
+        col[:] = xaxis[joint]
+        return
+    if kind == 0 and k < 3:  # free joint, translation: world axes
+        col[:] = 0.0
+        col[k] = 1.0
+        return
+    if kind == 3:  # hinge
+        axis = xaxis[joint]
+    else:  # ball, or a free joint's rotation: the body frame's axes
+        m = xmat[joint_body[joint]]
+        kk = k if kind == 1 else k - 3
+        axis = np.array((m[kk], m[3 + kk], m[6 + kk]))
+    r = p - xanchor[joint]
+    col[0] = axis[1] * r[2] - axis[2] * r[1]
+    col[1] = axis[2] * r[0] - axis[0] * r[2]
+    col[2] = axis[0] * r[1] - axis[1] * r[0]
+
+
+@numba.njit(cache=True)
+def distance_gradients(
+    points: FloatArray,
+    normals: FloatArray,
+    bodies: IntArray,
+    chain: npt.NDArray[np.bool_],
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
+    out: FloatArray,
+) -> None:
+    r"""Gradients :math:`\partial d / \partial q = -n^\top J_{p_r}` of pair distances, (k, nv).
+
+    Args:
+        points: Robot witness points [m], (k, 3).
+        normals: Unit normals from the robot towards the other body, (k, 3).
+        bodies: Robot body of each point, (k,).
+        chain: Whether each degree of freedom moves each body, (nbody, nv).
+        dof_kind: Joint type of each degree of freedom (MuJoCo's ``mjtJoint``), (nv,).
+        dof_joint: Joint of each degree of freedom, (nv,).
+        dof_axis: Index of the degree of freedom within its joint, (nv,).
+        joint_body: Body of each joint, (njnt,).
+        xanchor: ``data.xanchor``, the joints' anchors [m], (njnt, 3).
+        xaxis: ``data.xaxis``, the joints' axes, (njnt, 3).
+        xmat: ``data.xmat``, (nbody, 9).
+        out: Written, (k, nv).
+    """
+    col = np.empty(3)
+    for i in range(points.shape[0]):
+        n = normals[i]
+        for dof in range(dof_kind.shape[0]):
+            if chain[bodies[i], dof]:
+                _column(
+                    points[i],
+                    dof,
+                    dof_kind,
+                    dof_joint,
+                    dof_axis,
+                    joint_body,
+                    xanchor,
+                    xaxis,
+                    xmat,
+                    col,
+                )
+                out[i, dof] = -(n[0] * col[0] + n[1] * col[1] + n[2] * col[2])
+            else:
+                out[i, dof] = 0.0
+
+
+class JointChains(NamedTuple):
+    """What :func:`distance_gradients` needs from the model, computed once."""
+
+    chain: npt.NDArray[np.bool_]
+    dof_kind: IntArray
+    dof_joint: IntArray
+    dof_axis: IntArray
+    joint_body: IntArray
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel) -> JointChains:
+        """The degrees of freedom moving each body, and each one's joint and axis."""
+        nv = model.nv
+        dof_joint = np.asarray(model.dof_jntid, dtype=np.intp).copy()
+        dof_kind = np.array([int(model.jnt_type[j]) for j in dof_joint], dtype=np.intp)
+        dof_axis = np.array(
+            [dof - int(model.jnt_dofadr[dof_joint[dof]]) for dof in range(nv)], dtype=np.intp
+        )
+        chain = np.zeros((model.nbody, nv), dtype=bool)
+        for body in range(model.nbody):
+            b = body
+            while b > 0:
+                start, count = int(model.body_dofadr[b]), int(model.body_dofnum[b])
+                if count:
+                    chain[body, start : start + count] = True
+                b = int(model.body_parentid[b])
+        joint_body = np.asarray(model.jnt_bodyid, dtype=np.intp).copy()
+        return cls(chain, dof_kind, dof_joint, dof_axis, joint_body)
+
+
+__all__ = ["JointChains", "distance_gradients"]
