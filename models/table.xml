@@ -103,6 +103,11 @@
             size="0.035"/>
       <site name="human_hand_center" pos="0 0 0" size="0.01" rgba="0.8 0.1 0.1 1"/>
     </body>
+    <!-- A second hand (the person's other hand, or a second person's), parked far below
+         the floor unless a scenario moves it (the strike with two hands). -->
+    <body name="human_hand_2" mocap="true" pos="0 0 -100">
+      <geom name="human_hand_2_geom" class="human" type="sphere" size="0.045"/>
+    </body>
     <!-- Where the controller predicts the hand will be (the paper's P_pre): a ghost with
          no contact, moved by the controller in its own copy of the data and by the
          simulator for display. Group 4 is hidden by default. -->

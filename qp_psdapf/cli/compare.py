@@ -63,6 +63,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         default="gripper",
         help="through the parked gripper, or through the moving arm's path (default gripper)",
     )
+    strike.add_argument(
+        "--second-hand",
+        choices=DIRECTIONS,
+        default=None,
+        metavar="DIRECTION",
+        help="a second hand strikes the gripper at the same time, from DIRECTION "
+        "(one of the --direction choices; guarded by qp_psdapf through Observation.others)",
+    )
     add_perception_arguments(parser)
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     return parser
@@ -83,6 +91,7 @@ def run(args: argparse.Namespace) -> int:
         duration=args.duration,
         direction=args.direction,
         aim=args.aim,
+        second_hand=args.second_hand,
     )
     sim = sim_config(args)
     out = args.out or Path("results") / args.scenario

@@ -198,6 +198,8 @@ class EvasionOracle:
         below = separation < d_min
         if not below.any():
             return OracleVerdict(None, reason="the floor held")
+        if int(record.meta.get("hands", 1)) > 1:
+            return OracleVerdict(None, reason="two hands: the oracle judges one-handed episodes")
         events = _runs(below)
         dt = float(record.meta.get("dt", 0.01))
         threat = self.threats(record)

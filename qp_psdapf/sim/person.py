@@ -205,6 +205,7 @@ class PersonSample(NamedTuple):
         hand_velocity: True hand velocity [m/s], shape (3,).
         hand_quat: Orientation (w, x, y, z) of the ``human_hand`` mocap body, whose
             local +x runs along the forearm from the hand to the elbow, shape (4,).
+        second_hand: A second hand's centre [m], shape (3,), or ``None`` (one hand).
     """
 
     t: float
@@ -219,6 +220,7 @@ class PersonSample(NamedTuple):
     head_rotation: FloatArray
     hand_velocity: FloatArray = _ZERO3
     hand_quat: FloatArray = _IDENTITY_QUAT
+    second_hand: FloatArray | None = None
 
 
 class Person(Protocol):
@@ -234,6 +236,24 @@ class Person(Protocol):
     def sample(self, t: float) -> PersonSample:
         """The true state at time ``t`` [s]."""
         ...
+
+
+class TwoHandedPerson(Person):
+    """Two hands at once: ``primary``'s person, and ``second``'s hand as the second hand.
+
+    Args:
+        primary: The person (head, face, first hand and forearm).
+        second: A person whose hand is the second hand (the rest of it is ignored).
+    """
+
+    def __init__(self, primary: Person, second: Person) -> None:
+        self.primary = primary
+        self.second = second
+        self.duration = max(primary.duration, second.duration)
+
+    def sample(self, t: float) -> PersonSample:
+        """The primary's sample, with the second's hand as ``second_hand``."""
+        return self.primary.sample(t)._replace(second_hand=self.second.sample(t).hand)
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..human import FaceState, OpenFaceFrame
+from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
 from ..qp import Observation, TrackedPoint
 from ..qp.separation import ProtectiveSeparation
 from ..robot import GRIPPER_SITE
@@ -78,7 +79,12 @@ class Perception:
         self.dropout = (start, start + config.dropout) if config.dropout > 0.0 else None
         self._frame = -1
         self._latest: dict[str, FloatArray] = {}
-        self._velocity = {"hand": np.zeros(3), "head": np.zeros(3)}
+        self._velocity = {"hand": np.zeros(3), "head": np.zeros(3), "hand2": np.zeros(3)}
+        # A second hand's noise comes from its own stream: one-handed runs are unchanged.
+        # (spawned from the seed, not drawn from the stream).
+        seed = rng.bit_generator.seed_seq
+        spawned = seed.spawn(1)[0] if isinstance(seed, np.random.SeedSequence) else 0
+        self.second_rng = np.random.default_rng(spawned)
         self._t_capture = -math.inf
         self.outliers = 0
 
@@ -109,13 +115,18 @@ class Perception:
                 "elbow": sample.elbow + noise[1],
                 "head": sample.head + noise[2],
             }
+            if sample.second_hand is not None:
+                second = self.second_rng.normal(0.0, cfg.position_noise, size=3)
+                measured["hand2"] = sample.second_hand + second
             if cfg.outlier_rate > 0.0 and self.fault_rng.random() < cfg.outlier_rate:
                 measured["hand"] = self._phantom(sample.hand, gripper)
                 self.outliers += 1
             if self._latest:
                 dt = t_capture - self._t_capture
                 alpha = dt / (cfg.velocity_filter + dt)
-                for key in ("hand", "head"):
+                for key in ("hand", "head", "hand2"):
+                    if key not in measured or key not in self._latest:
+                        continue
                     raw = (measured[key] - self._latest[key]) / dt
                     self._velocity[key] = self._velocity[key] + alpha * (raw - self._velocity[key])
             self._latest = measured
@@ -209,6 +220,9 @@ def run_episode(
     hand_mocap = int(model.body_mocapid[model.body("human_hand").id])
     head_mocap = int(model.body_mocapid[model.body("human_head").id])
     ghost = int(model.body_mocapid[model.body("human_hand_predicted").id])
+    second_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "human_hand_2")
+    second_mocap = int(model.body_mocapid[second_body]) if second_body >= 0 else -1
+    hands = 1
     site = model.site(GRIPPER_SITE).id
     reads_face = method.name in FACE_METHODS
     n = round(spec.duration / cfg.control_dt)
@@ -232,6 +246,9 @@ def run_episode(
             data.mocap_quat[hand_mocap] = x_axis_quaternion(truth.elbow - truth.hand)
             data.mocap_pos[head_mocap] = truth.head
             data.mocap_quat[head_mocap] = truth.head_quat
+            if truth.second_hand is not None and second_mocap >= 0:
+                data.mocap_pos[second_mocap] = truth.second_hand
+                hands = 2
 
             # Goal phases: the next goal becomes current once this one is reached and held.
             ee = data.site_xpos[site].copy()
@@ -260,6 +277,7 @@ def run_episode(
                 elbow=TrackedPoint(t_capture, measured["elbow"]),
                 head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
                 face=face_frame,
+                others=_second_hand(t, t_capture, measured, velocity),
             )
             output = method.step(observation)
             predicted = output.predicted_hand
@@ -321,6 +339,7 @@ def run_episode(
         "perception": cfg.faults(),
         "hazard_start": spec.hazard_start,
         "outliers_delivered": perception.outliers,
+        "hands": hands,
         "warnings": {
             mujoco.mjtWarning(i).name: int(data.warning[i].number)
             for i in range(len(data.warning))
@@ -329,6 +348,16 @@ def run_episode(
     }
     meta.update(spec.meta or {})
     return log.finish(meta)
+
+
+def _second_hand(
+    t: float, t_capture: float, measured: dict[str, FloatArray], velocity: dict[str, FloatArray]
+) -> HumanBodies | None:
+    """The measured second hand as a body part at ``t``, moved on by its velocity."""
+    if "hand2" not in measured:
+        return None
+    position = measured["hand2"] + velocity["hand2"] * max(t - t_capture, 0.0)
+    return HumanBodies.of([BodyPart.sphere(position, HAND_RADIUS, velocity["hand2"], name="hand2")])
 
 
 class _Recorder:

@@ -47,7 +47,14 @@ from ..safety.meter import SeparationMeter
 from ..scenes import load_scene
 from .face import ReplayedFace, SyntheticFace, face_truth
 from .hand_data import ReplayedPerson, read_hand_data, to_table_frame
-from .person import HeadTurn, MinimumJerkReach, ScriptedPerson, random_person
+from .person import (
+    HeadTurn,
+    MinimumJerkReach,
+    Person,
+    ScriptedPerson,
+    TwoHandedPerson,
+    random_person,
+)
 from .runner import EpisodeSpec
 from .strike import (
     START_CLEARANCE,
@@ -107,6 +114,8 @@ class ScenarioOptions:
         direction: Where a ``strike`` comes from (:data:`~qp_psdapf.sim.strike.STRIKE_DIRECTIONS`).
         aim: What a ``strike`` goes through: ``"gripper"`` or ``"path"``.
         strike_start: When a ``strike`` starts [s] (default: the scenario's timing).
+        second_hand: A second hand that strikes at the same time, at the gripper, from
+            this direction (``strike``; ``None``: one hand).
     """
 
     face_csv: Path | None = None
@@ -117,6 +126,7 @@ class ScenarioOptions:
     direction: str = "person"
     aim: str = "gripper"
     strike_start: float | None = None
+    second_hand: str | None = None
 
     def __post_init__(self) -> None:
         if self.hand_speed is not None and not (
@@ -131,6 +141,11 @@ class ScenarioOptions:
         if self.direction not in STRIKE_DIRECTIONS:
             raise ConfigError(
                 f"--direction must be one of {', '.join(STRIKE_DIRECTIONS)}, got {self.direction!r}"
+            )
+        if self.second_hand is not None and self.second_hand not in STRIKE_DIRECTIONS:
+            raise ConfigError(
+                f"--second-hand must be one of {', '.join(STRIKE_DIRECTIONS)}, "
+                f"got {self.second_hand!r}"
             )
         if self.aim not in STRIKE_AIMS:
             raise ConfigError(f"--aim must be one of {', '.join(STRIKE_AIMS)}, got {self.aim!r}")
@@ -156,6 +171,7 @@ class ScenarioOptions:
             "direction": self.direction,
             "aim": self.aim,
             "strike_start": self.strike_start,
+            "second_hand": self.second_hand,
         }
 
 
@@ -359,7 +375,10 @@ def strike(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec
         )
         goals = strike_goals(plan)
         duration = options.duration or max(plan.end + 1.5, 4.0 if plan.aim == "path" else 3.0)
-        person = strike_person(plan, duration)
+        person: Person = strike_person(plan, duration)
+        if options.second_hand is not None:
+            second = plan_strike(options.second_hand, "gripper", speed, plan.start, jitter)
+            person = TwoHandedPerson(person, strike_person(second, duration))
         q0 = np.array(gripper_ik(model, goals[0]))
         if _clearance(model, q0, person) >= START_CLEARANCE or plan.direction == "below":
             break
@@ -377,13 +396,14 @@ def strike(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec
                 "speed": plan.speed,
                 "start": plan.start,
                 "aim_point": list(plan.aim_point),
+                "second_hand": options.second_hand,
             }
         },
     )
     return EpisodeSpec(**{**spec.__dict__, "q0": q0, "hazard_start": plan.start})
 
 
-def _clearance(model: mujoco.MjModel, q0: FloatArray, person: ScriptedPerson) -> float:
+def _clearance(model: mujoco.MjModel, q0: FloatArray, person: Person) -> float:
     """Separation between the arm at ``q0`` and the person at ``t = 0`` [m]."""
     sample = person.sample(0.0)
     mocap_pos = np.zeros((model.nmocap, 3))
@@ -394,6 +414,8 @@ def _clearance(model: mujoco.MjModel, q0: FloatArray, person: ScriptedPerson) ->
     mocap_pos[hand] = sample.hand
     mocap_quat[hand] = sample.hand_quat
     mocap_pos[head] = sample.head
+    if sample.second_hand is not None:
+        mocap_pos[int(model.body_mocapid[model.body("human_hand_2").id])] = sample.second_hand
     qpos = np.zeros(model.nq)
     qpos[: len(q0)] = q0
     return _meter(model)(qpos, mocap_pos, mocap_quat)

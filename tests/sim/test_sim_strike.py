@@ -179,3 +179,39 @@ def test_latency_noise_and_outliers():
 def test_bad_faults_are_refused(changes):
     with pytest.raises(ConfigError):
         SimConfig(**changes)
+
+
+def test_two_hands_at_once_are_both_kept_from():
+    """A second hand strikes the gripper from the right while the first comes from the
+    left, at 1 m/s: the QP keeps d_min from both; the same QP blind to the second hand
+    (``Observation.others`` dropped) is hit by it, and so is stock mink."""
+    from qp_psdapf.sim.methods import QpMethod, make_method
+    from qp_psdapf.sim.runner import run_episode
+    from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
+
+    model = scenario_model()
+    options = ScenarioOptions(direction="left", hand_speed=1.0, second_hand="right")
+    log = run_episode(model, build_scenario("strike", 0, options), QpMethod(model, "qp_psdapf"))
+    assert log.meta["hands"] == 2
+    assert log.separation.min() >= 0.05
+
+    class Blind(QpMethod):
+        def step(self, observation):
+            return super().step(observation._replace(others=None))
+
+    blind = run_episode(model, build_scenario("strike", 0, options), Blind(model, "qp_psdapf"))
+    assert blind.separation.min() < 0.05
+    stock = run_episode(model, build_scenario("strike", 0, options), make_method(model, "mink_ca"))
+    assert stock.separation.min() < 0.05
+    # The oracle judges one-handed episodes only: a two-handed one below d_min is unknown.
+    from qp_psdapf.safety import EvasionOracle
+
+    verdict = EvasionOracle(model).evaluate(blind)
+    assert verdict.avoidable is None and "two hands" in verdict.reason
+
+
+def test_an_unknown_second_hand_direction_is_refused():
+    from qp_psdapf.sim.scenarios import ScenarioOptions
+
+    with pytest.raises(ConfigError, match="second-hand"):
+        ScenarioOptions(second_hand="sideways")
