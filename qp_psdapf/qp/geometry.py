@@ -45,8 +45,8 @@ from ..exceptions import ConfigError
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 
-#: Robot shape kinds in :class:`RobotShapes`.
-CAPSULE, BOX = 0, 1
+#: Shape kinds in :class:`RobotShapes` (planes only for the environment).
+CAPSULE, BOX, PLANE = 0, 1, 2
 
 _GOLDEN = 0.5 * (math.sqrt(5.0) - 1.0)
 _SEARCH_STEPS = 48  # the bracket shrinks to 0.618^48 ~ 1e-10 of the part's length
@@ -72,11 +72,19 @@ class RobotShapes(NamedTuple):
     rbound: FloatArray
 
     @classmethod
-    def from_model(cls, model: mujoco.MjModel, geoms: list[int]) -> RobotShapes:
+    def from_model(
+        cls, model: mujoco.MjModel, geoms: list[int], planes: bool = False
+    ) -> RobotShapes:
         """The shapes of ``geoms`` (bounding shapes where MuJoCo's is neither).
 
+        Args:
+            model: The MuJoCo model.
+            geoms: Geom ids.
+            planes: Whether planes are allowed (the environment's floor: the half-space
+                below the plane's local z).
+
         Raises:
-            ConfigError: A plane, a height field or an SDF geom (no bounded shape).
+            ConfigError: A height field or an SDF geom, or a plane without ``planes``.
         """
         g = mujoco.mjtGeom
         kinds, sizes, offsets = [], [], []
@@ -92,6 +100,8 @@ class RobotShapes(NamedTuple):
                 shape = (CAPSULE, (float(np.max(size[:3])), 0.0, 0.0))
             elif kind == g.mjGEOM_BOX:
                 shape = (BOX, tuple(size[:3]))
+            elif kind == g.mjGEOM_PLANE and planes:
+                shape = (PLANE, (0.0, 0.0, 0.0))
             elif kind == g.mjGEOM_MESH:
                 aabb = model.geom_aabb[geom]
                 offset = np.array(aabb[:3], dtype=float)
@@ -112,6 +122,7 @@ class RobotShapes(NamedTuple):
             size_array[:, 0] + size_array[:, 1],
             np.linalg.norm(size_array, axis=1),
         )
+        rbound[kind_array == PLANE] = 1e300  # never culled: a plane is everywhere
         return cls(
             np.array(geoms, dtype=np.intp),
             np.array([int(model.geom_bodyid[x]) for x in geoms], dtype=np.intp),
@@ -289,6 +300,34 @@ def _box_pair(
 
 
 @numba.njit(cache=True)
+def _plane_pair(
+    centre: FloatArray,
+    rot: FloatArray,
+    h0: FloatArray,
+    h1: FloatArray,
+    radius: float,
+    point: FloatArray,
+    normal: FloatArray,
+) -> float:
+    """Distance of a part above a plane (local z up); writes the plane's witness point."""
+    z0 = (
+        rot[0, 2] * (h0[0] - centre[0])
+        + rot[1, 2] * (h0[1] - centre[1])
+        + rot[2, 2] * (h0[2] - centre[2])
+    )
+    z1 = (
+        rot[0, 2] * (h1[0] - centre[0])
+        + rot[1, 2] * (h1[1] - centre[1])
+        + rot[2, 2] * (h1[2] - centre[2])
+    )
+    low, z = (h0, z0) if z0 <= z1 else (h1, z1)
+    for k in range(3):
+        normal[k] = rot[k, 2]
+        point[k] = low[k] - z * rot[k, 2]
+    return z - radius
+
+
+@numba.njit(cache=True)
 def pair_distances(
     geoms: IntArray,
     kind: IntArray,
@@ -362,6 +401,8 @@ def pair_distances(
                     centre, rot, size[i, 1], size[i, 0], h0, h1, part_radius[j],
                     segment, point, normal,
                 )  # fmt: skip
+            elif kind[i] == PLANE:
+                d = _plane_pair(centre, rot, h0, h1, part_radius[j], point, normal)
             else:
                 d = _box_pair(centre, rot, size[i], h0, h1, part_radius[j], point, normal)
             if d > reach[j]:
@@ -376,6 +417,7 @@ def pair_distances(
 __all__ = [
     "BOX",
     "CAPSULE",
+    "PLANE",
     "RobotShapes",
     "pair_distances",
 ]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from _qp_helpers import one_part_pairs
 
-from qp_psdapf.qp.geometry import RobotShapes
+from qp_psdapf.qp.geometry import RobotShapes, pair_distances
 from qp_psdapf.qp.gradients import JointChains, distance_gradients
 
 SHAPES = """
@@ -191,3 +191,61 @@ def test_the_distance_gradient_matches_finite_differences_on_tiago(table_model):
             assert np.allclose(gradient[:, dof], numeric, atol=2e-5), dof
             checked += 1
     assert checked == 10 * model.nv
+
+
+PLANE_SCENE = """
+<mujoco>
+  <worldbody>
+    <geom name="floor" type="plane" size="2 2 0.1" pos="0 0 0.1" euler="0.2 -0.1 0"/>
+    <geom name="table" type="box" size="0.4 0.3 0.02" pos="0.5 0 0.7"/>
+    <body name="arm" pos="0.4 0 0.9">
+      <joint name="free" type="free"/>
+      <geom name="link" type="capsule" size="0.04 0.12"/>
+      <geom name="block" type="box" size="0.05 0.08 0.03" pos="0 0.1 0"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_planes_and_bounding_capsules_for_the_environment():
+    """The robot's geoms as the capsules that hold them, kept from a plane and a box:
+    a capsule's distance is MuJoCo's, a box's never more."""
+    from qp_psdapf.qp.bounding_capsules import BoundingCapsules, capsule_segments
+
+    model = mujoco.MjModel.from_xml_string(PLANE_SCENE)
+    data = mujoco.MjData(model)
+    env = [model.geom("floor").id, model.geom("table").id]
+    robot = [model.geom("link").id, model.geom("block").id]
+    shapes = RobotShapes.from_model(model, env, planes=True)
+    capsules = BoundingCapsules.from_model(model, robot)
+    rng = np.random.default_rng(5)
+    fromto = np.zeros(6)
+    for _ in range(100):
+        data.qpos[:3] = rng.uniform((0.0, -0.3, 0.2), (0.9, 0.3, 1.0))
+        quat = rng.normal(size=4)
+        data.qpos[3:7] = quat / np.linalg.norm(quat)
+        mujoco.mj_kinematics(model, data)
+        start, end = np.zeros((2, 3)), np.zeros((2, 3))
+        capsule_segments(capsules.geoms, capsules.local_start, capsules.local_end,
+                         data.geom_xpos, data.geom_xmat, start, end)  # fmt: skip
+        out = (
+            np.zeros(4),
+            np.zeros((4, 3)),
+            np.zeros((4, 3)),
+            np.zeros(4, np.intp),
+            np.zeros(4, np.intp),
+        )
+        found = pair_distances(shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
+                               data.geom_xpos, data.geom_xmat, start, end, capsules.radius,
+                               np.ones((2, 2), bool), np.full(2, 10.0), *out)  # fmt: skip
+        assert found == 4
+        for distance, shape, part in zip(out[0], out[3], out[4], strict=True):
+            expected = mujoco.mj_geomDistance(model, data, robot[part], env[shape], 10.0, fromto)
+            if distance + capsules.radius[part] < 0.0:  # the core itself is inside:
+                assert expected < 0.0  # penetration depths differ by definition
+                continue
+            if part == 0:  # the capsule is itself
+                assert distance == pytest.approx(expected, abs=2e-6)
+            else:  # the box's bounding capsule
+                assert distance <= expected + 1e-9

@@ -12,10 +12,10 @@ infeasible at :math:`\Delta q = 0`: inside the clearance (the servo lagged, or t
 scene started there) a row forbids further approach but asks for no recovery, so the
 table never forces the elastic problem.
 
-The environment is part of the model, so MuJoCo's own collision pipeline finds the
-pairs: one ``mj_collision`` on a private copy of the model in which only robot and
-environment geoms collide, with the reach of a tick as the environment's margin, and
-``mj_makeConstraint`` for the gradients (``efc_J``), in C.
+The pairs come from the same compiled kernels as the person's
+(:mod:`~qp_psdapf.qp.geometry`), with the roles turned round: the environment's geoms
+are the shapes (boxes, planes) and the robot's geoms, each as the capsule that holds it
+(:mod:`~qp_psdapf.qp.bounding_capsules`), the moving parts.
 """
 
 from __future__ import annotations
@@ -28,8 +28,11 @@ import numpy as np
 import numpy.typing as npt
 
 from ...exceptions import ConfigError
+from ..bounding_capsules import BoundingCapsules, capsule_segments
+from ..geometry import RobotShapes, pair_distances
+from ..gradients import JointChains, distance_gradients
 from .base import NO_BOUND, RowBlock
-from .geoms import collision_only_model, environment_geoms, geom_ids, robot_collision_geoms
+from .geoms import environment_geoms, geom_ids, robot_collision_geoms
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -80,18 +83,27 @@ class EnvironmentClearanceLimit(RowBlock):
         self.gain = float(gain)
         self.max_rows = int(max_rows)
         self.n_rows = self.max_rows
-
         # A pair can bind once the robot may close its gap to the clearance within a
         # tick: v_r dt > gain (d - clearance).
-        reach = self.clearance + float(max_robot_speed) * max_dt / self.gain
-        cm = collision_only_model(model, robot, scenery, reach, constraints=True)
-        self._collision_model = cm
-        self._is_robot = np.zeros(model.ngeom, dtype=bool)
-        self._is_robot[robot] = True
+        self.reach = self.clearance + float(max_robot_speed) * max_dt / self.gain
+        self.shapes = RobotShapes.from_model(model, scenery, planes=True)
+        self.capsules = BoundingCapsules.from_model(model, robot)
+        self.chains = JointChains.from_model(model)
         self._geom_names = [
             mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
             for g in range(model.ngeom)
         ]
+        r, e = len(robot), len(scenery)
+        self._start = np.zeros((r, 3))
+        self._end = np.zeros((r, 3))
+        self._reach = np.full(r, self.reach)
+        self._allowed = np.ones((e, r), dtype=bool)
+        size = max(r * e, 1)
+        self._distance = np.zeros(size)
+        self._point = np.zeros((size, 3))
+        self._normal = np.zeros((size, 3))
+        self._shape = np.zeros(size, dtype=np.intp)
+        self._part = np.zeros(size, dtype=np.intp)
 
         self.G = np.zeros((self.max_rows, model.nv))
         self.h = np.full(self.max_rows, NO_BOUND)
@@ -99,44 +111,49 @@ class EnvironmentClearanceLimit(RowBlock):
         self.n_active = 0
         self._pairs: list[tuple[int, int]] = []
 
-    @property
-    def collision_model(self) -> mujoco.MjModel:
-        """The private model in which only robot–environment pairs collide."""
-        return self._collision_model
-
     def compute_rows(self, configuration: mink.Configuration, dt: float) -> int:
         """Fill :attr:`G` and :attr:`h` (rows past :attr:`n_active`: 0 and ``NO_BOUND``).
-
-        Note that ``mj_collision`` writes the contacts into ``configuration.data``.
 
         Returns:
             The number of active rows.
         """
         del dt  # the reach covers any tick up to max_dt
         data = configuration.data
-        cm = self._collision_model
-        mujoco.mj_collision(cm, data)
+        capsules, shapes = self.capsules, self.shapes
+        capsule_segments(
+            capsules.geoms, capsules.local_start, capsules.local_end,
+            data.geom_xpos, data.geom_xmat, self._start, self._end,
+        )  # fmt: skip
+        found = pair_distances(
+            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
+            data.geom_xpos, data.geom_xmat,
+            self._start, self._end, capsules.radius, self._allowed, self._reach,
+            self._distance, self._point, self._normal, self._shape, self._part,
+        )  # fmt: skip
         count = 0
         self._pairs = []
-        if data.ncon:
-            mujoco.mj_makeConstraint(cm, data)
-            nefc = data.nefc
-            distances = data.efc_pos[:nefc]
-            order = np.argsort(distances, kind="stable")[: self.max_rows]
-            contact_of_row = data.efc_id
-            gradients = data.efc_J.reshape(nefc, self.model.nv)
-            gain, clearance = self.gain, self.clearance
-            for row in order.tolist():
-                c = int(contact_of_row[row])
-                g1, g2 = (int(g) for g in data.contact.geom[c])
-                robot, other = (g1, g2) if self._is_robot[g1] else (g2, g1)
-                d = float(distances[row])
-                # efc_J is the gradient of the contact distance in the joints.
-                np.negative(gradients[row], out=self.G[count])
-                self.h[count] = max(gain * (d - clearance), 0.0)
-                self.distance[count] = d
-                self._pairs.append((robot, other))
-                count += 1
+        if found:
+            chosen = np.argsort(self._distance[:found], kind="stable")[: self.max_rows]
+            count = len(chosen)
+            distance = self._distance[chosen]
+            # The robot's witness point is on its capsule, across the gap; the distance
+            # grows as it moves along the normal (from the environment to the robot).
+            normal = self._normal[chosen]
+            points = self._point[chosen] + normal * distance[:, None]
+            parts = self._part[chosen]
+            gradient = np.empty((count, self.model.nv))
+            chains = self.chains
+            distance_gradients(
+                points, -normal, capsules.bodies[parts],
+                chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis,
+                chains.joint_body, data.xanchor, data.xaxis, data.xmat, gradient,
+            )  # fmt: skip
+            np.negative(gradient, out=self.G[:count])
+            np.maximum(self.gain * (distance - self.clearance), 0.0, out=self.h[:count])
+            self.distance[:count] = distance
+            robot = capsules.geoms[parts].tolist()
+            other = shapes.geoms[self._shape[chosen]].tolist()
+            self._pairs = list(zip(robot, other, strict=True))
         self.G[count:] = 0.0
         self.h[count:] = NO_BOUND
         self.n_active = count
