@@ -23,7 +23,9 @@ IntArray = npt.NDArray[np.intp]
 
 @numba.njit(cache=True)
 def _column(
-    p: FloatArray,
+    px: float,
+    py: float,
+    pz: float,
     dof: int,
     dof_kind: IntArray,
     dof_joint: IntArray,
@@ -32,29 +34,23 @@ def _column(
     xanchor: FloatArray,
     xaxis: FloatArray,
     xmat: FloatArray,
-    col: FloatArray,
-) -> None:
-    """Column ``dof`` of the translational Jacobian of the world point ``p``."""
+) -> tuple[float, float, float]:
+    """Column ``dof`` of the translational Jacobian of the world point ``p`` (scalars)."""
     kind = dof_kind[dof]
     joint = dof_joint[dof]
     k = dof_axis[dof]
     if kind == 2:  # slide
-        col[:] = xaxis[joint]
-        return
+        return xaxis[joint, 0], xaxis[joint, 1], xaxis[joint, 2]
     if kind == 0 and k < 3:  # free joint, translation: world axes
-        col[:] = 0.0
-        col[k] = 1.0
-        return
+        return (1.0 if k == 0 else 0.0), (1.0 if k == 1 else 0.0), (1.0 if k == 2 else 0.0)
     if kind == 3:  # hinge
-        axis = xaxis[joint]
+        ax, ay, az = xaxis[joint, 0], xaxis[joint, 1], xaxis[joint, 2]
     else:  # ball, or a free joint's rotation: the body frame's axes
-        m = xmat[joint_body[joint]]
+        body = joint_body[joint]
         kk = k if kind == 1 else k - 3
-        axis = np.array((m[kk], m[3 + kk], m[6 + kk]))
-    r = p - xanchor[joint]
-    col[0] = axis[1] * r[2] - axis[2] * r[1]
-    col[1] = axis[2] * r[0] - axis[0] * r[2]
-    col[2] = axis[0] * r[1] - axis[1] * r[0]
+        ax, ay, az = xmat[body, kk], xmat[body, 3 + kk], xmat[body, 6 + kk]
+    rx, ry, rz = px - xanchor[joint, 0], py - xanchor[joint, 1], pz - xanchor[joint, 2]
+    return ay * rz - az * ry, az * rx - ax * rz, ax * ry - ay * rx
 
 
 @numba.njit(cache=True)
@@ -88,24 +84,17 @@ def distance_gradients(
         xmat: ``data.xmat``, (nbody, 9).
         out: Written, (k, nv).
     """
-    col = np.empty(3)
     for i in range(points.shape[0]):
-        n = normals[i]
+        px, py, pz = points[i, 0], points[i, 1], points[i, 2]
+        nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
+        body = bodies[i]
         for dof in range(dof_kind.shape[0]):
-            if chain[bodies[i], dof]:
-                _column(
-                    points[i],
-                    dof,
-                    dof_kind,
-                    dof_joint,
-                    dof_axis,
-                    joint_body,
-                    xanchor,
-                    xaxis,
-                    xmat,
-                    col,
-                )
-                out[i, dof] = -(n[0] * col[0] + n[1] * col[1] + n[2] * col[2])
+            if chain[body, dof]:
+                cx, cy, cz = _column(
+                    px, py, pz, dof, dof_kind, dof_joint, dof_axis, joint_body,
+                    xanchor, xaxis, xmat,
+                )  # fmt: skip
+                out[i, dof] = -(nx * cx + ny * cy + nz * cz)
             else:
                 out[i, dof] = 0.0
 

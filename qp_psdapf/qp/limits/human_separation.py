@@ -22,12 +22,13 @@ import numpy.typing as npt
 from ...arm_limits import ArmLimits
 from ...exceptions import ConfigError
 from ...human.bodies import PART_KINDS, HumanBodies
-from ..geometry import RobotShapes, pair_distances
-from ..gradients import JointChains, distance_gradients
+from ..geometry import RobotShapes
+from ..gradients import JointChains
 from ..separation import ProtectiveSeparation
 from .base import NO_BOUND, RowBlock
+from .fused_rows import human_rows
 from .geoms import arm_geoms, geom_ids, robot_collision_geoms
-from .separation_rows import HumanSeparationRow, separation_rows
+from .separation_rows import HumanSeparationRow
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -163,6 +164,7 @@ class HumanSeparationLimit(RowBlock):
         self._allowed = np.zeros((len(robot), 0), dtype=bool)
         self._reserve(0)
         self._chosen = np.zeros(0, dtype=np.intp)
+        self._chosen_buffer = np.zeros(self.max_rows, dtype=np.intp)
         self._reach_override: FloatArray | None = None
         self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
         self._warm_up()
@@ -209,6 +211,7 @@ class HumanSeparationLimit(RowBlock):
         self._normal = np.zeros((size, 3))
         self._shape = np.zeros(size, dtype=np.intp)
         self._part = np.zeros(size, dtype=np.intp)
+        self._buffers = (self._distance, self._point, self._normal, self._shape, self._part)
 
     # -- rows ----------------------------------------------------------------------
 
@@ -265,26 +268,6 @@ class HumanSeparationLimit(RowBlock):
         reach = self.detection_distance(float(speeds.max()) + 0.05, dt) + uncertainty
         if self._reach_override is not None:  # the warm-up: every kernel must run
             reach = self._reach_override
-        shapes = self.shapes
-        found = pair_distances(
-            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
-            data.geom_xpos, data.geom_xmat,
-            parts.start, parts.end, parts.radius, self._allowed, reach,
-            self._distance, self._point, self._normal, self._shape, self._part,
-        )  # fmt: skip
-        if found == 0:
-            self._clear(0)
-            return 0
-        key = self._distance[:found] - uncertainty[self._part[:found]]
-        chosen = np.argsort(key, kind="stable")[: self.max_rows]
-        k = len(chosen)
-        gradient = np.empty((k, self.model.nv))
-        chains = self.chains
-        distance_gradients(
-            self._point[chosen], self._normal[chosen], shapes.bodies[self._shape[chosen]],
-            chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis, chains.joint_body,
-            data.xanchor, data.xaxis, data.xmat, gradient,
-        )  # fmt: skip
         sep = self._effective_separation()
         params = np.array(
             (
@@ -300,12 +283,17 @@ class HumanSeparationLimit(RowBlock):
                 dt,
             )
         )
-        separation_rows(
-            self._distance[chosen], self._normal[chosen], self._part[chosen], gradient,
-            parts.velocity, parts.kind, uncertainty, self.acceleration, params,
-            G[:k], h[:k], self.bound[:k],
+        shapes, chains = self.shapes, self.chains
+        k = human_rows(
+            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound, shapes.bodies,
+            data.geom_xpos, data.geom_xmat,
+            parts.start, parts.end, parts.radius, parts.velocity, uncertainty, parts.kind,
+            self._allowed, reach,
+            chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis, chains.joint_body,
+            data.xanchor, data.xaxis, data.xmat, self.acceleration, params,
+            self._buffers, self._chosen_buffer, G, h, self.bound,
         )  # fmt: skip
-        self._chosen = chosen
+        self._chosen = self._chosen_buffer[:k].copy()
         self._clear(k)
         return k
 
@@ -385,4 +373,4 @@ def _default_robot(model: mujoco.MjModel) -> list[int]:
     ]
 
 
-__all__ = ["MAX_UNCERTAINTY", "HumanSeparationLimit", "HumanSeparationRow", "separation_rows"]
+__all__ = ["MAX_UNCERTAINTY", "HumanSeparationLimit", "HumanSeparationRow"]

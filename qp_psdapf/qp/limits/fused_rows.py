@@ -1,0 +1,117 @@
+r"""The separation rows of a tick in one compiled call: pairs, choice, gradients, rows.
+
+What :class:`~qp_psdapf.qp.limits.HumanSeparationLimit` and
+:class:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit` compute, without the Python
+between the steps: :func:`~qp_psdapf.qp.geometry.pair_distances`, then the
+``max_rows`` pairs of smallest key (distance less the part's uncertainty; the first
+found on ties, as a stable sort), then
+:func:`~qp_psdapf.qp.gradients.distance_gradients` and the rows.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from ..geometry import pair_distances
+from ..gradients import distance_gradients
+from .separation_rows import separation_rows
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+BoolArray = npt.NDArray[np.bool_]
+
+
+@numba.njit(cache=True)
+def choose_rows(key: FloatArray, count: int, chosen: IntArray) -> int:
+    """The indices of the ``len(chosen)`` smallest of ``key[:count]`` into ``chosen``.
+
+    Ascending, the first index first on ties (a stable sort's order).
+
+    Returns:
+        How many were chosen.
+    """
+    k = min(count, chosen.shape[0])
+    used = np.zeros(count, dtype=np.bool_)
+    for r in range(k):
+        best = -1
+        for i in range(count):
+            if not used[i] and (best < 0 or key[i] < key[best]):
+                best = i
+        used[best] = True
+        chosen[r] = best
+    return k
+
+
+@numba.njit(cache=True)
+def human_rows(
+    shape_geoms: IntArray,
+    shape_kind: IntArray,
+    shape_size: FloatArray,
+    shape_offset: FloatArray,
+    shape_rbound: FloatArray,
+    shape_bodies: IntArray,
+    geom_pos: FloatArray,
+    geom_mat: FloatArray,
+    part_start: FloatArray,
+    part_end: FloatArray,
+    part_radius: FloatArray,
+    part_velocity: FloatArray,
+    part_uncertainty: FloatArray,
+    part_kind: IntArray,
+    allowed: BoolArray,
+    reach: FloatArray,
+    chain: BoolArray,
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
+    acceleration: FloatArray,
+    params: FloatArray,
+    buffers: tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray],
+    chosen: IntArray,
+    G: FloatArray,
+    h: FloatArray,
+    bound: FloatArray,
+) -> int:
+    """The human-separation rows (see the module docstring) into ``G``, ``h``, ``bound``.
+
+    Arguments are those of :func:`~qp_psdapf.qp.geometry.pair_distances`,
+    :func:`~qp_psdapf.qp.gradients.distance_gradients` and
+    :func:`~qp_psdapf.qp.limits.separation_rows.separation_rows`; ``buffers`` are the
+    pair buffers ``(distance, point, normal, shape, part)``, ``chosen`` receives the
+    chosen pairs' indices in them (its length is the most rows).
+
+    Returns:
+        The number of rows written.
+    """
+    distance, point, normal, shape, part = buffers
+    found = pair_distances(
+        shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound, geom_pos, geom_mat,
+        part_start, part_end, part_radius, allowed, reach,
+        distance, point, normal, shape, part,
+    )  # fmt: skip
+    if found == 0:
+        return 0
+    key = np.empty(found)
+    for i in range(found):
+        key[i] = distance[i] - part_uncertainty[part[i]]
+    k = choose_rows(key, found, chosen)
+    rows = chosen[:k]
+    gradient = np.empty((k, G.shape[1]))
+    distance_gradients(
+        point[rows], normal[rows], shape_bodies[shape[rows]],
+        chain, dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat, gradient,
+    )  # fmt: skip
+    separation_rows(
+        distance[rows], normal[rows], part[rows], gradient, part_velocity, part_kind,
+        part_uncertainty, acceleration, params, G[:k], h[:k], bound[:k],
+    )  # fmt: skip
+    return k
+
+
+__all__ = ["choose_rows", "human_rows"]
