@@ -302,11 +302,15 @@ class HandTracker:
         if not self._started:
             return 0.0
         age = max(now - self._t, 0.0)
+        # A sliding-window maximum: the deque keeps only ages no later one exceeds, in
+        # decreasing order, so its front is the window's largest.
         ages = self._ages
+        while ages and ages[-1][1] <= age:
+            ages.pop()
         ages.append((now, age))
-        while ages and ages[0][0] < now - window:
+        while ages[0][0] < now - window:
             ages.popleft()
-        return max(a for _, a in ages)
+        return ages[0][1]
 
     def estimate(self, now: float) -> TrackedHand:
         """The hand at time ``now`` [s]: extrapolated while tracked, a growing sphere when lost."""

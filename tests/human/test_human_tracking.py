@@ -153,3 +153,22 @@ def test_a_strike_from_rest_is_followed_even_when_its_frames_are_gated():
             tracker.update((29 + j) / RATE, z)
         worst = min(worst, tracker.estimate((29 + 5) / RATE).velocity[2] / (11.0 * 5 / RATE))
     assert worst > 0.5
+
+
+def test_the_delay_is_the_largest_age_over_the_window():
+    """The sliding maximum against the plain one, over an irregular stream."""
+    rng = np.random.default_rng(6)
+    tracker = HandTracker()
+    history = []
+    t_capture = accepted = 0.0
+    tracker.update(0.0, np.array([0.6, 0.0, 0.8]), 0.0)
+    for k in range(1, 400):
+        now = k * 0.01
+        if rng.random() < 0.3:
+            t_capture = max(t_capture, now - rng.uniform(0.0, 0.2))
+            if tracker.update(t_capture, np.array([0.6, 0.0, 0.8]), now):
+                accepted = t_capture
+        delay = tracker.delay(now)
+        history.append((now, max(now - accepted, 0.0)))
+        window = [age for when, age in history if when >= now - 0.3]
+        assert delay == pytest.approx(max(window))

@@ -28,10 +28,11 @@ import numpy as np
 import numpy.typing as npt
 
 from ...exceptions import ConfigError
-from ..bounding_capsules import BoundingCapsules, capsule_segments
-from ..geometry import RobotShapes, pair_distances
-from ..gradients import JointChains, distance_gradients
+from ..bounding_capsules import BoundingCapsules
+from ..geometry import RobotShapes
+from ..gradients import JointChains
 from .base import NO_BOUND, RowBlock
+from .fused_rows import environment_rows
 from .geoms import environment_geoms, geom_ids, robot_collision_geoms
 
 FloatArray = npt.NDArray[np.float64]
@@ -104,6 +105,9 @@ class EnvironmentClearanceLimit(RowBlock):
         self._normal = np.zeros((size, 3))
         self._shape = np.zeros(size, dtype=np.intp)
         self._part = np.zeros(size, dtype=np.intp)
+        self._buffers = (self._distance, self._point, self._normal, self._shape, self._part)
+        self._segments = (self._start, self._end)
+        self._chosen = np.zeros(self.max_rows, dtype=np.intp)
 
         self.G = np.zeros((self.max_rows, model.nv))
         self.h = np.full(self.max_rows, NO_BOUND)
@@ -119,41 +123,19 @@ class EnvironmentClearanceLimit(RowBlock):
         """
         del dt  # the reach covers any tick up to max_dt
         data = configuration.data
-        capsules, shapes = self.capsules, self.shapes
-        capsule_segments(
-            capsules.geoms, capsules.local_start, capsules.local_end,
-            data.geom_xpos, data.geom_xmat, self._start, self._end,
-        )  # fmt: skip
-        found = pair_distances(
+        capsules, shapes, chains = self.capsules, self.shapes, self.chains
+        count = environment_rows(
             shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
-            data.geom_xpos, data.geom_xmat,
-            self._start, self._end, capsules.radius, self._allowed, self._reach,
-            self._distance, self._point, self._normal, self._shape, self._part,
+            capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
+            capsules.radius, data.geom_xpos, data.geom_xmat, self._allowed, self._reach,
+            chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis, chains.joint_body,
+            data.xanchor, data.xaxis, data.xmat, self.clearance, self.gain,
+            self._segments, self._buffers, self._chosen, self.G, self.h, self.distance,
         )  # fmt: skip
-        count = 0
-        self._pairs = []
-        if found:
-            chosen = np.argsort(self._distance[:found], kind="stable")[: self.max_rows]
-            count = len(chosen)
-            distance = self._distance[chosen]
-            # The robot's witness point is on its capsule, across the gap; the distance
-            # grows as it moves along the normal (from the environment to the robot).
-            normal = self._normal[chosen]
-            points = self._point[chosen] + normal * distance[:, None]
-            parts = self._part[chosen]
-            gradient = np.empty((count, self.model.nv))
-            chains = self.chains
-            distance_gradients(
-                points, -normal, capsules.bodies[parts],
-                chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis,
-                chains.joint_body, data.xanchor, data.xaxis, data.xmat, gradient,
-            )  # fmt: skip
-            np.negative(gradient, out=self.G[:count])
-            np.maximum(self.gain * (distance - self.clearance), 0.0, out=self.h[:count])
-            self.distance[:count] = distance
-            robot = capsules.geoms[parts].tolist()
-            other = shapes.geoms[self._shape[chosen]].tolist()
-            self._pairs = list(zip(robot, other, strict=True))
+        chosen = self._chosen[:count]
+        robot = capsules.geoms[self._part[chosen]].tolist()
+        other = shapes.geoms[self._shape[chosen]].tolist()
+        self._pairs = list(zip(robot, other, strict=True))
         self.G[count:] = 0.0
         self.h[count:] = NO_BOUND
         self.n_active = count

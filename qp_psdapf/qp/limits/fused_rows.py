@@ -14,6 +14,8 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ...human.bodies import MEASURED
+from ..bounding_capsules import capsule_segments
 from ..geometry import pair_distances
 from ..gradients import distance_gradients
 from .separation_rows import separation_rows
@@ -77,6 +79,7 @@ def human_rows(
     G: FloatArray,
     h: FloatArray,
     bound: FloatArray,
+    closest_measured: FloatArray,
 ) -> int:
     """The human-separation rows (see the module docstring) into ``G``, ``h``, ``bound``.
 
@@ -84,12 +87,14 @@ def human_rows(
     :func:`~qp_psdapf.qp.gradients.distance_gradients` and
     :func:`~qp_psdapf.qp.limits.separation_rows.separation_rows`; ``buffers`` are the
     pair buffers ``(distance, point, normal, shape, part)``, ``chosen`` receives the
-    chosen pairs' indices in them (its length is the most rows).
+    chosen pairs' indices in them (its length is the most rows), ``closest_measured[0]``
+    the smallest distance among the rows of measured parts (``inf``: none).
 
     Returns:
         The number of rows written.
     """
     distance, point, normal, shape, part = buffers
+    closest_measured[0] = np.inf
     found = pair_distances(
         shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound, geom_pos, geom_mat,
         part_start, part_end, part_radius, allowed, reach,
@@ -111,7 +116,87 @@ def human_rows(
         distance[rows], normal[rows], part[rows], gradient, part_velocity, part_kind,
         part_uncertainty, acceleration, params, G[:k], h[:k], bound[:k],
     )  # fmt: skip
+    for r in range(k):
+        i = rows[r]
+        if part_kind[part[i]] == MEASURED and distance[i] < closest_measured[0]:
+            closest_measured[0] = distance[i]
     return k
 
 
-__all__ = ["choose_rows", "human_rows"]
+@numba.njit(cache=True)
+def environment_rows(
+    shape_geoms: IntArray,
+    shape_kind: IntArray,
+    shape_size: FloatArray,
+    shape_offset: FloatArray,
+    shape_rbound: FloatArray,
+    capsule_geoms: IntArray,
+    capsule_bodies: IntArray,
+    local_start: FloatArray,
+    local_end: FloatArray,
+    capsule_radius: FloatArray,
+    geom_pos: FloatArray,
+    geom_mat: FloatArray,
+    allowed: BoolArray,
+    reach: FloatArray,
+    chain: BoolArray,
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
+    clearance: float,
+    gain: float,
+    segments: tuple[FloatArray, FloatArray],
+    buffers: tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray],
+    chosen: IntArray,
+    G: FloatArray,
+    h: FloatArray,
+    row_distance: FloatArray,
+) -> int:
+    r"""The environment's rows (:class:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit`).
+
+    The robot's bounding capsules against the environment's shapes, the closest
+    pairs, :math:`G = -\nabla d`, :math:`h = \max(\xi_e (d - c), 0)`.
+
+    Returns:
+        The number of rows written.
+    """
+    start, end = segments
+    capsule_segments(capsule_geoms, local_start, local_end, geom_pos, geom_mat, start, end)
+    distance, point, normal, shape, part = buffers
+    found = pair_distances(
+        shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound, geom_pos, geom_mat,
+        start, end, capsule_radius, allowed, reach,
+        distance, point, normal, shape, part,
+    )  # fmt: skip
+    if found == 0:
+        return 0
+    k = choose_rows(distance, found, chosen)
+    rows = chosen[:k]
+    # The robot's witness point is on its capsule, across the gap; the distance grows as
+    # it moves along the normal (from the environment towards the robot).
+    witness = np.empty((k, 3))
+    away = np.empty((k, 3))
+    for r in range(k):
+        i = rows[r]
+        for c in range(3):
+            witness[r, c] = point[i, c] + normal[i, c] * distance[i]
+            away[r, c] = -normal[i, c]
+    gradient = np.empty((k, G.shape[1]))
+    distance_gradients(
+        witness, away, capsule_bodies[part[rows]],
+        chain, dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat, gradient,
+    )  # fmt: skip
+    for r in range(k):
+        d = distance[rows[r]]
+        row_distance[r] = d
+        h[r] = max(gain * (d - clearance), 0.0)
+        for dof in range(G.shape[1]):
+            G[r, dof] = -gradient[r, dof]
+    return k
+
+
+__all__ = ["choose_rows", "environment_rows", "human_rows"]

@@ -165,6 +165,11 @@ class HumanSeparationLimit(RowBlock):
         self._reserve(0)
         self._chosen = np.zeros(0, dtype=np.intp)
         self._chosen_buffer = np.zeros(self.max_rows, dtype=np.intp)
+        self._closest_measured = np.full(1, math.inf)
+        self._constants_key: tuple[float, float] = (math.nan, math.nan)
+        self._params = np.zeros(10)
+        self._detection = 0.0
+        self._detection_speed = math.nan
         self._reach_override: FloatArray | None = None
         self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
         self._warm_up()
@@ -263,26 +268,13 @@ class HumanSeparationLimit(RowBlock):
             self._clear(0)
             return 0
         data = configuration.data
-        speeds = np.sqrt(np.einsum("ij,ij->i", parts.velocity, parts.velocity))
+        velocity = parts.velocity
+        fastest = math.sqrt(float(np.max(np.einsum("ij,ij->i", velocity, velocity))))
         uncertainty = np.minimum(parts.uncertainty, MAX_UNCERTAINTY)
-        reach = self.detection_distance(float(speeds.max()) + 0.05, dt) + uncertainty
+        params, detection = self._tick_constants(fastest, dt)
+        reach = detection + uncertainty
         if self._reach_override is not None:  # the warm-up: every kernel must run
             reach = self._reach_override
-        sep = self._effective_separation()
-        params = np.array(
-            (
-                sep.reaction_time + sep.stopping_time,
-                sep.intrusion + sep.human_uncertainty + sep.robot_uncertainty,
-                sep.floor,
-                max(sep.min_human_speed, 0.0),
-                self.human_acceleration * self.bodies.extra_delay,
-                sep.evasion_share,
-                sep.evasion_cap,
-                self.gain,
-                self.gain * sep.robot_speed_coefficient / dt,
-                dt,
-            )
-        )
         shapes, chains = self.shapes, self.chains
         k = human_rows(
             shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound, shapes.bodies,
@@ -291,11 +283,43 @@ class HumanSeparationLimit(RowBlock):
             self._allowed, reach,
             chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis, chains.joint_body,
             data.xanchor, data.xaxis, data.xmat, self.acceleration, params,
-            self._buffers, self._chosen_buffer, G, h, self.bound,
+            self._buffers, self._chosen_buffer, G, h, self.bound, self._closest_measured,
         )  # fmt: skip
         self._chosen = self._chosen_buffer[:k].copy()
         self._clear(k)
         return k
+
+    def _tick_constants(self, fastest: float, dt: float) -> tuple[FloatArray, float]:
+        """The rows' parameters and the detection distance, recomputed only on change.
+
+        The detection distance is kept while the fastest part's speed stays within
+        [-0.1, +0.01] m/s of the one it was computed for (its 0.05 m/s margin covers
+        the rise), as the earlier mocap-fed limit did.
+        """
+        key = (self.bodies.extra_delay, dt)
+        if key != self._constants_key:
+            sep = self._effective_separation()
+            self._params = np.array(
+                (
+                    sep.reaction_time + sep.stopping_time,
+                    sep.intrusion + sep.human_uncertainty + sep.robot_uncertainty,
+                    sep.floor,
+                    max(sep.min_human_speed, 0.0),
+                    self.human_acceleration * self.bodies.extra_delay,
+                    sep.evasion_share,
+                    sep.evasion_cap,
+                    self.gain,
+                    self.gain * sep.robot_speed_coefficient / dt,
+                    dt,
+                )
+            )
+            self._constants_key = key
+            self._detection_speed = math.nan
+        seen = self._detection_speed
+        if not (seen - 0.1 <= fastest <= seen + 0.01):
+            self._detection = self.detection_distance(fastest + 0.05, dt)
+            self._detection_speed = fastest
+        return self._params, self._detection
 
     def _clear(self, k: int) -> None:
         self.G[k:] = 0.0
@@ -324,12 +348,7 @@ class HumanSeparationLimit(RowBlock):
 
     def min_measured_distance(self) -> float:
         """Smallest distance among the active rows of measured parts [m] (``inf``: none)."""
-        measured = PART_KINDS.index("measured")
-        best = math.inf
-        for i, j in zip(self._chosen.tolist(), self._part[self._chosen].tolist(), strict=True):
-            if self.bodies.kind[j] == measured:
-                best = min(best, float(self._distance[i]))
-        return best
+        return float(self._closest_measured[0]) if self.n_active else math.inf
 
     @property
     def rows(self) -> list[HumanSeparationRow]:
