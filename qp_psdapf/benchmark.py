@@ -12,8 +12,9 @@ hand moves back and forth beside and in front of the gripper:
   ``CollisionAvoidanceLimit`` between the same robot and human geoms (what a user
   would write today), with OSQP and with DAQP.
 
-The three are timed interleaved, tick by tick, so that load on the shared machine
-affects them alike; compare their ratios, not their absolute values.
+They are timed interleaved, tick by tick and in a rotating order, so that load on the
+shared machine and cache traffic affect them alike; compare their ratios, not their
+absolute values.
 """
 
 from __future__ import annotations
@@ -226,7 +227,9 @@ def run_benchmark(
     """Time the three controllers, interleaved, for ``ticks`` control ticks each.
 
     Also, on the same stream: the first tick of a freshly built controller, and the
-    tick with a second hand and a second person (``scaling``); and, with ``realtime``,
+    tick with a second hand and a second person (``scaling``: those controllers are
+    given the one-hand controller's joints each tick, so only the parts differ); and,
+    with ``realtime``,
     how much faster than real time a 20 s ``head_turn`` runs with ``qp_psdapf`` and
     with a controller that does nothing.
 
@@ -283,8 +286,22 @@ def run_benchmark(
             previous = hand
             goal = _goal(x0, t)
             face = FaceState(t=t)
-            controllers = (("ours", ours), ("ours_daqp", ours_daqp), *scaled.items())
-            for name, controller in controllers:
+            ours_controllers = {"ours": ours, "ours_daqp": ours_daqp, **scaled}
+            # The scaling runs follow the one-hand run's joints, so that they differ from
+            # it only in the parts they guard, not in where their arm went.
+            for name in scaled:
+                q[name] = q["ours"]
+            # Each tick in a different order, so no controller always runs first (after the
+            # stock ones' cache traffic) and the ratios measured are fair.
+            order = [*ours_controllers, *stock]
+            shift = k % len(order)
+            for name in order[shift:] + order[:shift]:
+                if name in stock:
+                    start = time.perf_counter()
+                    stock[name].tick(goal, hand)
+                    times[name].append((time.perf_counter() - start) * 1e6)
+                    continue
+                controller = ours_controllers[name]
                 others = None
                 if name in scaled:
                     others = _other_parts(hand, velocity, 2 if name == "2_people" else 1)
@@ -310,10 +327,6 @@ def run_benchmark(
                     parts["solve"].append(timing.solve_us)
                     rows.append(controller.separation_limit.n_active)
                     elastic += command.elastic
-            for name, controller_stock in stock.items():
-                start = time.perf_counter()
-                controller_stock.tick(goal, hand)
-                times[name].append((time.perf_counter() - start) * 1e6)
             if progress is not None:
                 progress(k)
 
