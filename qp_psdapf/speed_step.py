@@ -10,12 +10,40 @@ One home for both, used by the task-space planner and by the QP controller.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from . import fields as eq
 
-if TYPE_CHECKING:
-    from .planners import PsdapfConfig
+
+class SpeedStepRates(Protocol):
+    """The parameters the rules read (:class:`~qp_psdapf.planners.PsdapfConfig` has them)."""
+
+    @property
+    def speed(self) -> float: ...  # noqa: D102
+
+    @property
+    def speed_min(self) -> float: ...  # noqa: D102
+
+    @property
+    def v_max(self) -> float: ...  # noqa: D102
+
+    @property
+    def v_b(self) -> float: ...  # noqa: D102
+
+    @property
+    def v_up(self) -> float: ...  # noqa: D102
+
+    @property
+    def step_min(self) -> float: ...  # noqa: D102
+
+    @property
+    def step_max(self) -> float: ...  # noqa: D102
+
+    @property
+    def step_decrement(self) -> float: ...  # noqa: D102
+
+    @property
+    def step_increment(self) -> float: ...  # noqa: D102
 
 
 class SpeedAndStep:
@@ -25,7 +53,7 @@ class SpeedAndStep:
         config: The P-SDAPF parameters (rates per second, bounds).
     """
 
-    def __init__(self, config: PsdapfConfig) -> None:
+    def __init__(self, config: SpeedStepRates) -> None:
         self.config = config
         self.reset()
 
@@ -81,4 +109,4 @@ class SpeedAndStep:
         )
 
 
-__all__ = ["SpeedAndStep"]
+__all__ = ["SpeedAndStep", "SpeedStepRates"]
