@@ -33,20 +33,19 @@ def active_constraints(
     if dual is not None:
         active = np.flatnonzero(np.abs(dual) > 1e-9).tolist()
     else:
-        box = (dq >= qp.upper[:nv] - _TOLERANCE) | (dq <= qp.lower[:nv] + _TOLERANCE)
-        active = np.flatnonzero(box).tolist()
-        if n_ee and not qp.elastic and qp.ee_limit is not None:
-            ee = qp.A[nv : nv + n_ee, :nv] @ dq >= qp.ee_limit.bound(dt) - _TOLERANCE
-            active += (nv + np.flatnonzero(ee)).tolist()
-        offset = nv + n_ee
-        for block in qp.separation_limits:
-            count = block.n_active
-            if count:
-                rows = slice(offset, offset + count)
-                gaps = qp.A[rows, :nv] @ dq - slack[offset - nv - n_ee : offset - nv - n_ee + count]
-                tight = gaps >= qp.upper[rows] - _TOLERANCE
-                active += (offset + np.flatnonzero(tight)).tolist()
-            offset += block.n_rows
+        rows = nv + n_ee + qp.n_sep
+        tight = np.empty(rows, dtype=bool)
+        np.logical_or(
+            dq >= qp.upper[:nv] - _TOLERANCE, dq <= qp.lower[:nv] + _TOLERANCE, out=tight[:nv]
+        )
+        moved = qp.A[nv:rows, :nv] @ dq  # every end-effector and block row at once
+        moved[n_ee:] -= slack
+        np.greater_equal(moved, qp.upper[nv:rows] - _TOLERANCE, out=tight[nv:])
+        if qp.elastic or qp.ee_limit is None:
+            tight[nv : nv + n_ee] = False  # the bound is lifted in the elastic problem
+        elif n_ee:
+            tight[nv : nv + n_ee] = moved[:n_ee] >= qp.ee_limit.bound(dt) - _TOLERANCE
+        active = np.flatnonzero(tight).tolist()
     if not active:
         return ()
     names: list[str] = []

@@ -127,6 +127,7 @@ class PsdapfQP:
         self._simple_joints = model.nq == model.nv and all(int(t) in simple for t in model.jnt_type)
         self._jac_ee = np.zeros((3, nv))
         self.joint_box = JointBox(model, configuration_limit)
+        self._daqp_sense = np.zeros(self.m + self.n_sep + nv, dtype=np.int32)
         self.objective = Objective(tasks, self._ee_site, self._simple_joints, self.settings.damping)
         self.last_x = np.zeros(self.nx)
         self.solves = 0
@@ -362,23 +363,24 @@ class PsdapfQP:
         rows = nv + self.n_ee + k
         elastic = self.elastic if elastic is None else elastic
         n = self.nx if elastic else nv
-        H = np.triu(self.P[:n, :n])
-        H = H + np.triu(H, 1).T
+        # P is assembled symmetric (the objective writes it whole; OSQP reads its upper
+        # triangle), so DAQP takes it as it is.
+        H = np.ascontiguousarray(self.P[:n, :n])
         if elastic:
             A = self.A[nv : self.m, :n]
             upper = np.concatenate([self.upper[:nv], np.full(k, _INF), self.upper[nv : self.m]])
             lower = np.concatenate([self.lower[:nv], np.zeros(k), self.lower[nv : self.m]])
         else:
             A = self.A[nv:rows, :n]
-            upper = np.concatenate([self.upper[:nv], self.upper[nv:rows]])
-            lower = np.concatenate([self.lower[:nv], self.lower[nv:rows]])
+            upper = self.upper[:rows].copy()
+            lower = self.lower[:rows].copy()
         x, _, exitflag, info = daqp.solve(
             H,
             self.q[:n].copy(),
             np.ascontiguousarray(A),
             upper,
             lower,
-            np.zeros(len(upper), dtype=np.int32),
+            self._daqp_sense[: len(upper)],
         )
         iterations = int(info.get("iterations", 0)) if isinstance(info, dict) else 0
         if exitflag < 1:

@@ -79,6 +79,7 @@ def test_persistent_osqp_matches_osqp_from_scratch_and_daqp(scene, ready):
             continue
         assert command.fallback is None
         qp = controller.qp
+        assert np.array_equal(qp.P, qp.P.T)  # assembled symmetric: DAQP reads it whole
         problem = qp.problem()
         x = qp.last_x if qp.elastic else qp.last_x[: scene.nv]
         for solver in ("osqp", "daqp"):
