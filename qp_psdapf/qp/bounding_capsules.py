@@ -19,7 +19,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from .geometry import BOX, CAPSULE, RobotShapes
+from .shapes import BOX, CAPSULE, RobotShapes
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]

@@ -75,7 +75,8 @@ def one_part_pairs(model, data, geoms, start, end, radius, reach=10.0, allowed=T
 
     Returns ``(count, distance, robot point, normal)`` of the pairs found.
     """
-    from qp_psdapf.qp.geometry import RobotShapes, pair_distances
+    from qp_psdapf.qp.geometry import pair_distances
+    from qp_psdapf.qp.shapes import RobotShapes
 
     shapes = RobotShapes.from_model(model, list(geoms))
     r = len(shapes.geoms)

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 from _qp_helpers import one_part_pairs
 
-from qp_psdapf.qp.geometry import RobotShapes, pair_distances
+from qp_psdapf.qp.geometry import pair_distances
 from qp_psdapf.qp.gradients import JointChains, distance_gradients
+from qp_psdapf.qp.shapes import RobotShapes
 
 SHAPES = """
 <mujoco>

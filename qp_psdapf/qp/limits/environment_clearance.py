@@ -29,8 +29,8 @@ import numpy.typing as npt
 
 from ...exceptions import ConfigError
 from ..bounding_capsules import BoundingCapsules
-from ..geometry import RobotShapes
 from ..gradients import JointChains
+from ..shapes import RobotShapes
 from .base import NO_BOUND, RowBlock
 from .fused_rows import environment_rows
 from .geoms import environment_geoms, geom_ids, robot_collision_geoms

@@ -22,9 +22,9 @@ import numpy.typing as npt
 from ...arm_limits import ArmLimits
 from ...exceptions import ConfigError
 from ...human.bodies import PART_KINDS, HumanBodies
-from ..geometry import RobotShapes
 from ..gradients import JointChains
 from ..separation import ProtectiveSeparation
+from ..shapes import RobotShapes
 from .base import NO_BOUND, RowBlock
 from .fused_rows import human_rows
 from .geoms import arm_geoms, geom_ids, robot_collision_geoms
