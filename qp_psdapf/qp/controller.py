@@ -66,7 +66,7 @@ from .tasks import (
     SmoothingTask,
     VelocityRepulsionTask,
 )
-from .values import Command, Observation, TickTiming, TrackedPoint
+from .values import Command, Observation, TickTiming, TrackedPoint, all_finite, checked_vector
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -76,23 +76,6 @@ _PARKED = np.array([0.0, 0.0, -100.0])
 
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
-
-
-def _finite(array: FloatArray) -> bool:
-    """Whether every entry is finite (a list sum: cheaper than numpy on a few values)."""
-    return math.isfinite(sum(array.tolist()))
-
-
-def _vector(name: str, value: npt.ArrayLike, size: int) -> FloatArray:
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
-        return value
-    try:
-        array = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError) as error:
-        raise ObservationError(f"{name} must be {size} numbers, got {value!r}") from error
-    if array.shape != (size,):
-        raise ObservationError(f"{name} must have {size} values, got shape {np.shape(value)}")
-    return array
 
 
 class PsdapfController:
@@ -225,7 +208,7 @@ class PsdapfController:
         self.fallbacks = 0
         self.ticks = 0
         if q is not None:
-            qv = _vector("q", q, self.model.nq)
+            qv = checked_vector("q", q, self.model.nq)
             self.configuration.update(qv)
             if self.posture is not None:
                 self.posture.set_target(qv)
@@ -256,9 +239,9 @@ class PsdapfController:
                 f"observation time {obs_t:.6f} s is not after "
                 f"the previous tick's {self._t_prev:.6f} s"
             )
-        q = _vector("q", observation.q, self.model.nq)
-        goal = _vector("goal", observation.goal, 3)
-        if not (_finite(q) and _finite(goal)):
+        q = checked_vector("q", observation.q, self.model.nq)
+        goal = checked_vector("goal", observation.goal, 3)
+        if not (all_finite(q) and all_finite(goal)):
             raise ObservationError("q and goal must be finite")
         others = observation.others
         if others is not None:
@@ -271,7 +254,7 @@ class PsdapfController:
         face = self._face_state(observation.face, obs_t)
         person = self.person
         hand_problem = person.update_hand(
-            observation.hand, _vector("hand.position", observation.hand.position, 3), obs_t
+            observation.hand, checked_vector("hand.position", observation.hand.position, 3), obs_t
         )
         t1 = time.perf_counter()
 

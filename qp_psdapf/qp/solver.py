@@ -37,6 +37,7 @@ import numpy.typing as npt
 import qpsolvers
 from mink.tasks import BaseTask
 
+from .dense_problem import as_qpsolvers_problem
 from .joint_box import JointBox
 from .limits import NO_BOUND, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
 from .objective import Objective
@@ -223,40 +224,11 @@ class PsdapfQP:
     # -- the problem as data --------------------------------------------------------
 
     def problem(self) -> qpsolvers.Problem:
-        """The QP this tick solves, as a qpsolvers problem.
-
-        The hard problem (``dq`` only) or, when :attr:`elastic`, the elastic one
-        (slack variables after ``dq``). Box rows become bounds, relaxed rows are
-        dropped, ``l <= A x`` rows are flipped into ``G x <= h``.
-        """
-        if not self.elastic:
-            return self._hard_problem()
-        nv, k = self.nv, self.n_sep
-        P = np.triu(self.P) + np.triu(self.P, 1).T
-        rows_G, rows_h = [], []
-        for i in range(nv, self.m):
-            if self.upper[i] < _INF / 2:
-                rows_G.append(self.A[i])
-                rows_h.append(self.upper[i])
-            if self.lower[i] > -_INF / 2:
-                rows_G.append(-self.A[i])
-                rows_h.append(-self.lower[i])
-        lb = np.concatenate([self.lower[:nv], np.zeros(k)])
-        ub = np.concatenate([self.upper[:nv], np.full(k, np.inf)])
-        G = np.array(rows_G) if rows_G else None
-        h = np.array(rows_h) if rows_h else None
-        return qpsolvers.Problem(P, self.q.copy(), G, h, None, None, lb, ub)
-
-    def _hard_problem(self) -> qpsolvers.Problem:
-        nv = self.nv
-        rows = nv + self.n_ee + self.n_sep
-        H = np.triu(self.P[:nv, :nv]) + np.triu(self.P[:nv, :nv], 1).T
-        keep = [i for i in range(nv, rows) if self.upper[i] < _INF / 2]
-        G = self.A[keep, :nv] if keep else None
-        h = self.upper[keep] if keep else None
-        return qpsolvers.Problem(
-            H, self.q[:nv].copy(), G, h, None, None, self.lower[:nv].copy(), self.upper[:nv].copy()
-        )
+        """The QP this tick solves, as a qpsolvers problem (:func:`as_qpsolvers_problem`)."""
+        return as_qpsolvers_problem(
+            self.P, self.q, self.A, self.lower, self.upper, self.nv, self.n_ee, self.n_sep,
+            self.elastic,
+        )  # fmt: skip
 
     # -- solving --------------------------------------------------------------------
 

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
+from ..exceptions import ObservationError
 from ..human import FaceState, OpenFaceFrame
 from ..human.bodies import HumanBodies
 
@@ -131,4 +133,22 @@ class Command(NamedTuple):
     hand_uncertainty: float = 0.0
 
 
-__all__ = ["Command", "Observation", "TickTiming", "TrackedPoint"]
+def all_finite(array: FloatArray) -> bool:
+    """Whether every entry is finite (a list sum: cheaper than numpy on a few values)."""
+    return math.isfinite(sum(array.tolist()))
+
+
+def checked_vector(name: str, value: npt.ArrayLike, size: int) -> FloatArray:
+    """``value`` as ``size`` floats; :class:`~qp_psdapf.exceptions.ObservationError` if not."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
+        return value
+    try:
+        array = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as error:
+        raise ObservationError(f"{name} must be {size} numbers, got {value!r}") from error
+    if array.shape != (size,):
+        raise ObservationError(f"{name} must have {size} values, got shape {np.shape(value)}")
+    return array
+
+
+__all__ = ["Command", "Observation", "TickTiming", "TrackedPoint", "all_finite", "checked_vector"]

@@ -1,0 +1,69 @@
+"""The controller's QP as a :class:`qpsolvers.Problem`, for any qpsolvers back end.
+
+Box rows become bounds, relaxed rows (bound ``NO_BOUND``) are dropped, ``l <= A x``
+rows are flipped into ``G x <= h``; the elastic problem keeps its slack variables
+(after ``dq``, bounded below by 0).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+import qpsolvers
+
+from .limits import NO_BOUND
+
+FloatArray = npt.NDArray[np.float64]
+
+
+def as_qpsolvers_problem(
+    P: FloatArray,
+    q: FloatArray,
+    A: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    nv: int,
+    n_ee: int,
+    n_sep: int,
+    elastic: bool,
+) -> qpsolvers.Problem:
+    """The hard problem (``dq`` only) or, when ``elastic``, the elastic one.
+
+    Args:
+        P: The QP's dense objective matrix (symmetric), (nx, nx).
+        q: Its linear term, (nx,).
+        A: The constraint rows, (m, nx): ``nv`` box rows, ``n_ee`` end-effector rows,
+            ``n_sep`` separation rows, and (elastic) ``n_sep`` slack rows.
+        lower: Row lower bounds, (m,).
+        upper: Row upper bounds, (m,).
+        nv: Degrees of freedom.
+        n_ee: End-effector rows.
+        n_sep: Separation rows.
+        elastic: Whether to keep the slack variables.
+    """
+    if not elastic:
+        rows = nv + n_ee + n_sep
+        H = np.triu(P[:nv, :nv]) + np.triu(P[:nv, :nv], 1).T
+        keep = [i for i in range(nv, rows) if upper[i] < NO_BOUND / 2]
+        G = A[keep, :nv] if keep else None
+        h = upper[keep] if keep else None
+        return qpsolvers.Problem(
+            H, q[:nv].copy(), G, h, None, None, lower[:nv].copy(), upper[:nv].copy()
+        )
+    full = np.triu(P) + np.triu(P, 1).T
+    rows_G, rows_h = [], []
+    for i in range(nv, A.shape[0]):
+        if upper[i] < NO_BOUND / 2:
+            rows_G.append(A[i])
+            rows_h.append(upper[i])
+        if lower[i] > -NO_BOUND / 2:
+            rows_G.append(-A[i])
+            rows_h.append(-lower[i])
+    lb = np.concatenate([lower[:nv], np.zeros(n_sep)])
+    ub = np.concatenate([upper[:nv], np.full(n_sep, np.inf)])
+    G_all = np.array(rows_G) if rows_G else None
+    h_all = np.array(rows_h) if rows_h else None
+    return qpsolvers.Problem(full, q.copy(), G_all, h_all, None, None, lb, ub)
+
+
+__all__ = ["as_qpsolvers_problem"]
