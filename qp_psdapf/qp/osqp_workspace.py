@@ -88,8 +88,16 @@ class OsqpWorkspace:
         self._a_anchor = self._a_index[0] == m
         self._px = np.ones(len(self._p_index[0]))
         self._ax = np.ones(len(self._a_index[0]))
-        self._p_keep = (self._p_index[0][~self._p_anchor], self._p_index[1][~self._p_anchor])
-        self._a_keep = (self._a_index[0][~self._a_anchor], self._a_index[1][~self._a_anchor])
+        # Flat positions in the qp's (C-ordered) dense images of the entries read; the
+        # anchor's entry, alone in the last column, is the last stored one.
+        nx = qp.P.shape[1]
+        p_rows, p_cols = self._p_index
+        a_rows, a_cols = self._a_index
+        keep_p, keep_a = ~self._p_anchor, ~self._a_anchor
+        assert not anchor or (self._p_anchor[-1] and self._a_anchor[-1])
+        self._p_flat = (p_rows[keep_p] * nx + p_cols[keep_p]).astype(np.intp)
+        self._a_flat = (a_rows[keep_a] * qp.A.shape[1] + a_cols[keep_a]).astype(np.intp)
+        self._stored = len(self._p_flat), len(self._a_flat)
         self._load()
         p_csc.data = self._px.copy()
         a_csc.data = self._ax.copy()
@@ -126,12 +134,9 @@ class OsqpWorkspace:
         self._q[:n] = qp.q[:n]
         self._lower[:m] = qp.lower[:m]
         self._upper[:m] = qp.upper[:m]
-        if self.anchor:
-            self._px[~self._p_anchor] = qp.P[self._p_keep]
-            self._ax[~self._a_anchor] = qp.A[self._a_keep]
-        else:
-            self._px = qp.P[self._p_index]
-            self._ax = qp.A[self._a_index]
+        n_p, n_a = self._stored
+        np.take(qp.P.reshape(-1), self._p_flat, out=self._px[:n_p])
+        np.take(qp.A.reshape(-1), self._a_flat, out=self._ax[:n_a])
 
     def solve(self) -> tuple[FloatArray | None, str, int]:
         """Load this tick's values, solve warm, refine when polishing did not certify.
