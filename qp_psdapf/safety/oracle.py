@@ -103,7 +103,7 @@ class OracleVerdict:
 
     Attributes:
         avoidable: ``True`` if some escape kept ``d_min`` for some violation event,
-            ``False`` if none did, ``None`` if the floor held (nothing to decide).
+            ``False`` if none did, ``None`` if the floor held or there were two hands.
         escape: The escape that kept it (first avoidable event), or ``None``.
         fire_time: When that escape fired [s], or ``None``.
         events: Violation events found.
@@ -198,7 +198,7 @@ class EvasionOracle:
         below = separation < d_min
         if not below.any():
             return OracleVerdict(None, reason="the floor held")
-        if int(record.meta.get("hands", 1)) > 1:
+        if int(record.meta.get("hands", 1)) > 1:  # the escapes are judged against one hand
             return OracleVerdict(None, reason="two hands: the oracle judges one-handed episodes")
         events = _runs(below)
         dt = float(record.meta.get("dt", 0.01))

@@ -41,14 +41,14 @@ from ..human import (
     OpenFaceFrame,
 )
 from ..planners import PlainApf, Psdapf, PsdapfConfig, Sdapf, TaskSpacePlanner
-from ..qp import METHODS, ControllerConfig, Observation, PsdapfController
+from ..qp import METHODS as QP_METHODS
+from ..qp import ControllerConfig, Observation, PsdapfController
 from ..qp.limits import environment_geoms, human_geoms, robot_collision_geoms
 from ..robot import GRIPPER_SITE
 from ..rotations import x_axis_quaternion
 
 FloatArray = npt.NDArray[np.float64]
 
-QP_METHODS = METHODS  # the controller's own variants (qp.config)
 PLANNER_METHODS = ("apf", "sdapf", "psdapf")
 MINK_METHODS = ("mink_ca", "mink_ca_margin")
 METHOD_NAMES: tuple[str, ...] = ("apf", "sdapf", "psdapf", *QP_METHODS, *MINK_METHODS)

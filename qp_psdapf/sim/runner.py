@@ -32,7 +32,6 @@ import numpy as np
 import numpy.typing as npt
 
 from ..human import FaceState, OpenFaceFrame
-from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
 from ..qp import Observation, TrackedPoint
 from ..qp.separation import ProtectiveSeparation
 from ..robot import GRIPPER_SITE
@@ -42,105 +41,9 @@ from ..servo import ServoReference
 from .config import DROPOUT_DELAY, RANDOM_FAULTS, SimConfig, random_faults
 from .log import EpisodeLog
 from .methods import FACE_METHODS, Method
+from .perception import Perception, second_hand_part
 
 FloatArray = npt.NDArray[np.float64]
-
-
-class Perception:
-    r"""The robot's tracker: delayed, noisy, camera-rate positions and filtered velocities.
-
-    A measurement taken at camera frame time :math:`t_c` is delivered at
-    :math:`t_c + \text{latency}`; the controller always has the latest delivered
-    one, stamped with :math:`t_c`. Faults (:class:`SimConfig`): frames captured
-    during a dropout are lost, and a frame's hand may be a phantom (an outlier).
-
-    Args:
-        person: The person (``sample(t)``).
-        config: Rates, latency, noise and faults.
-        rng: Draws the measurement noise.
-        fault_rng: Draws the outliers (a separate stream, so a run with outliers
-            has the same noise as one without).
-        dropout_start: Start of the dropout when ``config.dropout_start`` is ``None`` [s].
-    """
-
-    def __init__(
-        self,
-        person: object,
-        config: SimConfig,
-        rng: np.random.Generator,
-        fault_rng: np.random.Generator | None = None,
-        dropout_start: float = 0.0,
-    ) -> None:
-        self.person = person
-        self.config = config
-        self.rng = rng
-        self.fault_rng = fault_rng or np.random.default_rng(0)
-        start = config.dropout_start if config.dropout_start is not None else dropout_start
-        self.dropout = (start, start + config.dropout) if config.dropout > 0.0 else None
-        self._frame = -1
-        self._latest: dict[str, FloatArray] = {}
-        self._velocity = {"hand": np.zeros(3), "head": np.zeros(3), "hand2": np.zeros(3)}
-        # A second hand's noise comes from its own stream: one-handed runs are unchanged.
-        # (spawned from the seed, not drawn from the stream).
-        seed = rng.bit_generator.seed_seq
-        spawned = seed.spawn(1)[0] if isinstance(seed, np.random.SeedSequence) else 0
-        self.second_rng = np.random.default_rng(spawned)
-        self._t_capture = -math.inf
-        self.outliers = 0
-
-    def observe(
-        self, t: float, gripper: FloatArray | None = None
-    ) -> tuple[float, dict[str, FloatArray], dict[str, FloatArray]]:
-        """``(capture time, positions, velocities)`` of the latest delivered measurement.
-
-        Args:
-            t: Current time [s].
-            gripper: Where the robot's gripper is [m]: where half the phantoms go.
-        """
-        cfg = self.config
-        frame = math.floor((t - cfg.latency) * cfg.camera_rate + 1e-9)
-        if not self._latest:
-            self._frame = frame - 1  # the tracker was already running: one frame is in hand
-        while self._frame < frame:
-            self._frame += 1
-            t_capture = self._frame / cfg.camera_rate
-            sample = self.person.sample(max(t_capture, 0.0))  # type: ignore[attr-defined]
-            noise = self.rng.normal(0.0, cfg.position_noise, size=(3, 3))
-            if self._latest and self.dropout is not None:
-                lost_from, lost_to = self.dropout
-                if lost_from <= t_capture < lost_to:
-                    continue  # the tracker lost the person: nothing is delivered
-            measured = {
-                "hand": sample.hand + noise[0],
-                "elbow": sample.elbow + noise[1],
-                "head": sample.head + noise[2],
-            }
-            if sample.second_hand is not None:
-                second = self.second_rng.normal(0.0, cfg.position_noise, size=3)
-                measured["hand2"] = sample.second_hand + second
-            if cfg.outlier_rate > 0.0 and self.fault_rng.random() < cfg.outlier_rate:
-                measured["hand"] = self._phantom(sample.hand, gripper)
-                self.outliers += 1
-            if self._latest:
-                dt = t_capture - self._t_capture
-                alpha = dt / (cfg.velocity_filter + dt)
-                for key in ("hand", "head", "hand2"):
-                    if key not in measured or key not in self._latest:
-                        continue
-                    raw = (measured[key] - self._latest[key]) / dt
-                    self._velocity[key] = self._velocity[key] + alpha * (raw - self._velocity[key])
-            self._latest = measured
-            self._t_capture = t_capture
-        return self._t_capture, self._latest, self._velocity
-
-    def _phantom(self, hand: FloatArray, gripper: FloatArray | None) -> FloatArray:
-        """A false hand measurement: on the gripper, or anywhere within 0.5 m of the hand."""
-        rng = self.fault_rng
-        if gripper is not None and rng.random() < 0.5:
-            return np.asarray(gripper, dtype=float) + rng.normal(0.0, 0.01, size=3)
-        direction = rng.normal(size=3)
-        direction /= max(float(np.linalg.norm(direction)), 1e-9)
-        return np.asarray(hand + direction * 0.5 * rng.random() ** (1.0 / 3.0))
 
 
 @dataclass(frozen=True)
@@ -277,7 +180,7 @@ def run_episode(
                 elbow=TrackedPoint(t_capture, measured["elbow"]),
                 head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
                 face=face_frame,
-                others=_second_hand(t, t_capture, measured, velocity),
+                others=second_hand_part(t, t_capture, measured, velocity),
             )
             output = method.step(observation)
             predicted = output.predicted_hand
@@ -348,16 +251,6 @@ def run_episode(
     }
     meta.update(spec.meta or {})
     return log.finish(meta)
-
-
-def _second_hand(
-    t: float, t_capture: float, measured: dict[str, FloatArray], velocity: dict[str, FloatArray]
-) -> HumanBodies | None:
-    """The measured second hand as a body part at ``t``, moved on by its velocity."""
-    if "hand2" not in measured:
-        return None
-    position = measured["hand2"] + velocity["hand2"] * max(t - t_capture, 0.0)
-    return HumanBodies.of([BodyPart.sphere(position, HAND_RADIUS, velocity["hand2"], name="hand2")])
 
 
 class _Recorder:
@@ -476,7 +369,6 @@ __all__ = [
     "RANDOM_FAULTS",
     "SEPARATION_CAP",
     "EpisodeSpec",
-    "Perception",
     "SimConfig",
     "random_faults",
     "run_episode",

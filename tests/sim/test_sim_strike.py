@@ -10,12 +10,8 @@ import pytest
 
 from qp_psdapf import ConfigError
 from qp_psdapf.safety.meter import SeparationMeter
-from qp_psdapf.sim.runner import (
-    RANDOM_FAULTS,
-    Perception,
-    SimConfig,
-    random_faults,
-)
+from qp_psdapf.sim.config import RANDOM_FAULTS, SimConfig, random_faults
+from qp_psdapf.sim.perception import Perception
 from qp_psdapf.sim.scenarios import (
     RANDOM_STRIKE_SPEEDS,
     ScenarioOptions,
