@@ -316,7 +316,8 @@ class PsdapfController:
             # The solver's own tolerance may leave a joint a hair past its box: never
             # past the joint's speed limit (the box the QP had, lifted or not).
             nv = self.model.nv
-            dq = np.clip(result.dq, self.qp.lower[:nv], self.qp.upper[:nv])
+            dq = np.maximum(result.dq, self.qp.lower[:nv])
+            np.minimum(dq, self.qp.upper[:nv], out=dq)
             status = result.status
         if fallback is not None:
             self.fallbacks += 1

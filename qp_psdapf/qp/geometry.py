@@ -319,6 +319,14 @@ def pair_distances(
             elif kind[i] == PLANE:
                 d = _plane_pair(centre, rot, h0, h1, part_radius[j], point, normal)
             else:
+                # The box's distance is 1-Lipschitz: at the segment's midpoint less its
+                # half length, a lower bound that spares the search for far pairs.
+                bx = rot[0, 0] * mx + rot[1, 0] * my + rot[2, 0] * mz
+                by = rot[0, 1] * mx + rot[1, 1] * my + rot[2, 1] * mz
+                bz = rot[0, 2] * mx + rot[1, 2] * my + rot[2, 2] * mz
+                e = size[i]
+                if _box_sd(bx, by, bz, e[0], e[1], e[2]) - half_length - part_radius[j] > reach[j]:
+                    continue
                 d = _box_pair(centre, rot, size[i], h0, h1, part_radius[j], point, normal)
             if d > reach[j]:
                 continue

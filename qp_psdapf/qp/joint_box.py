@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import mink
 import mujoco
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -56,18 +57,22 @@ class JointBox:
             self.lower[limit.indices] = limit.lower[qpos]
             self.upper[limit.indices] = limit.upper[qpos]
         self.range_recovery_cost = float(range_recovery_cost)
+        #: Whether a joint was out of its range at the last :meth:`write`.
+        self.out_of_range = False
 
     def write(self, q: FloatArray, velocity: FloatArray, lo: FloatArray, hi: FloatArray) -> None:
         """The box for joints at ``q`` and per-tick speeds ``velocity`` into ``lo``, ``hi``."""
-        np.multiply(self.lower - q, self.gain, out=lo)
-        np.clip(lo, -velocity, 0.0, out=lo)
-        np.multiply(self.upper - q, self.gain, out=hi)
-        np.clip(hi, 0.0, velocity, out=hi)
+        self.out_of_range = box_bounds(self.lower, self.upper, self.gain, q, velocity, lo, hi)
 
     def add_recovery(
         self, q: FloatArray, velocity: FloatArray, scale: float, P: FloatArray, c: FloatArray
     ) -> None:
-        """Add the range-recovery cost (times ``scale``) of every joint out of range."""
+        """Add the range-recovery cost (times ``scale``) of every joint out of range.
+
+        Call after :meth:`write` for the same ``q``.
+        """
+        if not self.out_of_range:
+            return
         below = q < self.lower
         above = q > self.upper
         if not (below.any() or above.any()):
@@ -80,4 +85,36 @@ class JointBox:
             c[j] -= w * target
 
 
-__all__ = ["JointBox"]
+@numba.njit(cache=True)
+def box_bounds(
+    lower: FloatArray,
+    upper: FloatArray,
+    gain: float,
+    q: FloatArray,
+    velocity: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+) -> bool:
+    r"""The box of the module docstring into ``lo`` and ``hi``.
+
+    Args:
+        lower: :math:`q_{min}` per dof [rad, m].
+        upper: :math:`q_{max}` per dof [rad, m].
+        gain: :math:`k`, mink's configuration-limit gain.
+        q: The joints [rad, m].
+        velocity: :math:`\bar v \Delta t` per dof [rad, m].
+        lo: Written, the lower bounds.
+        hi: Written, the upper bounds.
+
+    Returns:
+        Whether some joint is out of its range.
+    """
+    outside = False
+    for j in range(q.shape[0]):
+        lo[j] = min(max((lower[j] - q[j]) * gain, -velocity[j]), 0.0)
+        hi[j] = min(max((upper[j] - q[j]) * gain, 0.0), velocity[j])
+        outside = outside or q[j] < lower[j] or q[j] > upper[j]
+    return outside
+
+
+__all__ = ["JointBox", "box_bounds"]

@@ -12,11 +12,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import mink
+import numba
 import numpy as np
 import numpy.typing as npt
 from mink.tasks import BaseTask
 
-from .tasks import ObjectiveTerm
+from .tasks import ObjectiveParts, ObjectiveTerm
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -29,16 +30,22 @@ class Objective:
         site_id: The end-effector site whose Jacobian the solver computes each tick.
         simple_joints: Whether every joint is a hinge or a slide (``nq == nv``).
         damping: Levenberg-Marquardt damping on the diagonal, as ``mink.build_ik``'s.
+        nv: Degrees of freedom.
     """
 
     def __init__(
-        self, tasks: Sequence[BaseTask], site_id: int, simple_joints: bool, damping: float
+        self,
+        tasks: Sequence[BaseTask],
+        site_id: int,
+        simple_joints: bool,
+        damping: float,
+        nv: int,
     ) -> None:
         self.tasks = list(tasks)
         self.damping = float(damping)
         terms = [t for t in self.tasks if isinstance(t, ObjectiveTerm)]
         self._terms = terms
-        self._site_force = np.zeros(3)
+        self._parts = ObjectiveParts.zeros(nv)
         #: Whether the fast path applies (tests may switch it off to compare).
         self.fast = (
             simple_joints
@@ -68,21 +75,16 @@ class Objective:
         H: FloatArray,
         c: FloatArray,
     ) -> None:
-        """Every task adds itself in place (:class:`~qp_psdapf.qp.tasks.ObjectiveTerm`).
+        """Every task adds its parts (:class:`~qp_psdapf.qp.tasks.ObjectiveTerm`).
 
-        The same numbers as :meth:`_generic` (tested); the terms acting
-        through the end-effector site are summed as one 3-vector first.
+        The same numbers as :meth:`_generic` (tested), formed once by
+        :func:`combine_parts`.
         """
-        H[:] = 0.0
-        c[:] = 0.0
-        force = self._site_force
-        force[:] = 0.0
+        parts = self._parts
+        parts.buffer[:] = 0.0
         for term in self._terms:
-            term.add_to_objective(configuration, jac, H, c, force)
-        c += force @ jac
-        H.flat[:: H.shape[0] + 1] += self.damping
-        H *= scale
-        c *= scale
+            term.add_to_objective(configuration, parts)
+        combine_parts(jac, parts.buffer, self.damping, scale, H, c)
 
     def _generic(
         self,
@@ -112,4 +114,37 @@ class Objective:
         c *= scale
 
 
-__all__ = ["Objective"]
+@numba.njit(cache=True)
+def combine_parts(
+    jac: FloatArray, buffer: FloatArray, damping: float, scale: float, H: FloatArray, c: FloatArray
+) -> None:
+    r"""The objective from an :class:`ObjectiveParts` buffer.
+
+    :math:`H = s (J^\top \operatorname{diag}(w_s) J + \operatorname{diag}(w_j + \mu))`,
+    :math:`c = s (J^\top f_s + c_j)`.
+
+    Args:
+        jac: The site's translational Jacobian :math:`J`, (3, nv).
+        buffer: :attr:`ObjectiveParts.buffer`, (6 + 2 nv,).
+        damping: :math:`\mu`, mink's Levenberg-Marquardt damping.
+        scale: :math:`s`.
+        H: Written, (nv, nv).
+        c: Written, (nv,).
+    """
+    nv = jac.shape[1]
+    for a in range(nv):
+        for b in range(a, nv):
+            value = 0.0
+            for k in range(3):
+                value += jac[k, a] * buffer[k] * jac[k, b]
+            if a == b:
+                value += buffer[6 + a] + damping
+            H[a, b] = value * scale
+            H[b, a] = value * scale
+        linear = buffer[6 + nv + a]
+        for k in range(3):
+            linear += jac[k, a] * buffer[3 + k]
+        c[a] = linear * scale
+
+
+__all__ = ["Objective", "combine_parts"]

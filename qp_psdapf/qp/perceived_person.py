@@ -130,6 +130,7 @@ class PerceivedPerson:
         self._heading = np.zeros(3)
         self._lost_for = 0.0
         self._forearm_direction = np.array((1.0, 0.0, 0.0))
+        self._forearm_turned: tuple[FloatArray, FloatArray, FloatArray, float] | None = None
         self._head = self._default_head
         self.extra_delay = 0.0
         self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
@@ -283,12 +284,8 @@ class PerceivedPerson:
             v, u = self.hand_velocity, self.hand_uncertainty
             rows.append((hand, hand, self.hand_radius, v, u, MEASURED, "hand"))
             if self._forearm is not None:
-                start, end, radius = self._forearm
-                # The forearm's local x runs along the hand-to-elbow direction.
-                rot = x_axis_matrix(self._forearm_direction)
-                rows.append(
-                    (hand + rot @ start, hand + rot @ end, radius, v, u, MEASURED, "forearm")
-                )
+                start, end, radius = self._forearm_offsets()
+                rows.append((hand + start, hand + end, radius, v, u, MEASURED, "forearm"))
             path = self._path(hand)
             if path is not None:
                 room = max(self._path_uncertainty, 0.0)
@@ -311,6 +308,19 @@ class PerceivedPerson:
             names,
             self.extra_delay,
         )
+
+    def _forearm_offsets(self) -> tuple[FloatArray, FloatArray, float]:
+        """The forearm's ends from the hand [m] and its radius, turned as last seen."""
+        direction = self._forearm_direction
+        cached = self._forearm_turned
+        if cached is None or cached[0] is not direction:
+            assert self._forearm is not None
+            start, end, radius = self._forearm
+            # The forearm's local x runs along the hand-to-elbow direction.
+            rot = x_axis_matrix(direction)
+            cached = (direction, rot @ start, rot @ end, radius)
+            self._forearm_turned = cached
+        return cached[1], cached[2], cached[3]
 
     def _path(self, hand: FloatArray) -> FloatArray | None:
         """The far end of the hand's path capsule, ``path_horizon`` ahead, or ``None``."""

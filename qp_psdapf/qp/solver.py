@@ -39,9 +39,10 @@ from mink.tasks import BaseTask
 
 from .dense_problem import as_qpsolvers_problem
 from .joint_box import JointBox
-from .limits import NO_BOUND, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
+from .limits import NO_BOUND, ROW_KINDS, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
 from .objective import Objective
 from .osqp_workspace import OsqpWorkspace
+from .row_stack import elastic_caps, stack_block
 from .solver_settings import SolveResult, SolverSettings
 
 FloatArray = npt.NDArray[np.float64]
@@ -129,8 +130,21 @@ class PsdapfQP:
         self._jac_ee = np.zeros((3, nv))
         self.joint_box = JointBox(model, configuration_limit)
         self._daqp_sense = np.zeros(self.m + self.n_sep + nv, dtype=np.int32)
-        self.objective = Objective(tasks, self._ee_site, self._simple_joints, self.settings.damping)
+        self.objective = Objective(
+            tasks, self._ee_site, self._simple_joints, self.settings.damping, nv
+        )
         self.last_x = np.zeros(self.nx)
+        s = self.settings
+        self._kind_weight = np.array(
+            [
+                {"predicted": s.slack_linear_predicted, "path": s.slack_linear_path}.get(
+                    kind, s.slack_linear
+                )
+                for kind in ROW_KINDS
+            ]
+        )
+        self._row_kinds = np.full(k, -1, dtype=np.intp)
+        self._lowest = np.full(2, math.inf)
         self.solves = 0
         #: Elastic ticks whose DAQP answer failed and the OSQP workspace solved instead.
         self.retries = 0
@@ -174,29 +188,14 @@ class PsdapfQP:
         if self.separation_limits:
             t_rows = time.perf_counter()
             penalties = self.q[nv:]
-            penalties[:] = self.settings.slack_linear
-            lowest = lowest_measured = math.inf
             offset = 0
-            predicted_rows: list[int] = []
             for limit in self.separation_limits:
                 count = limit.compute_rows(configuration, dt)
-                k = limit.n_rows
-                self.A[r + offset : r + offset + k, :nv] = limit.G
-                self.upper[r + offset : r + offset + k] = limit.h
-                if count:
-                    bounds = limit.h[:count].tolist()
-                    for i, kind in enumerate(limit.row_kind):
-                        if kind == "environment":
-                            continue  # never negative (see EnvironmentClearanceLimit)
-                        if kind == "path":
-                            penalties[offset + i] = self.settings.slack_linear_path
-                        elif kind == "predicted":
-                            penalties[offset + i] = self.settings.slack_linear_predicted
-                            predicted_rows.append(offset + i)
-                        lowest = min(lowest, bounds[i])
-                        if kind != "predicted":
-                            lowest_measured = min(lowest_measured, bounds[i])
-                offset += k
+                stack_block(
+                    limit.G, limit.h, limit.kinds, count, self.A, self.upper, penalties,
+                    self._row_kinds, r, offset, self._kind_weight, self._lowest,
+                )  # fmt: skip
+                offset += limit.n_rows
             self.distances_us = (time.perf_counter() - t_rows) * 1e6
             # Standing still (dq = 0) is inside the box and the end-effector bound
             # always; it keeps every separation row exactly when all h >= 0. If not,
@@ -206,20 +205,14 @@ class PsdapfQP:
             # first and the psychological limits are lifted too (full URDF joint
             # speeds, no end-effector speed or step bound). A prediction that appears
             # on top of the arm is only an expectation: its rows yield, cheaply, but
-            # do not make the arm leap away.
+            # do not make the arm leap away. The slack caps: see row_stack.
+            lowest, lowest_measured = self._lowest.tolist()
             self.elastic = lowest < 0.0
             self.limits_lifted = lowest_measured < 0.0
             if self.limits_lifted:
                 self.joint_box.write(q, self.velocity_limit.velocity * dt, lo, hi)
                 self.upper[nv : nv + self.n_ee] = _INF
-            # In the elastic problem a measured body's row may give way (slack) only as
-            # far as standing still: s <= max(-h, 0), so G dq <= max(h, 0) and the arm
-            # never closes on a body it cannot keep its distance from (it stays still or
-            # leaves, ISO/TS 15066's rule at contact). Predicted-hand rows may yield fully.
-            caps = self.upper[r + self.n_sep : r + 2 * self.n_sep]
-            np.maximum(-self.upper[r : r + self.n_sep], 0.0, out=caps)
-            for i in predicted_rows:
-                caps[i] = _INF
+            elastic_caps(self.upper, r, self._row_kinds)
 
     # -- the problem as data --------------------------------------------------------
 

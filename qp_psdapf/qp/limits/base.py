@@ -17,11 +17,15 @@ import mink
 import numpy as np
 import numpy.typing as npt
 
+from ...human.bodies import PART_KINDS
+
 #: "No bound" in a row's right-hand side, for solvers that dislike ``inf``.
 NO_BOUND = 1e30
 
-#: Row kinds: a measured body part, a predicted one, a part's path, the environment.
-ROW_KINDS = ("measured", "predicted", "path", "environment")
+#: Row kinds: a measured body part, a predicted one, a part's path (the body part
+#: kinds, with the same codes), the environment.
+ROW_KINDS = (*PART_KINDS, "environment")
+ENVIRONMENT = ROW_KINDS.index("environment")
 
 
 class RowBlock(mink.Limit):
@@ -31,12 +35,15 @@ class RowBlock(mink.Limit):
         n_rows: Rows owned (fixed for the block's life).
         G: Row coefficients, shape ``(n_rows, nv)``.
         h: Row bounds, shape ``(n_rows,)``.
+        kinds: The kind of each active row as its index in :data:`ROW_KINDS`,
+            shape ``(n_rows,)`` (rows past :attr:`n_active`: unspecified).
         n_active: Active rows after the last :meth:`compute_rows`.
     """
 
     n_rows: int
     G: npt.NDArray[np.float64]
     h: npt.NDArray[np.float64]
+    kinds: npt.NDArray[np.intp]
     n_active: int
 
     @abc.abstractmethod
@@ -44,9 +51,9 @@ class RowBlock(mink.Limit):
         """Write this tick's rows into :attr:`G` and :attr:`h`; return the active count."""
 
     @property
-    @abc.abstractmethod
     def row_kind(self) -> list[str]:
         """The kind (one of :data:`ROW_KINDS`) of each active row."""
+        return [ROW_KINDS[k] for k in self.kinds[: self.n_active].tolist()]
 
     @property
     @abc.abstractmethod
@@ -63,4 +70,4 @@ class RowBlock(mink.Limit):
         return mink.Constraint(G=self.G[:count].copy(), h=self.h[:count].copy())
 
 
-__all__ = ["NO_BOUND", "ROW_KINDS", "RowBlock"]
+__all__ = ["ENVIRONMENT", "NO_BOUND", "ROW_KINDS", "RowBlock"]

@@ -21,6 +21,7 @@ are the shapes (boxes, planes) and the robot's geoms, each as the capsule that h
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import mink
 import mujoco
@@ -31,7 +32,7 @@ from ...exceptions import ConfigError
 from ..bounding_capsules import BoundingCapsules
 from ..gradients import JointChains
 from ..shapes import RobotShapes
-from .base import NO_BOUND, RowBlock
+from .base import ENVIRONMENT, NO_BOUND, RowBlock
 from .fused_rows import environment_rows
 from .geoms import environment_geoms, geom_ids, robot_collision_geoms
 
@@ -112,8 +113,10 @@ class EnvironmentClearanceLimit(RowBlock):
         self.G = np.zeros((self.max_rows, model.nv))
         self.h = np.full(self.max_rows, NO_BOUND)
         self.distance = np.zeros(self.max_rows)
+        self.kinds = np.full(self.max_rows, ENVIRONMENT, dtype=np.intp)
         self.n_active = 0
-        self._pairs: list[tuple[int, int]] = []
+        self._arguments: tuple[Any, ...] = ()
+        self._arguments_data: mujoco.MjData | None = None
 
     def compute_rows(self, configuration: mink.Configuration, dt: float) -> int:
         """Fill :attr:`G` and :attr:`h` (rows past :attr:`n_active`: 0 and ``NO_BOUND``).
@@ -122,35 +125,38 @@ class EnvironmentClearanceLimit(RowBlock):
             The number of active rows.
         """
         del dt  # the reach covers any tick up to max_dt
-        data = configuration.data
-        capsules, shapes, chains = self.capsules, self.shapes, self.chains
-        count = environment_rows(
-            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
-            capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
-            capsules.radius, data.geom_xpos, data.geom_xmat, self._allowed, self._reach,
-            chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis, chains.joint_body,
-            data.xanchor, data.xaxis, data.xmat, self.clearance, self.gain,
-            self._segments, self._buffers, self._chosen, self.G, self.h, self.distance,
-        )  # fmt: skip
-        chosen = self._chosen[:count]
-        robot = capsules.geoms[self._part[chosen]].tolist()
-        other = shapes.geoms[self._shape[chosen]].tolist()
-        self._pairs = list(zip(robot, other, strict=True))
-        self.G[count:] = 0.0
-        self.h[count:] = NO_BOUND
+        count = environment_rows(*self._kernel_arguments(configuration.data))
         self.n_active = count
         return count
+
+    def _kernel_arguments(self, data: mujoco.MjData) -> tuple[Any, ...]:
+        """The kernel's arguments for ``data``: all fixed arrays or views, built once."""
+        if self._arguments_data is not data:
+            capsules, shapes, chains = self.capsules, self.shapes, self.chains
+            self._arguments = (
+                shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
+                capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
+                capsules.radius, data.geom_xpos, data.geom_xmat, self._allowed, self._reach,
+                chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis,
+                chains.joint_body, data.xanchor, data.xaxis, data.xmat, self.clearance,
+                self.gain, self._segments, self._buffers, self._chosen, self.G, self.h,
+                self.distance,
+            )  # fmt: skip
+            self._arguments_data = data
+        return self._arguments
+
+    @property
+    def _pairs(self) -> list[tuple[int, int]]:
+        chosen = self._chosen[: self.n_active]
+        robot = self.capsules.geoms[self._part[chosen]].tolist()
+        other = self.shapes.geoms[self._shape[chosen]].tolist()
+        return list(zip(robot, other, strict=True))
 
     @property
     def row_names(self) -> list[str]:
         """``"clearance:<robot geom>/<environment geom>"`` for each active row."""
         names = self._geom_names
         return [f"clearance:{names[r]}/{names[o]}" for r, o in self._pairs]
-
-    @property
-    def row_kind(self) -> list[str]:
-        """``"environment"`` for each active row."""
-        return ["environment"] * self.n_active
 
     def row_geoms(self, row: int) -> tuple[int, int] | None:
         """``(robot geom, environment geom)`` of active row ``row``, or ``None``."""

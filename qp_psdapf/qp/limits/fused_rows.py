@@ -18,11 +18,21 @@ from ...human.bodies import MEASURED
 from ..bounding_capsules import capsule_segments
 from ..geometry import pair_distances
 from ..gradients import distance_gradients
+from .base import NO_BOUND
 from .separation_rows import separation_rows
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 BoolArray = npt.NDArray[np.bool_]
+
+
+@numba.njit(cache=True)
+def relax(G: FloatArray, h: FloatArray, first: int) -> None:
+    """Rows from ``first`` on relaxed: :math:`G = 0`, :math:`h =` ``NO_BOUND``."""
+    for r in range(first, G.shape[0]):
+        h[r] = NO_BOUND
+        for dof in range(G.shape[1]):
+            G[r, dof] = 0.0
 
 
 @numba.njit(cache=True)
@@ -63,7 +73,8 @@ def human_rows(
     part_uncertainty: FloatArray,
     part_kind: IntArray,
     allowed: BoolArray,
-    reach: FloatArray,
+    detection: float,
+    max_uncertainty: float,
     chain: BoolArray,
     dof_kind: IntArray,
     dof_joint: IntArray,
@@ -79,22 +90,31 @@ def human_rows(
     G: FloatArray,
     h: FloatArray,
     bound: FloatArray,
+    kinds: IntArray,
     closest_measured: FloatArray,
 ) -> int:
     """The human-separation rows (see the module docstring) into ``G``, ``h``, ``bound``.
 
     Arguments are those of :func:`~qp_psdapf.qp.geometry.pair_distances`,
     :func:`~qp_psdapf.qp.gradients.distance_gradients` and
-    :func:`~qp_psdapf.qp.limits.separation_rows.separation_rows`; ``buffers`` are the
+    :func:`~qp_psdapf.qp.limits.separation_rows.separation_rows`, but for the part
+    uncertainty, capped here at ``max_uncertainty`` [m], and each part's reach, the
+    ``detection`` distance [m] plus its capped uncertainty; ``buffers`` are the
     pair buffers ``(distance, point, normal, shape, part)``, ``chosen`` receives the
-    chosen pairs' indices in them (its length is the most rows), ``closest_measured[0]``
+    chosen pairs' indices in them (its length is the most rows), ``kinds`` each row's
+    part kind, ``closest_measured[0]``
     the smallest distance among the rows of measured parts (``inf``: none).
+
+    Rows past those written are relaxed (:math:`G = 0`, :math:`h =` ``NO_BOUND``).
 
     Returns:
         The number of rows written.
     """
     distance, point, normal, shape, part = buffers
     closest_measured[0] = np.inf
+    relax(G, h, 0)
+    uncertainty = np.minimum(part_uncertainty, max_uncertainty)
+    reach = detection + uncertainty
     found = pair_distances(
         shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound, geom_pos, geom_mat,
         part_start, part_end, part_radius, allowed, reach,
@@ -104,7 +124,7 @@ def human_rows(
         return 0
     key = np.empty(found)
     for i in range(found):
-        key[i] = distance[i] - part_uncertainty[part[i]]
+        key[i] = distance[i] - uncertainty[part[i]]
     k = choose_rows(key, found, chosen)
     rows = chosen[:k]
     gradient = np.empty((k, G.shape[1]))
@@ -114,11 +134,13 @@ def human_rows(
     )  # fmt: skip
     separation_rows(
         distance[rows], normal[rows], part[rows], gradient, part_velocity, part_kind,
-        part_uncertainty, acceleration, params, G[:k], h[:k], bound[:k],
+        uncertainty, acceleration, params, G[:k], h[:k], bound[:k],
     )  # fmt: skip
+    relax(G, h, k)
     for r in range(k):
         i = rows[r]
-        if part_kind[part[i]] == MEASURED and distance[i] < closest_measured[0]:
+        kinds[r] = part_kind[part[i]]
+        if kinds[r] == MEASURED and distance[i] < closest_measured[0]:
             closest_measured[0] = distance[i]
     return k
 
@@ -159,11 +181,13 @@ def environment_rows(
     r"""The environment's rows (:class:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit`).
 
     The robot's bounding capsules against the environment's shapes, the closest
-    pairs, :math:`G = -\nabla d`, :math:`h = \max(\xi_e (d - c), 0)`.
+    pairs, :math:`G = -\nabla d`, :math:`h = \max(\xi_e (d - c), 0)`; rows past
+    those written are relaxed.
 
     Returns:
         The number of rows written.
     """
+    relax(G, h, 0)
     start, end = segments
     capsule_segments(capsule_geoms, local_start, local_end, geom_pos, geom_mat, start, end)
     distance, point, normal, shape, part = buffers
@@ -190,6 +214,7 @@ def environment_rows(
         witness, away, capsule_bodies[part[rows]],
         chain, dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat, gradient,
     )  # fmt: skip
+    relax(G, h, k)
     for r in range(k):
         d = distance[rows[r]]
         row_distance[r] = d
@@ -199,4 +224,4 @@ def environment_rows(
     return k
 
 
-__all__ = ["choose_rows", "environment_rows", "human_rows"]
+__all__ = ["choose_rows", "environment_rows", "human_rows", "relax"]

@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import mink
 import mujoco
@@ -157,6 +158,7 @@ class HumanSeparationLimit(RowBlock):
         self.G = np.zeros((self.max_rows, nv))
         self.h = np.full(self.max_rows, NO_BOUND)
         self.bound = np.zeros(self.max_rows)
+        self.kinds = np.zeros(self.max_rows, dtype=np.intp)
         self.n_active = 0
         self.bodies = HumanBodies()
         self._names: tuple[str, ...] = ()
@@ -170,7 +172,9 @@ class HumanSeparationLimit(RowBlock):
         self._params = np.zeros(10)
         self._detection = 0.0
         self._detection_speed = math.nan
-        self._reach_override: FloatArray | None = None
+        self._reach_override: float | None = None
+        self._arguments: tuple[tuple[Any, ...], ...] = ()
+        self._arguments_data: mujoco.MjData | None = None
         self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
         self._warm_up()
 
@@ -179,7 +183,7 @@ class HumanSeparationLimit(RowBlock):
         configuration = mink.Configuration(self.model)
         far = np.full(3, 1e3)
         self.update(HumanBodies.hand(far))
-        self._reach_override = np.full(1, 1e4)
+        self._reach_override = 1e4
         self.compute_rows(configuration, 0.01)
         self._reach_override = None
         self.update(HumanBodies())
@@ -217,6 +221,7 @@ class HumanSeparationLimit(RowBlock):
         self._shape = np.zeros(size, dtype=np.intp)
         self._part = np.zeros(size, dtype=np.intp)
         self._buffers = (self._distance, self._point, self._normal, self._shape, self._part)
+        self._arguments_data = None  # the kernel's buffers changed
 
     # -- rows ----------------------------------------------------------------------
 
@@ -262,32 +267,45 @@ class HumanSeparationLimit(RowBlock):
             The number of active rows.
         """
         parts = self.bodies
-        count_parts = parts.radius.shape[0]
-        G, h = self.G, self.h
-        if count_parts == 0:
+        if parts.radius.shape[0] == 0:
             self._clear(0)
             return 0
-        data = configuration.data
         velocity = parts.velocity
         fastest = math.sqrt(float(np.max(np.einsum("ij,ij->i", velocity, velocity))))
-        uncertainty = np.minimum(parts.uncertainty, MAX_UNCERTAINTY)
         params, detection = self._tick_constants(fastest, dt)
-        reach = detection + uncertainty
         if self._reach_override is not None:  # the warm-up: every kernel must run
-            reach = self._reach_override
-        shapes, chains = self.shapes, self.chains
-        k = human_rows(
-            shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound, shapes.bodies,
-            data.geom_xpos, data.geom_xmat,
-            parts.start, parts.end, parts.radius, parts.velocity, uncertainty, parts.kind,
-            self._allowed, reach,
-            chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis, chains.joint_body,
-            data.xanchor, data.xaxis, data.xmat, self.acceleration, params,
-            self._buffers, self._chosen_buffer, G, h, self.bound, self._closest_measured,
+            detection = self._reach_override
+        geometry, kinematics, outputs = self._kernel_arguments(configuration.data)
+        k = human_rows(  # type: ignore[call-arg]  # numba's stub types one argument
+            *geometry,
+            parts.start, parts.end, parts.radius, velocity, parts.uncertainty, parts.kind,
+            self._allowed, detection, MAX_UNCERTAINTY,
+            *kinematics, params, *outputs,
         )  # fmt: skip
         self._chosen = self._chosen_buffer[:k].copy()
-        self._clear(k)
+        self.n_active = k
         return k
+
+    def _kernel_arguments(self, data: mujoco.MjData) -> tuple[tuple[Any, ...], ...]:
+        """The kernel's fixed arguments for ``data`` (arrays and views), built once."""
+        if self._arguments_data is not data:
+            shapes, chains = self.shapes, self.chains
+            self._arguments = (
+                (
+                    shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
+                    shapes.bodies, data.geom_xpos, data.geom_xmat,
+                ),
+                (
+                    chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis,
+                    chains.joint_body, data.xanchor, data.xaxis, data.xmat, self.acceleration,
+                ),
+                (
+                    self._buffers, self._chosen_buffer, self.G, self.h, self.bound, self.kinds,
+                    self._closest_measured,
+                ),
+            )  # fmt: skip
+            self._arguments_data = data
+        return self._arguments
 
     def _tick_constants(self, fastest: float, dt: float) -> tuple[FloatArray, float]:
         """The rows' parameters and the detection distance, recomputed only on change.
@@ -329,12 +347,6 @@ class HumanSeparationLimit(RowBlock):
             self._chosen = np.zeros(0, dtype=np.intp)
 
     # -- what the rows are ---------------------------------------------------------
-
-    @property
-    def row_kind(self) -> list[str]:
-        """The part kind of each active row."""
-        kinds = self.bodies.kind
-        return [PART_KINDS[kinds[j]] for j in self._part[self._chosen].tolist()]
 
     @property
     def row_names(self) -> list[str]:

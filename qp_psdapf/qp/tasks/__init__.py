@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from .cartesian_force import CartesianForceTask, DistanceRepulsionTask, VelocityRepulsionTask
 from .goal_attraction import GoalAttractionTask
-from .objective_term import ObjectiveTerm
+from .objective_term import ObjectiveParts, ObjectiveTerm
 from .regularisation import DampingTask, PostureTask
 from .smoothing import SmoothingTask
 
@@ -39,6 +39,7 @@ __all__ = [
     "DampingTask",
     "DistanceRepulsionTask",
     "GoalAttractionTask",
+    "ObjectiveParts",
     "ObjectiveTerm",
     "PostureTask",
     "SmoothingTask",

@@ -10,7 +10,7 @@ from mink.tasks import BaseTask
 
 from ...exceptions import ConfigError
 from ...robot import GRIPPER_SITE
-from .objective_term import ObjectiveTerm
+from .objective_term import ObjectiveParts, ObjectiveTerm
 from .sites import site_id
 
 FloatArray = npt.NDArray[np.float64]
@@ -73,15 +73,9 @@ class CartesianForceTask(BaseTask, ObjectiveTerm):
         scale = -self.weight * self.reference * self.sigma * self.dt
         return np.asarray(scale * (self.force @ jacobian))
 
-    def add_to_objective(
-        self,
-        configuration: mink.Configuration,
-        site_jacobian: FloatArray,
-        H: FloatArray,
-        c: FloatArray,
-        site_force: FloatArray,
-    ) -> None:
-        r""":math:`f \mathrel{+}= -\lambda w \sigma \Delta t F` (no quadratic part)."""
+    def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
+        r""":math:`f_s \mathrel{+}= -\lambda w \sigma \Delta t F` (no quadratic part)."""
+        site_force = parts.site_force
         site_force += (-self.weight * self.reference * self.sigma * self.dt) * self.force
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:

@@ -9,7 +9,7 @@ import numpy.typing as npt
 
 from ...exceptions import ConfigError
 from ...robot import GRIPPER_SITE
-from .objective_term import ObjectiveTerm
+from .objective_term import ObjectiveParts, ObjectiveTerm
 from .sites import site_id
 
 FloatArray = npt.NDArray[np.float64]
@@ -81,21 +81,17 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
         mujoco.mj_jacSite(self.model, configuration.data, self._jac, None, self.site_id)
         return self._jac.copy()
 
-    def add_to_objective(
-        self,
-        configuration: mink.Configuration,
-        site_jacobian: FloatArray,
-        H: FloatArray,
-        c: FloatArray,
-        site_force: FloatArray,
-    ) -> None:
-        r""":math:`H \mathrel{+}= J^\top W^2 J`, :math:`f \mathrel{+}= \alpha W^2 e`."""
-        w2 = self.cost * self.cost
-        H += site_jacobian.T @ (w2[:, None] * site_jacobian)
-        weighted_error = self.cost * (self.gain * self.compute_error(configuration))
-        site_force += self.cost * weighted_error
+    def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
+        r""":math:`w_s \mathrel{+}= W^2`, :math:`f_s \mathrel{+}= \alpha W^2 e`."""
+        cost = self.cost
+        site_weight = parts.site_weight
+        site_weight += cost * cost
+        weighted_error = cost * (self.gain * self.compute_error(configuration))
+        site_force = parts.site_force
+        site_force += cost * weighted_error
         if self.lm_damping > 0.0:  # mink's Levenberg-Marquardt term
-            H.flat[:: H.shape[0] + 1] += self.lm_damping * float(weighted_error @ weighted_error)
+            joint_weight = parts.joint_weight
+            joint_weight += self.lm_damping * float(weighted_error @ weighted_error)
 
 
 __all__ = ["GoalAttractionTask"]

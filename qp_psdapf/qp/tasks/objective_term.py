@@ -1,12 +1,19 @@
 r"""The objective's fast path: tasks that add themselves to preallocated arrays.
 
 Every task of the controller is a mink task, and ``mink.build_ik`` assembles the
-same objective from them (tested). An :class:`ObjectiveTerm` can also add its
-:math:`\tfrac12 \Delta q^\top H \Delta q + c^\top \Delta q` to the solver's
-preallocated ``H`` and ``c`` in place, given this tick's translational Jacobian
-:math:`J_p` of the end-effector site; a term acting through that site adds its
-linear part to ``site_force`` instead, and the solver applies
-:math:`c \mathrel{+}= J_p^\top f` once for all of them. The solver uses the fast
+same objective from them (tested). Every term of the controller
+has the form
+
+.. math::
+
+    H = J_p^\top \operatorname{diag}(w_s) J_p + \operatorname{diag}(w_j), \qquad
+    c = J_p^\top f_s + c_j
+
+with :math:`J_p` the translational Jacobian of the end-effector site, so an
+:class:`ObjectiveTerm` adds its site weights :math:`w_s`, site force :math:`f_s`,
+joint weights :math:`w_j` and joint linear part :math:`c_j` to
+:class:`ObjectiveParts`, and the solver forms :math:`H` and :math:`c` once, compiled,
+for all of them. The solver uses the fast
 path when every task is an ``ObjectiveTerm`` (and the joints are hinges and slides),
 mink's own residuals otherwise: it never needs to know a task's type.
 """
@@ -14,12 +21,37 @@ mink's own residuals otherwise: it never needs to know a task's type.
 from __future__ import annotations
 
 import abc
+from typing import NamedTuple
 
 import mink
 import numpy as np
 import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
+
+
+class ObjectiveParts(NamedTuple):
+    """The parts of the objective the terms add to, views of one flat buffer.
+
+    Attributes:
+        buffer: All of them, ``(6 + 2 nv,)``: cleared by one write.
+        site_weight: :math:`w_s`, weights of the site's displacement, (3,).
+        site_force: :math:`f_s`, linear part through the site, (3,).
+        joint_weight: :math:`w_j`, diagonal joint weights, (nv,).
+        joint_linear: :math:`c_j`, linear part per joint, (nv,).
+    """
+
+    buffer: FloatArray
+    site_weight: FloatArray
+    site_force: FloatArray
+    joint_weight: FloatArray
+    joint_linear: FloatArray
+
+    @classmethod
+    def zeros(cls, nv: int) -> ObjectiveParts:
+        """Zeroed parts for ``nv`` degrees of freedom."""
+        buffer = np.zeros(6 + 2 * nv)
+        return cls(buffer, buffer[:3], buffer[3:6], buffer[6 : 6 + nv], buffer[6 + nv :])
 
 
 class ObjectiveTerm(abc.ABC):
@@ -33,15 +65,8 @@ class ObjectiveTerm(abc.ABC):
     site_id: int = -1
 
     @abc.abstractmethod
-    def add_to_objective(
-        self,
-        configuration: mink.Configuration,
-        site_jacobian: FloatArray,
-        H: FloatArray,
-        c: FloatArray,
-        site_force: FloatArray,
-    ) -> None:
-        """Add this term to ``H`` (nv, nv), ``c`` (nv,) or ``site_force`` (3,), in mink's units."""
+    def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
+        """Add this term to ``parts``, in mink's units."""
 
 
 def diagonal_mask(task: mink.PostureTask, configuration: mink.Configuration) -> FloatArray:
@@ -52,4 +77,4 @@ def diagonal_mask(task: mink.PostureTask, configuration: mink.Configuration) -> 
     return np.asarray(np.diag(task.compute_jacobian(configuration)), dtype=float).copy()
 
 
-__all__ = ["ObjectiveTerm", "diagonal_mask"]
+__all__ = ["ObjectiveParts", "ObjectiveTerm", "diagonal_mask"]

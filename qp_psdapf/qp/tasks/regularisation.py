@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ...exceptions import ConfigError
-from .objective_term import ObjectiveTerm, diagonal_mask
+from .objective_term import ObjectiveParts, ObjectiveTerm, diagonal_mask
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -34,24 +34,17 @@ class PostureTask(mink.PostureTask, ObjectiveTerm):
         super().__init__(model, cost, gain=gain, lm_damping=lm_damping)
         self._mask = diagonal_mask(self, mink.Configuration(model))
 
-    def add_to_objective(
-        self,
-        configuration: mink.Configuration,
-        site_jacobian: FloatArray,
-        H: FloatArray,
-        c: FloatArray,
-        site_force: FloatArray,
-    ) -> None:
-        r""":math:`H \mathrel{+}= W^2`, :math:`c \mathrel{+}= \alpha W^2 (q \ominus q^*)`."""
+    def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
+        r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{+}= \alpha W^2 (q \ominus q^*)`."""
         w = self.cost * self._mask
-        H.flat[:: H.shape[0] + 1] += w * w
+        joint_weight = parts.joint_weight
+        joint_weight += w * w
         if self.gain > 0.0:
             weighted_error = w * (self.gain * self.compute_error(configuration))
-            c += w * weighted_error
+            joint_linear = parts.joint_linear
+            joint_linear += w * weighted_error
             if self.lm_damping > 0.0:  # mink's Levenberg-Marquardt term
-                H.flat[:: H.shape[0] + 1] += self.lm_damping * float(
-                    weighted_error @ weighted_error
-                )
+                joint_weight += self.lm_damping * float(weighted_error @ weighted_error)
 
 
 class DampingTask(mink.DampingTask, ObjectiveTerm):
@@ -62,16 +55,10 @@ class DampingTask(mink.DampingTask, ObjectiveTerm):
         super().__init__(model, cost)
         self._mask = diagonal_mask(self, mink.Configuration(model))
 
-    def add_to_objective(
-        self,
-        configuration: mink.Configuration,
-        site_jacobian: FloatArray,
-        H: FloatArray,
-        c: FloatArray,
-        site_force: FloatArray,
-    ) -> None:
-        r""":math:`H \mathrel{+}= W^2` (no pull: the damping task's error is zero)."""
-        H.flat[:: H.shape[0] + 1] += self.cost * self.cost * self._mask
+    def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
+        r""":math:`w_j \mathrel{+}= W^2` (no pull: the damping task's error is zero)."""
+        joint_weight = parts.joint_weight
+        joint_weight += self.cost * self.cost * self._mask
 
 
 __all__ = ["DampingTask", "PostureTask"]

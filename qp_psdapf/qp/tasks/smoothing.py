@@ -9,7 +9,7 @@ import numpy.typing as npt
 from mink.tasks import BaseTask
 
 from ...exceptions import ConfigError
-from .objective_term import ObjectiveTerm
+from .objective_term import ObjectiveParts, ObjectiveTerm
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -54,18 +54,13 @@ class SmoothingTask(BaseTask, ObjectiveTerm):
         else:
             self.previous[:] = np.asarray(dq, dtype=float)
 
-    def add_to_objective(
-        self,
-        configuration: mink.Configuration,
-        site_jacobian: FloatArray,
-        H: FloatArray,
-        c: FloatArray,
-        site_force: FloatArray,
-    ) -> None:
-        r""":math:`H \mathrel{+}= W^2`, :math:`c \mathrel{-}= W^2 \Delta q_{prev}`."""
+    def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
+        r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{-}= W^2 \Delta q_{prev}`."""
         w2 = self.cost * self.cost
-        H.flat[:: H.shape[0] + 1] += w2
-        c -= w2 * self.previous
+        joint_weight = parts.joint_weight
+        joint_weight += w2
+        joint_linear = parts.joint_linear
+        joint_linear -= w2 * self.previous
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
         r""":math:`(H, c) = (W^2, -W^2 \Delta q_{prev})`."""

@@ -1,0 +1,94 @@
+r"""The row blocks stacked into the QP, compiled: rows, slack weights, elastic caps.
+
+Block :math:`b` owns rows :math:`[o_b, o_b + n_b)` of the separation part of the
+constraint matrix. Its active rows are copied with their bounds and each gets the
+linear slack weight of its kind, :math:`\rho_{1,k}`; the smallest bound among the
+body rows (every kind but the environment) and among the measured ones (every kind
+but the prediction) tell the solver whether standing still keeps every row and
+whether a measured body needs the limits lifted. In the elastic problem each row's
+slack is capped so that it gives way only as far as standing still,
+
+.. math::
+
+    0 \le s_k \le \max(-h_k, 0) \quad\text{(predicted rows: no cap)},
+
+so :math:`G_k \Delta q \le \max(h_k, 0)`: the arm never closes on a body.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from .limits.base import ENVIRONMENT, NO_BOUND, ROW_KINDS
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+
+_PREDICTED = ROW_KINDS.index("predicted")
+
+
+@numba.njit(cache=True)
+def stack_block(
+    G: FloatArray,
+    h: FloatArray,
+    kinds: IntArray,
+    count: int,
+    A: FloatArray,
+    upper: FloatArray,
+    penalties: FloatArray,
+    row_kinds: IntArray,
+    first_row: int,
+    offset: int,
+    kind_weight: FloatArray,
+    lowest: FloatArray,
+) -> None:
+    """Copy one block's rows into ``A`` and ``upper`` at ``first_row + offset``.
+
+    Args:
+        G: The block's rows, (n_b, nv).
+        h: Their bounds, (n_b,).
+        kinds: Their kinds (codes in ``ROW_KINDS``), (n_b,).
+        count: How many are active.
+        A: The QP's constraint matrix (written).
+        upper: The QP's upper bounds (written).
+        penalties: The separation slacks' linear weights (written at ``offset``).
+        row_kinds: The kind of every separation row, -1 inactive (written at ``offset``).
+        first_row: Row of ``A`` where the separation rows start.
+        offset: The block's first row among the separation rows; 0 resets ``lowest``.
+        kind_weight: The linear slack weight of each row kind, (len(ROW_KINDS),).
+        lowest: ``(smallest body bound, smallest measured bound)`` (updated).
+    """
+    if offset == 0:
+        lowest[0] = np.inf
+        lowest[1] = np.inf
+    nv = G.shape[1]
+    for i in range(G.shape[0]):
+        row = first_row + offset + i
+        for dof in range(nv):
+            A[row, dof] = G[i, dof]
+        upper[row] = h[i]
+        if i < count:
+            kind = kinds[i]
+            row_kinds[offset + i] = kind
+            penalties[offset + i] = kind_weight[kind]
+            if kind != ENVIRONMENT:  # never negative (see EnvironmentClearanceLimit)
+                lowest[0] = min(lowest[0], h[i])
+                if kind != _PREDICTED:
+                    lowest[1] = min(lowest[1], h[i])
+        else:
+            row_kinds[offset + i] = -1
+            penalties[offset + i] = kind_weight[0]
+
+
+@numba.njit(cache=True)
+def elastic_caps(upper: FloatArray, first_row: int, row_kinds: IntArray) -> None:
+    r"""The slack caps :math:`\max(-h_k, 0)` (predicted rows: none) after the rows."""
+    n = row_kinds.shape[0]
+    for i in range(n):
+        cap = max(-upper[first_row + i], 0.0)
+        upper[first_row + n + i] = NO_BOUND if row_kinds[i] == _PREDICTED else cap
+
+
+__all__ = ["elastic_caps", "stack_block"]

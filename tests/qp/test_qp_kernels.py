@@ -1,0 +1,65 @@
+"""The compiled assembly kernels against the numpy they replace."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from qp_psdapf.qp.joint_box import box_bounds
+from qp_psdapf.qp.limits import NO_BOUND, ROW_KINDS
+from qp_psdapf.qp.objective import combine_parts
+from qp_psdapf.qp.row_stack import elastic_caps, stack_block
+from qp_psdapf.qp.tasks import ObjectiveParts
+
+MEASURED, PREDICTED, PATH, ENVIRONMENT = (ROW_KINDS.index(k) for k in ROW_KINDS)
+
+
+def test_box_bounds_is_the_clipped_box_and_flags_a_joint_out_of_range() -> None:
+    rng = np.random.default_rng(0)
+    lower, upper = -np.ones(8), np.ones(8)
+    velocity = np.full(8, 0.02)
+    for q in (rng.uniform(-0.9, 0.9, 8), np.r_[1.3, rng.uniform(-0.9, 0.9, 7)]):
+        lo, hi = np.empty(8), np.empty(8)
+        outside = box_bounds(lower, upper, 0.5, q, velocity, lo, hi)
+        np.testing.assert_array_equal(lo, np.clip(0.5 * (lower - q), -velocity, 0.0))
+        np.testing.assert_array_equal(hi, np.clip(0.5 * (upper - q), 0.0, velocity))
+        assert outside == bool(np.any(np.abs(q) > 1.0))
+    assert (lo <= 0.0).all() and (hi >= 0.0).all()  # standing still is always inside
+
+
+def test_combine_parts_is_the_objective_of_its_parts() -> None:
+    rng = np.random.default_rng(1)
+    nv = 8
+    jac = rng.normal(size=(3, nv))
+    parts = ObjectiveParts.zeros(nv)
+    parts.site_weight[:] = rng.uniform(0.5, 2.0, 3)
+    parts.site_force[:] = rng.normal(size=3)
+    parts.joint_weight[:] = rng.uniform(0.0, 1.0, nv)
+    parts.joint_linear[:] = rng.normal(size=nv)
+    H, c = np.empty((nv, nv)), np.empty(nv)
+    combine_parts(jac, parts.buffer, 1e-3, 10.0, H, c)
+    expected_H = jac.T @ np.diag(parts.site_weight) @ jac + np.diag(parts.joint_weight + 1e-3)
+    np.testing.assert_allclose(H, 10.0 * expected_H, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(c, 10.0 * (jac.T @ parts.site_force + parts.joint_linear))
+
+
+def test_stacked_rows_weights_lowest_bounds_and_caps() -> None:
+    nv, first = 2, 3
+    G = np.arange(8.0).reshape(4, nv)
+    h = np.array([0.2, -0.1, -0.3, 5.0])
+    kinds = np.array([MEASURED, PATH, PREDICTED, ENVIRONMENT])
+    A, upper = np.zeros((first + 8, nv)), np.zeros(first + 8)
+    penalties, row_kinds, lowest = np.zeros(4), np.zeros(4, dtype=np.intp), np.zeros(2)
+    weights = np.array([1e4, 10.0, 1e5, 1e4])
+    stack_block(G, h, kinds, 3, A, upper, penalties, row_kinds, first, 0, weights, lowest)
+    np.testing.assert_array_equal(A[first : first + 4], G)
+    np.testing.assert_array_equal(row_kinds, [MEASURED, PATH, PREDICTED, -1])
+    np.testing.assert_array_equal(penalties, [1e4, 1e5, 10.0, 1e4])
+    # The prediction counts for the elastic problem, not for lifting the limits.
+    assert lowest.tolist() == [-0.3, -0.1]
+    elastic_caps(upper, first, row_kinds)
+    # A body row gives way only as far as standing still; a prediction fully.
+    np.testing.assert_array_equal(upper[first + 4 :], [0.0, 0.1, NO_BOUND, 0.0])
+    # The environment never decides the elastic problem.
+    stack_block(G, h, np.full(4, ENVIRONMENT), 4, A, upper, penalties, row_kinds, first, 0,
+                weights, lowest)  # fmt: skip
+    assert lowest.tolist() == [np.inf, np.inf]
