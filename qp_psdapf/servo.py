@@ -50,10 +50,11 @@ class ServoReference:
 
     def track(self, target: npt.ArrayLike, q: FloatArray) -> FloatArray:
         """Set the reference to ``target`` (clipped, at most ``max_lag`` ahead of ``q``)."""
-        reference = np.clip(np.asarray(target, dtype=float), self.lower, self.upper)
-        lag = reference - q
-        too_far = np.abs(lag) > self.max_lag
-        reference[too_far] = q[too_far] + np.sign(lag[too_far]) * self.max_lag
+        reference = np.maximum(np.asarray(target, dtype=float), self.lower)
+        np.minimum(reference, self.upper, out=reference)
+        # At most max_lag from q either way (the same numbers as q ± max_lag).
+        np.maximum(reference, q - self.max_lag, out=reference)
+        np.minimum(reference, q + self.max_lag, out=reference)
         self.value = reference
         return reference
 

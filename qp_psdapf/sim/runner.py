@@ -138,8 +138,8 @@ def run_episode(
     hand_previous: FloatArray | None = None
 
     # What the episode set up stays out of the cyclic collector while it runs, so a
-    # full collection cannot land in the loop; released after.
-    gc.collect()
+    # full collection cannot land in the loop; released after. (No collection first:
+    # in a long-lived worker it costs tens of ms an episode.)
     gc.freeze()
     try:
         for k in range(n):
@@ -156,7 +156,7 @@ def run_episode(
             # Goal phases: the next goal becomes current once this one is reached and held.
             ee = data.site_xpos[site].copy()
             goal = goals[goal_index]
-            if float(np.linalg.norm(ee - goal)) <= spec.goal_tolerance:
+            if _norm(ee - goal) <= spec.goal_tolerance:
                 if reached_at is None:
                     reached_at = t
                 if goal_index + 1 < len(goals) and t - reached_at >= spec.hold:
@@ -190,11 +190,9 @@ def run_episode(
             clearance, _, closing = meter.closest(
                 data.qpos, data.mocap_pos, data.mocap_quat, data.qvel
             )
-            ee_speed = float(np.linalg.norm(ee - ee_previous)) / cfg.control_dt if k else 0.0
+            ee_speed = _norm(ee - ee_previous) / cfg.control_dt if k else 0.0
             hand_speed = (
-                0.0
-                if hand_previous is None
-                else float(np.linalg.norm(truth.hand - hand_previous)) / cfg.control_dt
+                0.0 if hand_previous is None else _norm(truth.hand - hand_previous) / cfg.control_dt
             )
             hand_previous = truth.hand.copy()
             ee_previous = ee
@@ -251,6 +249,12 @@ def run_episode(
     }
     meta.update(spec.meta or {})
     return log.finish(meta)
+
+
+def _norm(v: FloatArray) -> float:
+    """Euclidean norm of a 3-vector (plain floats: cheaper than numpy's)."""
+    x, y, z = v.tolist()
+    return math.sqrt(x * x + y * y + z * z)
 
 
 class _Recorder:
