@@ -116,7 +116,7 @@ class OsqpWorkspace:
             warm_starting=True,
             check_termination=s.check_termination,
             max_iter=s.max_iter,
-            **s.osqp_options,
+            **{"scaling": s.scaling, **s.osqp_options},
         )
         self.solver = solver
         # The raw workspace skips the Python wrapper's per-call bookkeeping (tens of

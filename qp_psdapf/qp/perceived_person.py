@@ -328,19 +328,26 @@ class PerceivedPerson:
         # While lost, the way the hand was going: the path reaches on from where it was
         # last seen, as far as the fastest hand could have gone since (plus the horizon).
         lost = self.hand_state == "lost"
-        v = self._heading if lost else self.hand_velocity
-        speed = math.sqrt(float(v @ v))
+        vx, vy, vz = (self._heading if lost else self.hand_velocity).tolist()
+        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
         if cfg.path_horizon <= 0.0 or self.hand_state == "none" or speed < cfg.path_min_speed:
             return None
-        if lost and self.tracker is not None:
-            v = v * (self.tracker.config.max_speed / speed)
         horizon = cfg.path_horizon + self._lost_for
+        if lost and self.tracker is not None:
+            # Along the heading at the fastest speed: max_speed * horizon.
+            top = self.tracker.config.max_speed
+            scale = top * horizon / speed
+            direction = (vx * (top / speed), vy * (top / speed), vz * (top / speed))
+            hx, hy, hz = hand.tolist()
+            return np.array(
+                (hx + direction[0] * scale, hy + direction[1] * scale, hz + direction[2] * scale)
+            )
         # A hand on its way may still be speeding up (and the tracker lags it): the path
         # reaches on as far as an acceleration of path_acceleration takes it.
         reach = speed * horizon + 0.5 * cfg.path_acceleration * horizon * horizon
-        if lost and self.tracker is not None:
-            reach = self.tracker.config.max_speed * horizon
-        return np.asarray(hand + v * (reach / speed))
+        scale = reach / speed
+        hx, hy, hz = hand.tolist()
+        return np.array((hx + vx * scale, hy + vy * scale, hz + vz * scale))
 
 
 __all__ = ["PerceivedPerson"]

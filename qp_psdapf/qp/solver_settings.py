@@ -35,6 +35,11 @@ class SolverSettings:
         refine_eps: OSQP tolerances for that refinement [-].
         check_termination: OSQP checks convergence every this many iterations; the
             problem is small, so checking often pays.
+        scaling: OSQP's Ruiz equilibration iterations. OSQP redoes them at every
+            matrix update, each tick; the objective is already scaled to order one
+            (:attr:`PsdapfQP.cost_scale`), so one is enough: at OSQP's default of 10
+            they were a fifth of the solve (55 against 44 µs median on the
+            benchmark's stream), and the polished answers agree to 1e-9.
         max_iter: OSQP iteration cap.
         slack_quadratic: :math:`\rho_2`, quadratic slack penalty [1/(m² s²)].
         slack_linear: :math:`\rho_1` for rows of the tracked hand and forearm
@@ -62,6 +67,7 @@ class SolverSettings:
     kkt_tolerance: float = 1e-7
     refine_eps: float = 1e-7
     check_termination: int = 5
+    scaling: int = 1
     max_iter: int = 4000
     slack_quadratic: float = 100.0
     slack_linear: float = 1e4
@@ -89,6 +95,8 @@ class SolverSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f"SolverSettings.{name} must be > 0, got {value!r}")
+        if self.scaling < 0:
+            raise ConfigError(f"SolverSettings.scaling must be >= 0, got {self.scaling!r}")
         if self.check_termination < 1 or self.max_iter < 1:
             raise ConfigError("SolverSettings.check_termination and max_iter must be >= 1")
         if self.damping < 0.0:
