@@ -130,7 +130,7 @@ class PerceivedPerson:
         self._heading = np.zeros(3)
         self._lost_for = 0.0
         self._forearm_direction = np.array((1.0, 0.0, 0.0))
-        self._forearm_turned: tuple[FloatArray, FloatArray, FloatArray, float] | None = None
+        self._forearm_turned: tuple[tuple[float, ...], FloatArray, FloatArray, float] | None = None
         self._head = self._default_head
         self.extra_delay = 0.0
         self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
@@ -312,13 +312,14 @@ class PerceivedPerson:
     def _forearm_offsets(self) -> tuple[FloatArray, FloatArray, float]:
         """The forearm's ends from the hand [m] and its radius, turned as last seen."""
         direction = self._forearm_direction
+        key = tuple(direction.tolist())
         cached = self._forearm_turned
-        if cached is None or cached[0] is not direction:
+        if cached is None or cached[0] != key:
             assert self._forearm is not None
             start, end, radius = self._forearm
             # The forearm's local x runs along the hand-to-elbow direction.
             rot = x_axis_matrix(direction)
-            cached = (direction, rot @ start, rot @ end, radius)
+            cached = (key, rot @ start, rot @ end, radius)
             self._forearm_turned = cached
         return cached[1], cached[2], cached[3]
 
