@@ -43,6 +43,18 @@ _Row = tuple[FloatArray, FloatArray, float, FloatArray, float, int, str]
 _FOREARM = (0.06, 0.28, 0.035)
 
 
+def _floats3(value: object) -> tuple[float, float, float] | None:
+    """``value`` as 3 finite plain floats, or ``None``."""
+    if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64:
+        x, y, z = value.tolist()
+    else:
+        array = _vector3(value)  # type: ignore[arg-type]
+        if array is None:
+            return None
+        x, y, z = array.tolist()
+    return (x, y, z) if math.isfinite(x + y + z) else None
+
+
 def _vector3(value: npt.ArrayLike) -> FloatArray | None:
     """``value`` as 3 finite floats, or ``None``."""
     try:
@@ -52,11 +64,6 @@ def _vector3(value: npt.ArrayLike) -> FloatArray | None:
     if array.shape != (3,) or not math.isfinite(float(array.sum())):
         return None
     return array
-
-
-def _unit(direction: FloatArray) -> FloatArray | None:
-    norm = math.sqrt(float(direction @ direction))
-    return None if norm < 1e-9 else direction / norm
 
 
 class PerceivedPerson:
@@ -129,7 +136,7 @@ class PerceivedPerson:
         self._path_uncertainty = 0.0
         self._heading = np.zeros(3)
         self._lost_for = 0.0
-        self._forearm_direction = np.array((1.0, 0.0, 0.0))
+        self._forearm_direction = (1.0, 0.0, 0.0)
         self._forearm_turned: tuple[tuple[float, ...], FloatArray, FloatArray, float] | None = None
         self._head = self._default_head
         self.extra_delay = 0.0
@@ -213,14 +220,18 @@ class PerceivedPerson:
         """Point the forearm from the hand towards a finite elbow measurement."""
         if elbow is None or self.hand_state == "lost":
             return
-        position = _vector3(elbow.position)
+        position = _floats3(elbow.position)
         if position is None:
             return
+        ex, ey, ez = position
         if age > 0.0:  # the forearm moves with the hand
-            position = position + self.hand_velocity * age
-        direction = _unit(position - hand)
-        if direction is not None:
-            self._forearm_direction = direction
+            vx, vy, vz = self.hand_velocity.tolist()
+            ex, ey, ez = ex + vx * age, ey + vy * age, ez + vz * age
+        hx, hy, hz = hand.tolist()
+        dx, dy, dz = ex - hx, ey - hy, ez - hz
+        norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if norm >= 1e-9:
+            self._forearm_direction = (dx / norm, dy / norm, dz / norm)
 
     def see_head(self, head: TrackedPoint | None) -> FloatArray:
         """Take a head measurement; return the head's velocity (zero when unknown) [m/s]."""
@@ -312,14 +323,13 @@ class PerceivedPerson:
     def _forearm_offsets(self) -> tuple[FloatArray, FloatArray, float]:
         """The forearm's ends from the hand [m] and its radius, turned as last seen."""
         direction = self._forearm_direction
-        key = tuple(direction.tolist())
         cached = self._forearm_turned
-        if cached is None or cached[0] != key:
+        if cached is None or cached[0] != direction:
             assert self._forearm is not None
             start, end, radius = self._forearm
             # The forearm's local x runs along the hand-to-elbow direction.
             rot = x_axis_matrix(direction)
-            cached = (key, rot @ start, rot @ end, radius)
+            cached = (direction, rot @ start, rot @ end, radius)
             self._forearm_turned = cached
         return cached[1], cached[2], cached[3]
 
