@@ -12,6 +12,7 @@ import json
 from _common import RESULTS
 
 from qp_psdapf.metrics import episode_metrics
+from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim.methods import make_method
 from qp_psdapf.sim.runner import run_episode
 from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
@@ -24,6 +25,7 @@ def main() -> None:
     parser.add_argument("--methods", default="qp_psdapf,mink_ca,sdapf,psdapf")
     args = parser.parse_args()
     model = scenario_model()
+    config = ControllerConfig()  # its separation: the d_min of the runs and of the figure
     speeds = [float(v) for v in args.speeds.split(",")]
     methods = args.methods.split(",")
     table = []
@@ -33,7 +35,9 @@ def main() -> None:
                 worst, below = float("inf"), 0.0
                 for seed in range(args.seeds):
                     spec = build_scenario(scenario, seed, ScenarioOptions(hand_speed=speed))
-                    row = episode_metrics(run_episode(model, spec, make_method(model, method)))
+                    row = episode_metrics(
+                        run_episode(model, spec, make_method(model, method, config=config))
+                    )
                     worst = min(worst, row["min_separation_m"])
                     below += row["below_dmin_s"]
                 table.append(
@@ -56,10 +60,9 @@ def main() -> None:
     print(f"written {out}")
     try:
         from qp_psdapf.plots import plot_hand_speed_sweep
-        from qp_psdapf.qp import ProtectiveSeparation
 
         figure = RESULTS / "hand_speed_sweep.png"
-        print(plot_hand_speed_sweep(table, figure, d_min=ProtectiveSeparation().d_min))
+        print(plot_hand_speed_sweep(table, figure, d_min=config.separation.d_min))
     except ImportError:
         pass
 

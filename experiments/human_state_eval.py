@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from qp_psdapf.exceptions import InputFileError
+from qp_psdapf.core.exceptions import InputFileError
 from qp_psdapf.human import (
     ArmMotionModel,
     AttentionCalibration,

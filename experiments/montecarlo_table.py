@@ -8,6 +8,7 @@ import time
 from _common import RESULTS, print_rows
 
 from qp_psdapf.cli._progress import progress_bar
+from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim.experiment import run_montecarlo
 
 
@@ -17,6 +18,7 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=None)
     parser.add_argument("--methods", default="qp_psdapf,mink_ca")
     args = parser.parse_args()
+    config = ControllerConfig()  # its separation: the d_min of the runs and of the figure
     start = time.perf_counter()
     with progress_bar(args.episodes, "montecarlo") as bar:
         rows, summary, csv = run_montecarlo(
@@ -25,6 +27,7 @@ def main() -> None:
             jobs=args.jobs,
             methods=args.methods.split(","),
             progress=lambda done, total: bar.update(1),
+            config=config,
         )
     elapsed = time.perf_counter() - start
     print_rows(summary, list(summary[0].keys()))
@@ -34,10 +37,9 @@ def main() -> None:
     )
     try:
         from qp_psdapf.plots import plot_montecarlo
-        from qp_psdapf.qp import ProtectiveSeparation
 
         figure = RESULTS / "montecarlo" / "montecarlo.png"
-        print(plot_montecarlo(rows, figure, d_min=ProtectiveSeparation().d_min))
+        print(plot_montecarlo(rows, figure, d_min=config.separation.d_min))
     except ImportError:
         pass
 

@@ -135,7 +135,7 @@ def summarise(rows: list[dict]) -> list[dict[str, Any]]:
     return out
 
 
-def figure(rows: list[dict], path: Path) -> Path | None:
+def figure(rows: list[dict], path: Path, d_min: float) -> Path | None:
     try:
         import matplotlib
 
@@ -148,7 +148,6 @@ def figure(rows: list[dict], path: Path) -> Path | None:
     methods = sorted({r["method"] for r in rows})
     fig, axes = plt.subplots(1, len(methods), figsize=(5.5 * len(methods), 4.2), sharey=True)
     axes = np.atleast_1d(axes)
-    d_min = 0.05
     for ax, method in zip(axes, methods, strict=True):
         for i, direction in enumerate(directions):
             for j, speed in enumerate(speeds):
@@ -242,7 +241,7 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(mt.format_table(summary))
     print(f"{len(rows)} episodes in {elapsed:.0f} s; metrics: {args.out / 'metrics.csv'}")
-    path = figure(rows, args.out / "strike_suite.png")
+    path = figure(rows, args.out / "strike_suite.png", controller_config(variant).separation.d_min)
     if path:
         print(f"figure: {path}")
     avoidable = [r for r in rows if r["method"] == "qp_psdapf" and r["avoidable"] == "true"]

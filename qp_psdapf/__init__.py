@@ -9,15 +9,18 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from .exceptions import (
+from .core.exceptions import (
     ConfigError,
+    DataError,
     InputFileError,
+    NotSerialisableError,
     ObservationError,
     QpPsdapfError,
     RobotDataNotFound,
     RobotModelError,
     SceneError,
     SolverError,
+    UnknownNameError,
 )
 
 __version__ = "0.1.0"
@@ -55,7 +58,9 @@ def __getattr__(name: str) -> Any:
 __all__ = [
     "ConfigError",
     "ControllerConfig",
+    "DataError",
     "InputFileError",
+    "NotSerialisableError",
     "ObservationError",
     "PsdapfController",
     "QpPsdapfError",
@@ -63,6 +68,7 @@ __all__ = [
     "RobotModelError",
     "SceneError",
     "SolverError",
+    "UnknownNameError",
     "__version__",
     "fields",
     "human",

@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import ConfigError
+from .core.exceptions import ConfigError
 from .robot import CONTROLLED_JOINTS
 
 FloatArray = npt.NDArray[np.float64]

@@ -29,6 +29,7 @@ import mink
 import numpy as np
 import numpy.typing as npt
 
+from .core.names import GRIPPER_SITE, HAND_BODY
 from .human import FaceState
 from .human.bodies import BodyPart, HumanBodies
 from .qp import ControllerConfig, Observation, PsdapfController, SolverSettings, TrackedPoint
@@ -130,7 +131,7 @@ class _StockMink:
     def __init__(self, model: object, q0: FloatArray, solver: str) -> None:
         self.configuration = mink.Configuration(model)
         self.configuration.update(q0)
-        self.task = mink.FrameTask("gripper", "site", position_cost=1.0, orientation_cost=0.0)
+        self.task = mink.FrameTask(GRIPPER_SITE, "site", position_cost=1.0, orientation_cost=0.0)
         self.posture = mink.PostureTask(model, cost=1e-2)
         self.posture.set_target(q0)
         robot = [model.geom(g).name for g in robot_collision_geoms(model)]  # type: ignore[attr-defined]
@@ -150,7 +151,7 @@ class _StockMink:
             ),
         ]
         self.solver = solver
-        self._hand_mocap = int(model.body_mocapid[model.body("human_hand").id])  # type: ignore[attr-defined]
+        self._hand_mocap = int(model.body_mocapid[model.body(HAND_BODY).id])  # type: ignore[attr-defined]
 
     def tick(self, goal: FloatArray, hand: FloatArray) -> None:
         self.configuration.data.mocap_pos[self._hand_mocap] = hand
@@ -255,7 +256,7 @@ def run_benchmark(
     stock = {name: _StockMink(model, q0, name) for name in ("osqp", "daqp")}
     data = mink.Configuration(model)
     data.update(q0)
-    x0 = data.data.site("gripper").xpos.copy()
+    x0 = data.data.site(GRIPPER_SITE).xpos.copy()
     hand_at = hand_path(x0)
 
     keys = ("ours", "ours_daqp", "osqp", "daqp", "2_hands", "2_people")

@@ -34,8 +34,8 @@ from typing import Any, NamedTuple, TypedDict, get_type_hints
 import numpy as np
 import numpy.typing as npt
 
-from ._atomic import atomic_open
-from .exceptions import InputFileError
+from .core.atomic import atomic_open
+from .core.exceptions import InputFileError
 from .human.state import Expression
 from .sim.log import EpisodeLog
 

@@ -41,7 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import fields as eq
-from .exceptions import ConfigError, ObservationError
+from .core.exceptions import ConfigError, ObservationError
 from .human.state import FaceState, HandState
 from .speed_step import SpeedAndStep
 

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from ._atomic import atomic_open
+from .core.atomic import atomic_open
 from .human.attention import HEAD_TURN_THRESHOLD
 from .human.state import Expression
 from .metrics import ee_speed, goal_phases, normal_face

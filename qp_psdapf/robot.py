@@ -39,7 +39,8 @@ import numpy as np
 import numpy.typing as npt
 
 from .collision_fit import Box, Capsule, fit_box, fit_capsule, read_stl_vertices
-from .exceptions import RobotDataNotFound, RobotModelError
+from .core.exceptions import RobotDataNotFound, RobotModelError
+from .core.names import GRIPPER_SITE
 from .urdf import Joint, Link, Pose, Shape, Urdf, read_urdf
 
 FloatArray = npt.NDArray[np.float64]
@@ -63,8 +64,6 @@ READY_QPOS: tuple[float, ...] = (0.10, 0.33, -0.38, -2.85, 2.03, 0.42, -1.07, 0.
 #: The arm joints (the torso lift excluded).
 ARM_JOINTS: tuple[str, ...] = CONTROLLED_JOINTS[1:]
 
-#: Name of the tool-point site (MuJoCo) and frame (Pinocchio).
-GRIPPER_SITE = "gripper"
 
 #: Link that carries the tool point.
 TOOL_LINK = "wrist_ft_tool_link"

@@ -12,17 +12,12 @@ from pathlib import Path
 
 import mujoco
 
-from .exceptions import SceneError
+from .core.exceptions import SceneError
+from .core.names import HUMAN_PREFIX, REQUIRED_MOCAP_BODIES, ROBOT_MOUNT
 from .robot import TiagoOptions, add_tiago
 
-#: The frame in every scene where the robot's root link is attached.
-ROBOT_MOUNT = "robot_mount"
-
-#: Names every scene provides (checked by :func:`load_scene`).
-REQUIRED_MOCAP_BODIES = ("human_hand", "human_head")
-
 #: Geoms of the person (every scene names its human geoms with this prefix).
-HUMAN_GEOM_PREFIX = "human_"
+HUMAN_GEOM_PREFIX = HUMAN_PREFIX
 
 
 def models_dir() -> Path:

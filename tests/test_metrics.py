@@ -12,7 +12,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from qp_psdapf import metrics as mt
-from qp_psdapf.exceptions import InputFileError
+from qp_psdapf.core.exceptions import InputFileError
 from qp_psdapf.human import Expression
 from qp_psdapf.sim.log import EpisodeLog
 

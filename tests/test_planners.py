@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from qp_psdapf.exceptions import ConfigError, ObservationError
+from qp_psdapf.core.exceptions import ConfigError, ObservationError
 from qp_psdapf.human import FaceState, HandState
 from qp_psdapf.planners import (
     PlainApf,

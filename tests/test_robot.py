@@ -11,11 +11,11 @@ import pytest
 
 from qp_psdapf import RobotDataNotFound, RobotModelError
 from qp_psdapf.collision_fit import read_stl_vertices
+from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.robot import (
     ARM_JOINTS,
     COLLISION_GROUP,
     CONTROLLED_JOINTS,
-    GRIPPER_SITE,
     URDF_ENV,
     TiagoOptions,
     find_tiago_urdf,

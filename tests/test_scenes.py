@@ -8,7 +8,8 @@ import pytest
 
 import qp_psdapf
 from qp_psdapf import SceneError
-from qp_psdapf.robot import CONTROLLED_JOINTS, GRIPPER_SITE, READY_QPOS
+from qp_psdapf.core.names import GRIPPER_SITE
+from qp_psdapf.robot import CONTROLLED_JOINTS, READY_QPOS
 from qp_psdapf.scenes import available_scenes, load_scene
 
 

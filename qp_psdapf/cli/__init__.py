@@ -12,7 +12,7 @@ import sys
 from collections.abc import Sequence
 from importlib import import_module
 
-from ..exceptions import QpPsdapfError
+from ..core.exceptions import QpPsdapfError
 
 #: Subcommand name -> module (in this package) implementing it.
 SUBCOMMANDS: dict[str, str] = {

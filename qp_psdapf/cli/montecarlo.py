@@ -56,6 +56,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Run the episodes and print the per-method summary."""
     from ..metrics import format_table
+    from ..qp import ControllerConfig
     from ..sim.experiment import MONTECARLO_METHODS, parse_methods, run_montecarlo
     from ..sim.scenarios import ScenarioOptions
     from ._progress import progress_bar
@@ -67,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
     jobs = args.jobs or os.cpu_count() or 1
     options = ScenarioOptions(hand_speed=args.hand_speed, duration=args.duration)
     sim = sim_config(args)
+    config = ControllerConfig()
     with progress_bar(args.episodes, f"montecarlo {args.scenario}") as bar:
         rows, summary, csv = run_montecarlo(
             args.episodes,
@@ -79,17 +81,15 @@ def run(args: argparse.Namespace) -> int:
             progress=lambda done, total: bar.update(1),
             scenario=args.scenario,
             oracle=not args.no_oracle,
+            config=config,
         )
     print(format_table(summary, list(summary[0].keys()) if summary else []))
     print(f"metrics: {csv}")
     print(f"summary: {Path(args.out) / 'summary.json'}")
     try:
         from ..plots import plot_montecarlo
-        from ..qp import ProtectiveSeparation
 
-        figure = plot_montecarlo(
-            rows, Path(args.out) / "montecarlo.png", ProtectiveSeparation().d_min
-        )
+        figure = plot_montecarlo(rows, Path(args.out) / "montecarlo.png", config.separation.d_min)
         print(f"figure: {figure}")
     except ImportError as error:
         print(f"no figure: {error}")

@@ -62,7 +62,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 from ..fields import turning_angle
 from .openface import OpenFaceFrame, OpenFaceTrack
 

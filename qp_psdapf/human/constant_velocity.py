@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 from .state import HandState
 
 FloatArray = npt.NDArray[np.float64]

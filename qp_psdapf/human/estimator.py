@@ -6,7 +6,7 @@ from typing import Literal
 
 import numpy as np
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 from .attention import AttentionEstimator
 from .expression import ExpressionClassifier, detect_au_scale
 from .openface import OpenFaceFrame, OpenFaceTrack

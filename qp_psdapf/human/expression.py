@@ -74,7 +74,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 from .openface import AU_INTENSITY_MAX, AU_NAMES, OpenFaceFrame, OpenFaceTrack
 from .state import Expression
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -31,7 +31,7 @@ of the groups must be present.
 
 Bad input, and what happens to it
 ---------------------------------
-*File-fatal* (:class:`~qp_psdapf.exceptions.InputFileError` naming file, 1-based
+*File-fatal* (:class:`~qp_psdapf.core.exceptions.InputFileError` naming file, 1-based
 line and column as ``index (name)``): the file cannot be read or is not UTF-8
 text; an empty file or a header with empty or duplicate names; a missing
 required column or a half-present group; a row whose field count differs from
@@ -73,8 +73,8 @@ from typing import Any, TypeVar
 import numpy as np
 import numpy.typing as npt
 
-from .._textfile import read_text
-from ..exceptions import InputFileError
+from ..core.exceptions import InputFileError
+from ..core.text import is_number, parse_cell, read_text
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -124,11 +124,6 @@ DEFAULT_MIN_CONFIDENCE = 0.5
 On every real file in the shared data set OpenFace's confidence is bimodal:
 frames it failed on read 0–0.22, tracked frames 0.77–0.98; 0.5 sits in the gap.
 """
-
-_NAN_SPELLINGS = frozenset(
-    {"nan", "-nan", "+nan", "nan(ind)", "-nan(ind)", "1.#qnan", "-1.#qnan", "1.#ind", "-1.#ind"}
-)
-_INF_SPELLINGS = frozenset({"inf", "-inf", "+inf", "1.#inf", "-1.#inf", "infinity", "-infinity"})
 
 
 @dataclass(frozen=True)
@@ -594,7 +589,7 @@ def _col_label(j1: int, names: Sequence[str] | None) -> str:
 
 def _parse_header(path: Path, header: str) -> list[str]:
     names = [n.strip() for n in header.split(",")]
-    if _is_number(names[0]):
+    if is_number(names[0]):
         raise InputFileError(
             path, f"no header line: the first line starts with a number ({names[0]!r})", line=1
         )
@@ -660,29 +655,6 @@ class _Layout:
         return cls(has_au, gaze, has_rotation, has_translation)
 
 
-def _is_number(text: str) -> bool:
-    try:
-        _parse_cell(text)
-    except ValueError:
-        return False
-    return bool(text.strip())
-
-
-def _parse_cell(cell: str) -> float:
-    """One cell as a float; ``nan`` for an empty cell; ``ValueError`` if not a number."""
-    s = cell.strip()
-    if not s:
-        return math.nan
-    low = s.lower()
-    if low in _NAN_SPELLINGS:
-        return math.nan
-    if low in _INF_SPELLINGS:
-        return -math.inf if low.startswith("-") else math.inf
-    if not s.isascii() or "_" in s or not (s[-1].isdigit() or s[-1] == "."):
-        raise ValueError(s)
-    return float(s)
-
-
 def _parse_column(
     path: Path, cells: list[str], lines: IntArray, j: int, name: str
 ) -> tuple[FloatArray, BoolArray]:
@@ -699,7 +671,7 @@ def _parse_column(
     empty = np.zeros(len(cells), dtype=bool)
     for k, cell in enumerate(cells):
         try:
-            values[k] = _parse_cell(cell)
+            values[k] = parse_cell(cell)
         except ValueError:
             shown = cell.strip()
             if len(shown) > 24:

@@ -62,8 +62,8 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from .._atomic import write_text
-from ..exceptions import ConfigError, InputFileError
+from ..core.atomic import write_text
+from ..core.exceptions import ConfigError, InputFileError
 from ..fields import predicted_hand_position, predicted_hand_velocity
 from .frame import DEFAULT_HUMAN_FRAME, HumanFrame
 from .state import FaceState, HandState

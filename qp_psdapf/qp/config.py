@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from dataclasses import field as dc_field
 from typing import Literal
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 from ..human import DEFAULT_HUMAN_FRAME, ArmMotionModel, HumanFrame
 from ..human.tracking import TrackerConfig
 from ..planners import PsdapfConfig

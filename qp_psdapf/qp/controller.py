@@ -19,7 +19,7 @@ Each tick (period :math:`\Delta t`):
    and the predicted hand, to the ISO/TS 15066 protective distance.
 5. **Solve** (:mod:`qp_psdapf.qp.solver`), and on failure fall back to a retreat
    along the separation gradient, or to standing still. ``step`` never raises
-   because of the solver; it raises :class:`~qp_psdapf.exceptions.ObservationError`
+   because of the solver; it raises :class:`~qp_psdapf.core.exceptions.ObservationError`
    only for a malformed observation (wrong shapes, non-finite joints or goal, time
    going backwards), which is a caller's bug, not a state of the world.
 
@@ -40,10 +40,10 @@ import numpy.typing as npt
 from mink.tasks import BaseTask
 
 from .. import fields as eq
-from ..exceptions import ObservationError
+from ..core.exceptions import ObservationError
+from ..core.names import GRIPPER_SITE
 from ..human import FaceState, HumanStateEstimator, OpenFaceFrame
 from ..human.bodies import HumanBodies
-from ..robot import GRIPPER_SITE
 from ..speed_step import SpeedAndStep
 from .active_constraints import active_constraints
 from .config import ControllerConfig

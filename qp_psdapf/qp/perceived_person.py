@@ -25,12 +25,13 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from ..core.names import HAND_BODY, HEAD_BODY, HUMAN_PREFIX
+from ..core.rotations import x_axis_matrix
 from ..human import FaceState, HandState
 from ..human.bodies import HAND_RADIUS, MEASURED, PATH, PREDICTED, BodyPart, HumanBodies
 from ..human.tracking import HandTracker
-from ..rotations import x_axis_matrix
 from .config import ControllerConfig
-from .limits import HAND_BODY, HEAD_BODY, human_geoms
+from .limits import human_geoms
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
@@ -97,7 +98,7 @@ class PerceivedPerson:
             radius = float(model.geom_size[g, 0])
             name = (
                 (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "part")
-                .removeprefix("human_")
+                .removeprefix(HUMAN_PREFIX)
                 .removesuffix("_geom")
             )
             if body == hand_body:

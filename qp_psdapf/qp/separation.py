@@ -37,7 +37,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 import qpsolvers
 
-from ..exceptions import ConfigError, SolverError
+from ..core.exceptions import ConfigError, SolverError
 
 FloatArray = npt.NDArray[np.float64]
 

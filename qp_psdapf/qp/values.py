@@ -8,7 +8,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ObservationError
+from ..core.exceptions import ObservationError
 from ..human import FaceState, OpenFaceFrame
 from ..human.bodies import HumanBodies
 
@@ -139,7 +139,7 @@ def all_finite(array: FloatArray) -> bool:
 
 
 def checked_vector(name: str, value: npt.ArrayLike, size: int) -> FloatArray:
-    """``value`` as ``size`` floats; :class:`~qp_psdapf.exceptions.ObservationError` if not."""
+    """``value`` as ``size`` floats; :class:`~qp_psdapf.core.exceptions.ObservationError` if not."""
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
         return value
     try:

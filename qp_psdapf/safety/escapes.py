@@ -35,9 +35,10 @@ import numpy as np
 import numpy.typing as npt
 
 from ..arm_limits import ArmLimits
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
+from ..core.names import GRIPPER_SITE
 from ..qp.limits import environment_geoms, robot_collision_geoms
-from ..robot import GRIPPER_SITE, READY_QPOS
+from ..robot import READY_QPOS
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -53,16 +53,14 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
-from ..rotations import x_axis_quaternion
+from ..core.exceptions import ConfigError
+from ..core.names import HAND_BODY, HEAD_BODY
+from ..core.rotations import x_axis_quaternion
 from ..servo import ServoReference
 from .escapes import EscapeMotion, escape_library
 from .meter import SeparationMeter
 
 FloatArray = npt.NDArray[np.float64]
-
-_HAND_BODY = "human_hand"
-_HEAD_BODY = "human_head"
 
 
 class EpisodeRecord(Protocol):
@@ -176,8 +174,8 @@ class EvasionOracle:
         self.max_reference_lag = float(max_reference_lag)
         self._meter = SeparationMeter(model)
         self._scratch = mujoco.MjData(model)  # the escapes' kinematics
-        self._hand_mocap = int(model.body_mocapid[model.body(_HAND_BODY).id])
-        self._head_mocap = int(model.body_mocapid[model.body(_HEAD_BODY).id])
+        self._hand_mocap = int(model.body_mocapid[model.body(HAND_BODY).id])
+        self._head_mocap = int(model.body_mocapid[model.body(HEAD_BODY).id])
 
     # -- the verdict ------------------------------------------------------------------
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 
 
 @dataclass(frozen=True)

@@ -26,8 +26,8 @@ import mujoco
 import numpy as np
 
 from .. import metrics as mt
-from .._atomic import write_text
-from ..exceptions import ConfigError
+from ..core.atomic import write_text
+from ..core.exceptions import ConfigError
 from ..qp import ControllerConfig
 from ..safety.oracle import EvasionOracle, OracleVerdict
 from .log import EpisodeLog
@@ -86,6 +86,7 @@ def run_comparison(
     figures: bool = True,
     progress: Callable[[str], None] | None = None,
     oracle: bool = True,
+    config: ControllerConfig | None = None,
 ) -> ComparisonResult:
     """Run every method on one scenario and seed; write metrics, logs and figures.
 
@@ -100,6 +101,8 @@ def run_comparison(
         progress: Called with each method's name before it runs.
         oracle: Run the evasion oracle on episodes that went below ``d_min``
             (``avoidable`` column; ``unknown`` without it).
+        config: The controller's parameters (default :class:`ControllerConfig`); its
+            ``separation`` gives every method, the scores and the figures ``d_min``.
     """
     out = Path(out)
     (out / "logs").mkdir(parents=True, exist_ok=True)
@@ -111,7 +114,7 @@ def run_comparison(
         if progress is not None:
             progress(name)
         spec = build_scenario(scenario, seed, options)
-        log, row, verdict = run_and_score(model, spec, name, sim, oracle)
+        log, row, verdict = run_and_score(model, spec, name, sim, oracle, config)
         log.save(out / "logs" / f"{name}.npz")
         logs[name] = log
         rows.append(row)
@@ -197,9 +200,17 @@ def _oracle(model: mujoco.MjModel) -> EvasionOracle:
 
 
 def _montecarlo_episode(
-    args: tuple[int, str, tuple[str, ...], ScenarioOptions | None, SimConfig | None, bool],
+    args: tuple[
+        int,
+        str,
+        tuple[str, ...],
+        ScenarioOptions | None,
+        SimConfig | None,
+        bool,
+        ControllerConfig | None,
+    ],
 ) -> list[dict[str, Any]]:
-    seed, scenario, methods, options, sim, oracle = args
+    seed, scenario, methods, options, sim, oracle, config = args
     model = scenario_model()
     base = sim or SimConfig()
     if scenario == "strike":
@@ -208,7 +219,7 @@ def _montecarlo_episode(
     rows = []
     for name in methods:
         spec = build_scenario(scenario, seed, options)
-        _, row, _ = run_and_score(model, spec, name, base, oracle)
+        _, row, _ = run_and_score(model, spec, name, base, oracle, config)
         rows.append(row)
     return rows
 
@@ -225,6 +236,7 @@ def run_montecarlo(
     progress: Callable[[int, int], None] | None = None,
     scenario: str = "random",
     oracle: bool = True,
+    config: ControllerConfig | None = None,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], Path]:
     """Randomised episodes, ``jobs`` processes; one row per episode and method.
 
@@ -242,6 +254,8 @@ def run_montecarlo(
             drawn per seed, :func:`~qp_psdapf.sim.strike.random_strike_options`,
             :func:`~qp_psdapf.sim.strike.random_faults`).
         oracle: Run the evasion oracle on episodes below ``d_min``.
+        config: The controller's parameters (default :class:`ControllerConfig`), with
+            the run's ``d_min``.
 
     Returns:
         ``(rows, summary, metrics_csv)``; ``summary.json`` is written beside
@@ -257,7 +271,8 @@ def run_montecarlo(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     tasks = [
-        (first_seed + i, scenario, tuple(methods), options, sim, oracle) for i in range(episodes)
+        (first_seed + i, scenario, tuple(methods), options, sim, oracle, config)
+        for i in range(episodes)
     ]
     rows: list[dict[str, Any]] = []
     done = 0

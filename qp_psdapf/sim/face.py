@@ -56,11 +56,12 @@ from typing import NamedTuple, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
+from ..core.vectors import Vec3Like
 from ..human.estimator import HumanStateEstimator
 from ..human.openface import AU_INTENSITY_MAX, AU_NAMES, OpenFaceFrame, OpenFaceTrack
 from ..human.state import Expression
-from .person import Person, Vec3Like
+from .person import Person
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

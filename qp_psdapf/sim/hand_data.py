@@ -45,7 +45,7 @@ to the sensor's left, y up, z forward) becomes :math:`(z, x, y)`: X away from
 the camera (towards the person, who faces it), Y the camera's left, Z up. A
 tilted camera leaves its tilt in the data (not corrected).
 
-**Bad files** raise :class:`~qp_psdapf.exceptions.InputFileError` naming the file,
+**Bad files** raise :class:`~qp_psdapf.core.exceptions.InputFileError` naming the file,
 the 1-based line and the column (``index (name)``): unreadable or non-UTF-8
 text, a wrong header, a row with the wrong number of fields, a cell that is not
 a number, an out-of-range ``index``, a missing companion file or npz key.
@@ -72,8 +72,10 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 
-from .._textfile import read_text
-from ..exceptions import ConfigError, InputFileError
+from ..core.exceptions import ConfigError, InputFileError
+from ..core.rotations import head_turn, x_axis_turn
+from ..core.text import is_number, parse_cell, read_text
+from ..core.vectors import vec3
 from ..human.state import Expression
 from .face import FaceTruth
 from .person import (
@@ -83,9 +85,6 @@ from .person import (
     Person,
     PersonSample,
     Vec3Like,
-    _head_quat,
-    _quat_x_to,
-    _vec3,
 )
 
 FloatArray = npt.NDArray[np.float64]
@@ -317,21 +316,13 @@ def _first_line(path: Path) -> str:
 
 
 def _is_number(text: str) -> bool:
-    try:
-        _parse_float(text)
-    except ValueError:
-        return False
-    return True
+    """A number or an empty cell (an empty position field is still a position row)."""
+    return not text.strip() or is_number(text)
 
 
 def _parse_float(cell: str) -> float:
-    """A cell as a float: ``nan`` for empty/NaN/inf cells; ``ValueError`` if not a number."""
-    s = cell.strip()
-    if not s:
-        return math.nan
-    if not s.isascii() or "_" in s:
-        raise ValueError(s)
-    value = float(s)
+    """A cell as a float; ``nan`` for empty and non-finite cells (a lost joint)."""
+    value = parse_cell(cell)
     return value if math.isfinite(value) else math.nan
 
 
@@ -663,7 +654,7 @@ class TableTransform:
         if not (math.isfinite(self.time_scale) and self.time_scale > 0.0):
             raise ConfigError(f"TableTransform: time_scale must be > 0, got {self.time_scale!r}")
         object.__setattr__(
-            self, "translation", _vec3("TableTransform: translation", self.translation)
+            self, "translation", vec3("TableTransform: translation", self.translation)
         )
 
     @property
@@ -710,7 +701,7 @@ class TableTransform:
         Returns:
             The transform.
         """
-        target = np.asarray(_vec3("TableTransform.fit: point", point))
+        target = np.asarray(vec3("TableTransform.fit: point", point))
         hand = trajectory.hand
         xy = hand[:, :2] - hand[:, :2].mean(axis=0)
         cov = xy.T @ xy / max(1, xy.shape[0])
@@ -799,8 +790,8 @@ class ReplayedPerson(Person):
         self.trajectory = trajectory
         self.truth = truth
         self.offset = float(offset)
-        self.elbow_offset = _vec3("ReplayedPerson: elbow_offset", elbow_offset)
-        self.head = _vec3("ReplayedPerson: head", head)
+        self.elbow_offset = vec3("ReplayedPerson: elbow_offset", elbow_offset)
+        self.head = vec3("ReplayedPerson: head", head)
         self.duration: float = (
             float(duration) if duration is not None else self.offset + trajectory.duration
         )
@@ -844,7 +835,7 @@ class ReplayedPerson(Person):
         else:
             ox, oy, oz = self.elbow_offset
             ex, ey, ez = x + ox, y + oy, z + oz
-        hand_quat = np.array(_quat_x_to(ex - x, ey - y, ez - z))
+        hand_quat = np.array(x_axis_turn(ex - x, ey - y, ez - z))
         if self.truth is None:
             head_quat = self._facing
             expression_ = Expression.NEUTRAL
@@ -854,7 +845,7 @@ class ReplayedPerson(Person):
             rot = np.zeros(3)
         else:
             s = self.truth.at(t)
-            head_quat = np.array(_head_quat(-s.head_rotation[1], -s.head_rotation[0]))
+            head_quat = np.array(head_turn(-s.head_rotation[1], -s.head_rotation[0]))
             expression_ = s.expression
             attentive = s.attentive
             turn = s.turn_angle

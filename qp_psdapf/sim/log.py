@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from .._atomic import atomic_open
-from ..exceptions import InputFileError
+from ..core.atomic import atomic_open
+from ..core.exceptions import InputFileError
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]

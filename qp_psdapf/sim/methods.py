@@ -20,6 +20,7 @@ perceives) and returns joint position targets for TIAGo's position servos:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 import warnings
@@ -31,7 +32,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
+from ..core.names import GRIPPER_SITE, HAND_BODY, HEAD_BODY
+from ..core.rotations import x_axis_quaternion
 from ..human import (
     DEFAULT_HUMAN_FRAME,
     ArmMotionModel,
@@ -42,10 +45,8 @@ from ..human import (
 )
 from ..planners import PlainApf, Psdapf, PsdapfConfig, Sdapf, TaskSpacePlanner
 from ..qp import METHODS as QP_METHODS
-from ..qp import ControllerConfig, Observation, PsdapfController
+from ..qp import ControllerConfig, Observation, ProtectiveSeparation, PsdapfController
 from ..qp.limits import environment_geoms, human_geoms, robot_collision_geoms
-from ..robot import GRIPPER_SITE
-from ..rotations import x_axis_quaternion
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -88,9 +89,17 @@ class MethodOutput(NamedTuple):
 
 
 class Method(ABC):
-    """A controller under comparison."""
+    """A controller under comparison.
+
+    Attributes:
+        name: The method's name in logs and tables.
+        separation: The run's ISO/TS 15066 parameters: the one source of ``d_min``
+            for the method, the episode's log (its metadata), the metrics and the
+            figures.
+    """
 
     name: str
+    separation: ProtectiveSeparation = ProtectiveSeparation()
 
     @abstractmethod
     def reset(self, q0: FloatArray) -> None:
@@ -111,7 +120,8 @@ class QpMethod(Method):
             raise ConfigError(f"unknown QP method {name!r}; known: {', '.join(QP_METHODS)}")
         base = config or ControllerConfig()
         self.name = name
-        self.controller = PsdapfController(model, _replace(base, method=name))
+        self.separation = base.separation
+        self.controller = PsdapfController(model, dataclasses.replace(base, method=name))  # type: ignore[arg-type]
 
     def reset(self, q0: FloatArray) -> None:
         """Reset the controller at ``q0``."""
@@ -135,12 +145,6 @@ class QpMethod(Method):
             face=command.face,
             tick_us=elapsed,
         )
-
-
-def _replace(config: ControllerConfig, **changes: object) -> ControllerConfig:
-    import dataclasses
-
-    return dataclasses.replace(config, **changes)  # type: ignore[arg-type]
 
 
 class _DiffIk:
@@ -230,10 +234,12 @@ class PlannerMethod(Method):
         dt: float = 0.01,
         config: PsdapfConfig | None = None,
         arm_motion: ArmMotionModel | None = None,
+        separation: ProtectiveSeparation | None = None,
     ) -> None:
         if name not in PLANNER_METHODS:
             raise ConfigError(f"unknown planner {name!r}; known: {', '.join(PLANNER_METHODS)}")
         self.name = name
+        self.separation = separation or ProtectiveSeparation()
         self.planner: TaskSpacePlanner
         if name == "apf":
             self.planner = PlainApf()
@@ -310,9 +316,12 @@ class MinkCaMethod(Method):
         model: The scene.
         dt: Control period [s].
         speed: Nominal speed of the sliding target [m/s].
-        minimum_distance: mink's ``minimum_distance_from_collisions`` [m].
+        minimum_distance: mink's ``minimum_distance_from_collisions`` [m]; default
+            the separation's ``d_min``.
         detection_distance: mink's ``collision_detection_distance`` [m].
         name: The method's name in logs and tables.
+        separation: The run's ISO/TS 15066 parameters (its ``d_min`` is the default
+            minimum distance).
     """
 
     name = "mink_ca"
@@ -322,11 +331,15 @@ class MinkCaMethod(Method):
         model: mujoco.MjModel,
         dt: float = 0.01,
         speed: float = 0.2,
-        minimum_distance: float = 0.05,
+        minimum_distance: float | None = None,
         detection_distance: float = 0.3,
         name: str = "mink_ca",
+        separation: ProtectiveSeparation | None = None,
     ) -> None:
         self.name = name
+        self.separation = separation or ProtectiveSeparation()
+        if minimum_distance is None:
+            minimum_distance = self.separation.d_min
         robot = [model.geom(g).name for g in robot_collision_geoms(model)]
         human = [model.geom(g).name for g in human_geoms(model)]
         avoid = mink.CollisionAvoidanceLimit(
@@ -338,8 +351,8 @@ class MinkCaMethod(Method):
         self.ik = _DiffIk(model, dt, [avoid])
         self.speed = speed
         self.dt = dt
-        self._hand = int(model.body_mocapid[model.body("human_hand").id])
-        self._head = int(model.body_mocapid[model.body("human_head").id])
+        self._hand = int(model.body_mocapid[model.body(HAND_BODY).id])
+        self._head = int(model.body_mocapid[model.body(HEAD_BODY).id])
 
     def reset(self, q0: FloatArray) -> None:
         """Reset the IK at ``q0``."""
@@ -387,15 +400,13 @@ def make_method(
     model: mujoco.MjModel, name: str, dt: float = 0.01, config: ControllerConfig | None = None
 ) -> Method:
     """The method called ``name`` (see :data:`METHOD_NAMES`), for ``model``."""
+    base = config or ControllerConfig(dt=dt)
+    separation = base.separation
     if name in QP_METHODS:
-        base = config or ControllerConfig(dt=dt)
         return QpMethod(model, name, base)
     if name in PLANNER_METHODS:
-        field = (config or ControllerConfig()).psdapf
-        return PlannerMethod(model, name, dt, field)
+        return PlannerMethod(model, name, dt, base.psdapf, separation=separation)
     if name in MINK_METHODS:
-        base = config or ControllerConfig()
-        separation = base.separation
         minimum = separation.floor if name == "mink_ca_margin" else separation.d_min
-        return MinkCaMethod(model, dt, base.psdapf.speed, minimum_distance=minimum, name=name)
+        return MinkCaMethod(model, dt, base.psdapf.speed, minimum, name=name, separation=separation)
     raise ConfigError(f"unknown method {name!r}; known: {', '.join(METHOD_NAMES)}")

@@ -51,15 +51,15 @@ from typing import Any, NamedTuple, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
+from ..core.rotations import head_turn, x_axis_turn
+from ..core.vectors import Vec3Like, vec3
 from ..human.attention import HEAD_TURN_THRESHOLD
 from ..human.frame import DEFAULT_HUMAN_FRAME
 from ..human.prediction import ArmMotionModel
 from ..human.state import Expression
 
 FloatArray = npt.NDArray[np.float64]
-Vec3Like = Sequence[float] | FloatArray
-"""Three numbers: a tuple, list or shape-(3,) array (stored as a tuple of floats)."""
 
 DEFAULT_HAND: tuple[float, float, float] = (1.05, 0.10, 0.82)
 """Initial hand centre of ``models/table.xml`` (``human_hand`` body) [m]."""
@@ -84,13 +84,6 @@ MIN_MOVE_TIME = 0.3
 
 MIN_JERK_PEAK = 1.875
 """Peak of :math:`ds/d\\tau` of the minimum-jerk profile (at :math:`\\tau = 1/2`) [-]."""
-
-
-def _vec3(name: str, value: Vec3Like) -> tuple[float, float, float]:
-    a = np.asarray(value, dtype=float).reshape(-1)
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ConfigError(f"{name} must be three finite numbers, got {value!r}")
-    return (float(a[0]), float(a[1]), float(a[2]))
 
 
 def _frozen(values: Sequence[float]) -> FloatArray:
@@ -129,57 +122,6 @@ def min_jerk(tau: float) -> tuple[float, float, float]:
         30.0 * t2 * u * u,
         60.0 * tau * u * (1.0 - 2.0 * tau),
     )
-
-
-def quat_x_to(direction: Vec3Like) -> FloatArray:
-    r"""The shortest rotation (w, x, y, z) taking local +x onto ``direction``.
-
-    :math:`q \propto (1 + \hat d_x,\; \hat x \times \hat d)`; a direction opposite to
-    +x gives the half turn about z, (0, 0, 0, 1).
-
-    Args:
-        direction: Target direction (non-zero) [any unit].
-
-    Returns:
-        Unit quaternion, shape (4,).
-    """
-    return np.array(_quat_x_to(*_vec3("direction", direction)))
-
-
-def _quat_x_to(dx: float, dy: float, dz: float) -> tuple[float, float, float, float]:
-    n = math.sqrt(dx * dx + dy * dy + dz * dz)
-    if n <= 1e-12:
-        return (1.0, 0.0, 0.0, 0.0)
-    dx, dy, dz = dx / n, dy / n, dz / n
-    w = 1.0 + dx
-    if w <= 1e-9:
-        return FACING_QUAT
-    m = math.sqrt(w * w + dz * dz + dy * dy)
-    return (w / m, 0.0, -dz / m, dy / m)
-
-
-def head_quaternion(yaw: float, pitch: float) -> FloatArray:
-    r"""``human_head`` orientation for a head turned ``yaw`` left and ``pitch`` up.
-
-    :math:`q = R_z(\pi + h)\,R_y(-v)`: local +x (the face) points along
-    :math:`(-\cos h \cos v, -\sin h \cos v, \sin v)`.
-
-    Args:
-        yaw: Horizontal turn :math:`h` [rad], + = the person's left (world -y).
-        pitch: Vertical turn :math:`v` [rad], + = up.
-
-    Returns:
-        Unit quaternion (w, x, y, z), shape (4,).
-    """
-    return np.array(_head_quat(yaw, pitch))
-
-
-def _head_quat(yaw: float, pitch: float) -> tuple[float, float, float, float]:
-    a = 0.5 * (math.pi + yaw)
-    b = -0.5 * pitch
-    cz, sz = math.cos(a), math.sin(a)
-    cy, sy = math.cos(b), math.sin(b)
-    return (cz * cy, -sz * sy, cz * sy, sz * cy)
 
 
 class PersonSample(NamedTuple):
@@ -278,7 +220,7 @@ class MinimumJerkReach:
             raise ConfigError(f"MinimumJerkReach: start must be finite, got {self.start!r}")
         if not (math.isfinite(self.duration) and self.duration > 0.0):
             raise ConfigError(f"MinimumJerkReach: duration must be > 0 s, got {self.duration!r}")
-        object.__setattr__(self, "target", _vec3("MinimumJerkReach: target", self.target))
+        object.__setattr__(self, "target", vec3("MinimumJerkReach: target", self.target))
 
     @property
     def end(self) -> float:
@@ -382,14 +324,14 @@ def reach_after_turn(
         raise ConfigError(f"reach_after_turn: lead must be >= 0 s, got {lead!r}")
     if not (math.isfinite(amplitude) and amplitude >= 0.0):
         raise ConfigError(f"reach_after_turn: amplitude must be >= 0 m, got {amplitude!r}")
-    d = np.asarray(_vec3("reach_after_turn: direction_world", direction_world))
+    d = np.asarray(vec3("reach_after_turn: direction_world", direction_world))
     n = float(np.linalg.norm(d))
     if n < 1e-12:
         raise ConfigError("reach_after_turn: direction_world must be non-zero")
     step = d * (amplitude / n)
     if origin is None:
         return MinimumJerkReach(turn.start + lead, duration, tuple(step), relative=True)
-    target = np.asarray(_vec3("reach_after_turn: origin", origin)) + step
+    target = np.asarray(vec3("reach_after_turn: origin", origin)) + step
     return MinimumJerkReach(turn.start + lead, duration, tuple(target))
 
 
@@ -450,9 +392,9 @@ class ScriptedPerson(Person):
             self._c = self._compile()
 
     def _compile(self) -> _Compiled:
-        hand = _vec3("ScriptedPerson: hand", self.hand)
-        offset = _vec3("ScriptedPerson: elbow_offset", self.elbow_offset)
-        head = _vec3("ScriptedPerson: head", self.head)
+        hand = vec3("ScriptedPerson: hand", self.hand)
+        offset = vec3("ScriptedPerson: elbow_offset", self.elbow_offset)
+        head = vec3("ScriptedPerson: head", self.head)
         if not (math.isfinite(self.duration) and self.duration > 0.0):
             raise ConfigError(f"ScriptedPerson: duration must be > 0 s, got {self.duration!r}")
         if not (math.isfinite(self.attention_threshold) and self.attention_threshold > 0.0):
@@ -488,7 +430,7 @@ class ScriptedPerson(Person):
             expr_t=[t for t, _ in script],
             expr=[e for _, e in script],
             head=_frozen(head),
-            hand_quat=_frozen(_quat_x_to(*offset)),
+            hand_quat=_frozen(x_axis_turn(*offset)),
             threshold=float(self.attention_threshold),
         )
 
@@ -548,7 +490,7 @@ class ScriptedPerson(Person):
             np.array((x, y, z)),
             np.array((x + ox, y + oy, z + oz)),
             c.head,
-            np.array(_head_quat(hh, vh)),
+            np.array(head_turn(hh, vh)),
             self.expression_at(t),
             math.hypot(gh, gv) < c.threshold,
             gh,

@@ -31,11 +31,11 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from ..core.names import GRIPPER_SITE, HAND_BODY, HEAD_BODY, PREDICTED_HAND_BODY, SECOND_HAND_BODY
+from ..core.rotations import x_axis_quaternion
 from ..human import FaceState, OpenFaceFrame
 from ..qp import Observation, TrackedPoint
 from ..qp.separation import ProtectiveSeparation
-from ..robot import GRIPPER_SITE
-from ..rotations import x_axis_quaternion
 from ..safety.meter import SEPARATION_CAP, SeparationMeter
 from ..servo import ServoReference
 from .config import DROPOUT_DELAY, RANDOM_FAULTS, SimConfig, random_faults
@@ -96,13 +96,15 @@ def run_episode(
         spec: The episode (person, face source, goals, duration).
         method: The method under test (reset here).
         config: Simulation settings.
-        separation: ISO/TS 15066 parameters used for the logged protective distance.
+        separation: ISO/TS 15066 parameters of the logged protective distance and
+            ``d_min``; default the method's own (:attr:`Method.separation`), so the
+            controller, the log, the metrics and the figures share one ``d_min``.
 
     Returns:
         The episode log.
     """
     cfg = config or SimConfig()
-    sep = separation or ProtectiveSeparation()
+    sep = separation or method.separation
     data = mujoco.MjData(model)
     q0 = np.asarray(spec.q0, dtype=float)
     data.qpos[:8] = q0
@@ -120,10 +122,10 @@ def run_episode(
         dropout_start=0.0 if spec.hazard_start is None else spec.hazard_start + DROPOUT_DELAY,
     )
     meter = SeparationMeter(model)
-    hand_mocap = int(model.body_mocapid[model.body("human_hand").id])
-    head_mocap = int(model.body_mocapid[model.body("human_head").id])
-    ghost = int(model.body_mocapid[model.body("human_hand_predicted").id])
-    second_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "human_hand_2")
+    hand_mocap = int(model.body_mocapid[model.body(HAND_BODY).id])
+    head_mocap = int(model.body_mocapid[model.body(HEAD_BODY).id])
+    ghost = int(model.body_mocapid[model.body(PREDICTED_HAND_BODY).id])
+    second_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, SECOND_HAND_BODY)
     second_mocap = int(model.body_mocapid[second_body]) if second_body >= 0 else -1
     hands = 1
     site = model.site(GRIPPER_SITE).id

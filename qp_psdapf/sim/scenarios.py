@@ -39,9 +39,10 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
+from ..core.names import GRIPPER_SITE, HAND_BODY, HEAD_BODY, SECOND_HAND_BODY
 from ..human import Expression, read_openface
-from ..robot import GRIPPER_SITE, READY_QPOS, TiagoOptions
+from ..robot import READY_QPOS, TiagoOptions
 from ..safety.escapes import gripper_ik
 from ..safety.meter import SeparationMeter
 from ..scenes import load_scene
@@ -291,7 +292,7 @@ def pick_place(seed: int = 0, options: ScenarioOptions | None = None) -> Episode
             stapler(t, data, goal_index, reached)
         if to_cup.end <= t <= carry.end:
             data.mocap_pos[cup_mocap] = data.mocap_pos[
-                int(model.body_mocapid[model.body("human_hand").id])
+                int(model.body_mocapid[model.body(HAND_BODY).id])
             ] + [0.0, 0.0, -0.03]
 
     spec = _spec("pick_place", seed, person, _face(person, seed, options), goals, person.duration)
@@ -409,13 +410,13 @@ def _clearance(model: mujoco.MjModel, q0: FloatArray, person: Person) -> float:
     mocap_pos = np.zeros((model.nmocap, 3))
     mocap_pos[:] = (0.0, 0.0, -100.0)
     mocap_quat = np.tile([1.0, 0.0, 0.0, 0.0], (model.nmocap, 1))
-    hand = int(model.body_mocapid[model.body("human_hand").id])
-    head = int(model.body_mocapid[model.body("human_head").id])
+    hand = int(model.body_mocapid[model.body(HAND_BODY).id])
+    head = int(model.body_mocapid[model.body(HEAD_BODY).id])
     mocap_pos[hand] = sample.hand
     mocap_quat[hand] = sample.hand_quat
     mocap_pos[head] = sample.head
     if sample.second_hand is not None:
-        mocap_pos[int(model.body_mocapid[model.body("human_hand_2").id])] = sample.second_hand
+        mocap_pos[int(model.body_mocapid[model.body(SECOND_HAND_BODY).id])] = sample.second_hand
     qpos = np.zeros(model.nq)
     qpos[: len(q0)] = q0
     return _meter(model)(qpos, mocap_pos, mocap_quat)

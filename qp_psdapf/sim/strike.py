@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from ..exceptions import ConfigError
+from ..core.exceptions import ConfigError
 from .person import FOREARM_LENGTH, MinimumJerkReach, ScriptedPerson
 
 FloatArray = npt.NDArray[np.float64]

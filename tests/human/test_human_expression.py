@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from _human_synth import Synth
 
-from qp_psdapf.exceptions import ConfigError
+from qp_psdapf.core.exceptions import ConfigError
 from qp_psdapf.human import (
     AU_NAMES,
     PAPER_RULES,

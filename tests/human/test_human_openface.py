@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from _human_synth import Synth, column_index, multi_face, replace_cell
 
-from qp_psdapf.exceptions import InputFileError
+from qp_psdapf.core.exceptions import InputFileError
 from qp_psdapf.human import AU_NAMES, OpenFaceFrame, gaze_angle_from_vectors, read_openface
 
 

@@ -16,7 +16,7 @@ from _human_synth import Synth
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from qp_psdapf.exceptions import InputFileError
+from qp_psdapf.core.exceptions import InputFileError
 from qp_psdapf.human import AU_NAMES, read_openface
 from qp_psdapf.human.openface import (
     GAZE_ANGLE_COLUMNS,

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from qp_psdapf.exceptions import ConfigError, InputFileError
+from qp_psdapf.core.exceptions import ConfigError, InputFileError
 from qp_psdapf.human import (
     DEFAULT_HUMAN_FRAME,
     ArmMotionModel,

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from qp_psdapf.exceptions import InputFileError
+from qp_psdapf.core.exceptions import InputFileError
 from qp_psdapf.human import detect_au_scale, read_openface, summarise
 
 pytestmark = pytest.mark.realdata

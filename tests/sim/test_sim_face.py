@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from _sim_synth import write_openface
 
-from qp_psdapf.exceptions import ConfigError
+from qp_psdapf.core.exceptions import ConfigError
 from qp_psdapf.human import (
     AU_NAMES,
     Expression,

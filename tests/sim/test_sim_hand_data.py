@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from _sim_synth import write_openface
 
-from qp_psdapf.exceptions import ConfigError, InputFileError
+from qp_psdapf.core.exceptions import ConfigError, InputFileError
 from qp_psdapf.human import Expression, read_openface
 from qp_psdapf.sim.face import face_truth
 from qp_psdapf.sim.hand_data import (

@@ -11,7 +11,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from qp_psdapf.exceptions import ConfigError
+from qp_psdapf.core.exceptions import ConfigError
+from qp_psdapf.core.rotations import head_quaternion, x_axis_quaternion
 from qp_psdapf.human import DEFAULT_HUMAN_FRAME, ArmMotionModel, Expression
 from qp_psdapf.sim.person import (
     DEFAULT_ELBOW_OFFSET,
@@ -24,9 +25,7 @@ from qp_psdapf.sim.person import (
     MinimumJerkReach,
     PersonSample,
     ScriptedPerson,
-    head_quaternion,
     min_jerk,
-    quat_x_to,
     random_person,
     reach_after_turn,
 )
@@ -174,7 +173,7 @@ def test_expressions_elbow_and_hand_orientation() -> None:
     d = tilted.elbow - tilted.hand
     assert np.allclose(rotate_x(tilted.hand_quat), d / np.linalg.norm(d))
     for direction in ((-1, 0, 0), (0, 0, 1), (0.3, -0.2, 0.5)):
-        q = quat_x_to(direction)
+        q = x_axis_quaternion(direction)
         assert np.linalg.norm(q) == pytest.approx(1.0)
         assert np.allclose(rotate_x(q), np.asarray(direction) / np.linalg.norm(direction))
 

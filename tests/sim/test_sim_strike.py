@@ -34,7 +34,7 @@ def model():
 
 
 def _initial_separation(model, spec) -> float:
-    from qp_psdapf.rotations import x_axis_quaternion as _x_axis_to
+    from qp_psdapf.core.rotations import x_axis_quaternion as _x_axis_to
 
     sample = spec.person.sample(0.0)
     data = mujoco.MjData(model)

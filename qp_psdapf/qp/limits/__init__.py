@@ -24,13 +24,6 @@ from .base import NO_BOUND, ROW_KINDS, RowBlock
 from .end_effector_motion import EndEffectorMotionLimit, polytope_directions
 from .environment_clearance import EnvironmentClearanceLimit
 from .geoms import (
-    HAND_BODY,
-    HAND_PATH_BODY,
-    HAND_PATH_GEOM,
-    HEAD_BODY,
-    HUMAN_PREFIX,
-    PREDICTED_HAND_BODY,
-    PREDICTED_HAND_GEOM,
     arm_geoms,
     capsule_pose,
     collision_only_model,
@@ -43,14 +36,7 @@ from .human_separation import HumanSeparationLimit, HumanSeparationRow
 from .scaled_velocity import ScaledVelocityLimit
 
 __all__ = [
-    "HAND_BODY",
-    "HAND_PATH_BODY",
-    "HAND_PATH_GEOM",
-    "HEAD_BODY",
-    "HUMAN_PREFIX",
     "NO_BOUND",
-    "PREDICTED_HAND_BODY",
-    "PREDICTED_HAND_GEOM",
     "ROW_KINDS",
     "EndEffectorMotionLimit",
     "EnvironmentClearanceLimit",

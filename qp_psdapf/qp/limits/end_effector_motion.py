@@ -9,8 +9,8 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ...exceptions import ConfigError
-from ...robot import GRIPPER_SITE
+from ...core.exceptions import ConfigError
+from ...core.names import GRIPPER_SITE
 
 FloatArray = npt.NDArray[np.float64]
 

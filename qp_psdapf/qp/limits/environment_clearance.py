@@ -28,7 +28,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ...exceptions import ConfigError
+from ...core.exceptions import ConfigError
 from ..bounding_capsules import BoundingCapsules
 from ..gradients import JointChains
 from ..shapes import RobotShapes

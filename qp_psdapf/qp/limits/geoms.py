@@ -14,22 +14,13 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ...exceptions import ConfigError
+from ...core.exceptions import ConfigError
+from ...core.names import (
+    HUMAN_PREFIX,
+)
 from ...robot import COLLISION_GROUP
 
 FloatArray = npt.NDArray[np.float64]
-
-#: Geom of the predicted hand (the paper's :math:`P_{pre}`) in every scene.
-PREDICTED_HAND_GEOM = "human_hand_predicted_geom"
-#: Geom of the hand's path over the next instants (a capsule ahead of the hand).
-HAND_PATH_GEOM = "human_hand_path_geom"
-#: Prefix of the person's geoms in every scene.
-HUMAN_PREFIX = "human_"
-#: Bodies of the person that carry a tracked velocity.
-HAND_BODY = "human_hand"
-HEAD_BODY = "human_head"
-PREDICTED_HAND_BODY = "human_hand_predicted"
-HAND_PATH_BODY = "human_hand_path"
 
 
 def robot_collision_geoms(model: mujoco.MjModel, root_body: str = "torso_lift_link") -> list[int]:
@@ -172,13 +163,6 @@ def capsule_pose(start: npt.ArrayLike, end: npt.ArrayLike) -> tuple[FloatArray, 
 
 
 __all__ = [
-    "HAND_BODY",
-    "HAND_PATH_BODY",
-    "HAND_PATH_GEOM",
-    "HEAD_BODY",
-    "HUMAN_PREFIX",
-    "PREDICTED_HAND_BODY",
-    "PREDICTED_HAND_GEOM",
     "arm_geoms",
     "capsule_pose",
     "collision_only_model",

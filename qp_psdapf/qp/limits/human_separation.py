@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ...arm_limits import ArmLimits
-from ...exceptions import ConfigError
+from ...core.exceptions import ConfigError
 from ...human.bodies import PART_KINDS, HumanBodies
 from ..gradients import JointChains
 from ..separation import ProtectiveSeparation

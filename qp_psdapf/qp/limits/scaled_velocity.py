@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ...exceptions import ConfigError
+from ...core.exceptions import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
 

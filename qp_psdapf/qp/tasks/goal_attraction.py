@@ -7,8 +7,8 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ...exceptions import ConfigError
-from ...robot import GRIPPER_SITE
+from ...core.exceptions import ConfigError
+from ...core.names import GRIPPER_SITE
 from .objective_term import ObjectiveParts, ObjectiveTerm
 from .sites import site_id
 

@@ -12,7 +12,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ...exceptions import ConfigError
+from ...core.exceptions import ConfigError
 from .objective_term import ObjectiveParts, ObjectiveTerm, diagonal_mask
 
 FloatArray = npt.NDArray[np.float64]

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import mujoco
 
-from ...exceptions import ConfigError
+from ...core.exceptions import ConfigError
 
 
 def site_id(model: mujoco.MjModel, site: str) -> int:
-    """The id of ``site``; :class:`~qp_psdapf.exceptions.ConfigError` if the model lacks it."""
+    """The id of ``site``; :class:`~qp_psdapf.core.exceptions.ConfigError` if the model lacks it."""
     sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
     if sid < 0:
         raise ConfigError(f"model has no site {site!r}")

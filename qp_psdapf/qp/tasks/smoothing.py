@@ -8,7 +8,7 @@ import numpy as np
 import numpy.typing as npt
 from mink.tasks import BaseTask
 
-from ...exceptions import ConfigError
+from ...core.exceptions import ConfigError
 from .objective_term import ObjectiveParts, ObjectiveTerm
 
 FloatArray = npt.NDArray[np.float64]

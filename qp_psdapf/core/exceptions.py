@@ -31,6 +31,18 @@ class ConfigError(QpPsdapfError, ValueError):
     """A configuration value is out of range or inconsistent."""
 
 
+class DataError(QpPsdapfError, ValueError):
+    """Values handed to a function are malformed: shapes, non-finite numbers, no data."""
+
+
+class UnknownNameError(QpPsdapfError, KeyError):
+    """A name (a column, an action unit, a body) is not among the known ones."""
+
+
+class NotSerialisableError(QpPsdapfError, TypeError):
+    """A value cannot be written to JSON."""
+
+
 class ObservationError(QpPsdapfError, ValueError):
     """An observation given to a controller is malformed (shape, NaN, time)."""
 
