@@ -28,7 +28,7 @@ __version__ = "0.1.0"
 # Heavy submodules (MuJoCo, Pinocchio, the QP stack) load on first use, so that
 # ``import qp_psdapf`` and ``qp-psdapf --help`` stay fast.
 _LAZY = {
-    "load_scene": ("qp_psdapf.scenes", "load_scene"),
+    "load_scene": ("qp_psdapf.robot.scenes", "load_scene"),
     "load_tiago": ("qp_psdapf.robot", "load_tiago"),
     "fields": ("qp_psdapf.fields", None),
     "human": ("qp_psdapf.human", None),
@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from . import fields, human
     from .qp.controller import ControllerConfig, PsdapfController
     from .robot import load_tiago
-    from .scenes import load_scene
+    from .robot.scenes import load_scene
 
 
 def __getattr__(name: str) -> Any:

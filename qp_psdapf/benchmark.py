@@ -35,7 +35,7 @@ from .human.bodies import BodyPart, HumanBodies
 from .qp import ControllerConfig, Observation, PsdapfController, SolverSettings, TrackedPoint
 from .qp.limits import human_geoms, robot_collision_geoms
 from .robot import READY_QPOS, TiagoOptions
-from .scenes import load_scene
+from .robot.scenes import load_scene
 from .sim.methods import Method, MethodOutput, QpMethod
 from .sim.runner import run_episode
 from .sim.scenarios import ScenarioOptions, build_scenario, scenario_model

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from qp_psdapf import RobotModelError
-from qp_psdapf.collision_fit import _enclosing_circle, fit_box, fit_capsule, read_stl_vertices
+from qp_psdapf.robot.collision_fit import _enclosing_circle, fit_box, fit_capsule, read_stl_vertices
 
 coords = st.floats(-1.0, 1.0, allow_nan=False, width=32)
 

@@ -10,7 +10,6 @@ import pinocchio as pin
 import pytest
 
 from qp_psdapf import RobotDataNotFound, RobotModelError
-from qp_psdapf.collision_fit import read_stl_vertices
 from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.robot import (
     ARM_JOINTS,
@@ -23,7 +22,8 @@ from qp_psdapf.robot import (
     tiago_limits,
     tiago_pinocchio,
 )
-from qp_psdapf.urdf import read_urdf
+from qp_psdapf.robot.collision_fit import read_stl_vertices
+from qp_psdapf.robot.urdf import read_urdf
 
 
 def test_urdf_is_found_in_installed_package():

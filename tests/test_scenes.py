@@ -10,7 +10,7 @@ import qp_psdapf
 from qp_psdapf import SceneError
 from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.robot import CONTROLLED_JOINTS, READY_QPOS
-from qp_psdapf.scenes import available_scenes, load_scene
+from qp_psdapf.robot.scenes import available_scenes, load_scene
 
 
 def test_table_scene_has_the_contract_names(table_model):

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from qp_psdapf import RobotModelError
 from qp_psdapf.robot import find_tiago_urdf
-from qp_psdapf.urdf import matrix_to_quat, read_urdf, rpy_to_matrix
+from qp_psdapf.robot.urdf import matrix_to_quat, read_urdf, rpy_to_matrix
 
 angles = st.floats(-np.pi, np.pi, allow_nan=False)
 

@@ -26,7 +26,7 @@ HAND_PATH_BODY = "human_hand_path"
 PREDICTED_HAND_GEOM = "human_hand_predicted_geom"
 #: Geom of the hand's path (a capsule ahead of the hand).
 HAND_PATH_GEOM = "human_hand_path_geom"
-#: Mocap bodies every scene provides (checked by :func:`~qp_psdapf.scenes.load_scene`).
+#: Mocap bodies every scene provides (checked by :func:`~qp_psdapf.robot.scenes.load_scene`).
 REQUIRED_MOCAP_BODIES = (HAND_BODY, HEAD_BODY)
 #: The frame in every scene where the robot's root link is attached.
 ROBOT_MOUNT = "robot_mount"

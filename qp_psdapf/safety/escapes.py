@@ -2,8 +2,8 @@ r"""Escape motions of the arm: what it could do the moment a hand comes at it.
 
 An :class:`EscapeMotion` is a fixed motion, fired at one instant and then
 followed open loop, as joint-position references for TIAGo's servos
-(:class:`~qp_psdapf.servo.ServoReference`), within the joint position,
-velocity and acceleration limits (:class:`~qp_psdapf.arm_limits.ArmLimits`):
+(:class:`~qp_psdapf.robot.servo.ServoReference`), within the joint position,
+velocity and acceleration limits (:class:`~qp_psdapf.robot.arm_limits.ArmLimits`):
 
 * ``pose``: to a safe pose, each joint on its own time-optimal profile (full
   acceleration to full speed, braking at full deceleration to stop on the pose):
@@ -34,11 +34,11 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..arm_limits import ArmLimits
 from ..core.exceptions import ConfigError
 from ..core.names import GRIPPER_SITE
 from ..qp.limits import environment_geoms, robot_collision_geoms
 from ..robot import READY_QPOS
+from ..robot.arm_limits import ArmLimits
 
 FloatArray = npt.NDArray[np.float64]
 

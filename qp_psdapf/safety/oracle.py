@@ -56,7 +56,7 @@ import numpy.typing as npt
 from ..core.exceptions import ConfigError
 from ..core.names import HAND_BODY, HEAD_BODY
 from ..core.rotations import x_axis_quaternion
-from ..servo import ServoReference
+from ..robot.servo import ServoReference
 from .escapes import EscapeMotion, escape_library
 from .meter import SeparationMeter
 

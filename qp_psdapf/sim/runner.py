@@ -36,8 +36,8 @@ from ..core.rotations import x_axis_quaternion
 from ..human import FaceState, OpenFaceFrame
 from ..qp import Observation, TrackedPoint
 from ..qp.separation import ProtectiveSeparation
+from ..robot.servo import ServoReference
 from ..safety.meter import SEPARATION_CAP, SeparationMeter
-from ..servo import ServoReference
 from .config import DROPOUT_DELAY, RANDOM_FAULTS, SimConfig, random_faults
 from .log import EpisodeLog
 from .methods import FACE_METHODS, Method

@@ -43,9 +43,9 @@ from ..core.exceptions import ConfigError
 from ..core.names import GRIPPER_SITE, HAND_BODY, HEAD_BODY, SECOND_HAND_BODY
 from ..human import Expression, read_openface
 from ..robot import READY_QPOS, TiagoOptions
+from ..robot.scenes import load_scene
 from ..safety.escapes import gripper_ik
 from ..safety.meter import SeparationMeter
-from ..scenes import load_scene
 from .face import ReplayedFace, SyntheticFace, face_truth
 from .hand_data import ReplayedPerson, read_hand_data, to_table_frame
 from .person import (

@@ -8,9 +8,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from qp_psdapf.arm_limits import ArmLimits
 from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.qp import Observation
+from qp_psdapf.robot.arm_limits import ArmLimits
 from qp_psdapf.safety.escapes import escape_library, time_optimal_references
 from qp_psdapf.safety.meter import SeparationMeter
 from qp_psdapf.safety.oracle import EvasionOracle

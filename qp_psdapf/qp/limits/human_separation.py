@@ -20,9 +20,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ...arm_limits import ArmLimits
 from ...core.exceptions import ConfigError
 from ...human.bodies import PART_KINDS, HumanBodies
+from ...robot.arm_limits import ArmLimits
 from ..gradients import JointChains
 from ..separation import ProtectiveSeparation
 from ..shapes import RobotShapes
@@ -92,7 +92,7 @@ class HumanSeparationLimit(RowBlock):
             [m/s]; 0.5 m/s covers a hand accelerating at 20 m/s² for 25 ms.
         acceleration: Acceleration limit per degree of freedom, for the evasion term
             [rad/s², m/s²] (default: the URDF's for TIAGo's controlled joints
-            (:class:`~qp_psdapf.arm_limits.ArmLimits`), none for other models).
+            (:class:`~qp_psdapf.robot.arm_limits.ArmLimits`), none for other models).
         human_acceleration: :math:`a_{h,max}`, for the speed a part may gain during
             the perception's extra delay [m/s²]; 10.
     """

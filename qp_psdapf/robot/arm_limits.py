@@ -26,8 +26,8 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from .core.exceptions import ConfigError
-from .robot import CONTROLLED_JOINTS
+from ..core.exceptions import ConfigError
+from .tiago import CONTROLLED_JOINTS
 
 FloatArray = npt.NDArray[np.float64]
 

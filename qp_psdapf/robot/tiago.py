@@ -38,9 +38,9 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from ..core.exceptions import RobotDataNotFound, RobotModelError
+from ..core.names import GRIPPER_SITE
 from .collision_fit import Box, Capsule, fit_box, fit_capsule, read_stl_vertices
-from .core.exceptions import RobotDataNotFound, RobotModelError
-from .core.names import GRIPPER_SITE
 from .urdf import Joint, Link, Pose, Shape, Urdf, read_urdf
 
 FloatArray = npt.NDArray[np.float64]

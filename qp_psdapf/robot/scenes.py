@@ -12,9 +12,9 @@ from pathlib import Path
 
 import mujoco
 
-from .core.exceptions import SceneError
-from .core.names import HUMAN_PREFIX, REQUIRED_MOCAP_BODIES, ROBOT_MOUNT
-from .robot import TiagoOptions, add_tiago
+from ..core.exceptions import SceneError
+from ..core.names import HUMAN_PREFIX, REQUIRED_MOCAP_BODIES, ROBOT_MOUNT
+from .tiago import TiagoOptions, add_tiago
 
 #: Geoms of the person (every scene names its human geoms with this prefix).
 HUMAN_GEOM_PREFIX = HUMAN_PREFIX
@@ -26,7 +26,7 @@ def models_dir() -> Path:
     An installed wheel carries them as ``qp_psdapf/_models``; a source checkout
     (editable install) has them at the top of the repository as ``models/``.
     """
-    here = Path(__file__).resolve().parent
+    here = Path(__file__).resolve().parents[1]  # the qp_psdapf package
     for candidate in (here / "_models", here.parent / "models"):
         if candidate.is_dir():
             return candidate

@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from .core.exceptions import RobotModelError
+from ..core.exceptions import RobotModelError
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from .core.exceptions import ConfigError
+from ..core.exceptions import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
 
