@@ -43,6 +43,10 @@ class NotSerialisableError(QpPsdapfError, TypeError):
     """A value cannot be written to JSON."""
 
 
+class MissingDependencyError(QpPsdapfError, ImportError):
+    """An optional dependency (matplotlib for the figures, say) is not installed."""
+
+
 class ObservationError(QpPsdapfError, ValueError):
     """An observation given to a controller is malformed (shape, NaN, time)."""
 
