@@ -28,26 +28,35 @@ def active_constraints(
     From OSQP's multipliers when available (non-zero = active), else from the primal:
     rows within 1e-6 of their bound.
     """
-    nv, n_ee = qp.nv, qp.n_ee
     dual = qp.last_dual
     if dual is not None:
         active = np.flatnonzero(np.abs(dual) > 1e-9).tolist()
     else:
-        rows = nv + n_ee + qp.n_sep
-        tight = np.empty(rows, dtype=bool)
-        np.logical_or(
-            dq >= qp.upper[:nv] - _TOLERANCE, dq <= qp.lower[:nv] + _TOLERANCE, out=tight[:nv]
-        )
-        moved = qp.A[nv:rows, :nv] @ dq  # every end-effector and block row at once
-        moved[n_ee:] -= slack
-        np.greater_equal(moved, qp.upper[nv:rows] - _TOLERANCE, out=tight[nv:])
-        if qp.elastic or qp.ee_limit is None:
-            tight[nv : nv + n_ee] = False  # the bound is lifted in the elastic problem
-        elif n_ee:
-            tight[nv : nv + n_ee] = moved[:n_ee] >= qp.ee_limit.bound(dt) - _TOLERANCE
-        active = np.flatnonzero(tight).tolist()
-    if not active:
-        return ()
+        active = _tight_rows(qp, dq, slack, dt)
+    return _names(qp, active, dof_names) if active else ()
+
+
+def _tight_rows(qp: PsdapfQP, dq: FloatArray, slack: FloatArray, dt: float) -> list[int]:
+    """Rows within 1e-6 of their bound at ``dq`` (box, end-effector, blocks)."""
+    nv, n_ee = qp.nv, qp.n_ee
+    rows = nv + n_ee + qp.n_sep
+    tight = np.empty(rows, dtype=bool)
+    np.logical_or(
+        dq >= qp.upper[:nv] - _TOLERANCE, dq <= qp.lower[:nv] + _TOLERANCE, out=tight[:nv]
+    )
+    moved = qp.A[nv:rows, :nv] @ dq  # every end-effector and block row at once
+    moved[n_ee:] -= slack
+    np.greater_equal(moved, qp.upper[nv:rows] - _TOLERANCE, out=tight[nv:])
+    if qp.elastic or qp.ee_limit is None:
+        tight[nv : nv + n_ee] = False  # the bound is lifted in the elastic problem
+    elif n_ee:
+        tight[nv : nv + n_ee] = moved[:n_ee] >= qp.ee_limit.bound(dt) - _TOLERANCE
+    return list(np.flatnonzero(tight).tolist())
+
+
+def _names(qp: PsdapfQP, active: list[int], dof_names: Sequence[str]) -> tuple[str, ...]:
+    """The names of the ``active`` rows: joints, the end-effector bound, block rows."""
+    nv, n_ee = qp.nv, qp.n_ee
     names: list[str] = []
     ee_named = False
     for row in active:
@@ -58,14 +67,17 @@ def active_constraints(
                 names.append(qp.ee_limit.binding)
                 ee_named = True
         else:
-            i = row - nv - n_ee
-            for block in qp.separation_limits:
-                if i < block.n_rows:
-                    if i < block.n_active:
-                        names.append(block.row_names[i])
-                    break
-                i -= block.n_rows
+            names.extend(_block_row_name(qp, row - nv - n_ee))
     return tuple(names)
+
+
+def _block_row_name(qp: PsdapfQP, i: int) -> list[str]:
+    """The name of separation row ``i`` (none for an inactive row)."""
+    for block in qp.separation_limits:
+        if i < block.n_rows:
+            return [block.row_names[i]] if i < block.n_active else []
+        i -= block.n_rows
+    return []
 
 
 __all__ = ["active_constraints"]

@@ -42,7 +42,7 @@ from mink.tasks import BaseTask
 from .. import fields as eq
 from ..core.exceptions import ObservationError
 from ..core.names import GRIPPER_SITE
-from ..human import FaceState, HumanStateEstimator, OpenFaceFrame
+from ..human import FaceState
 from ..human.bodies import HumanBodies
 from ..speed_step import SpeedAndStep
 from .active_constraints import active_constraints
@@ -56,8 +56,10 @@ from .limits import (
     ScaledVelocityLimit,
 )
 from .perceived_person import PerceivedPerson
+from .psychological_limits import MotionBounds, PsychologicalLimits
 from .retreat import retreat
 from .solver import PsdapfQP
+from .solver_settings import SolveResult
 from .tasks import (
     DampingTask,
     DistanceRepulsionTask,
@@ -100,8 +102,7 @@ class PsdapfController:
         self._site = model.site(GRIPPER_SITE).id
 
         self.configuration = mink.Configuration(model)
-        self.estimator = HumanStateEstimator()
-        self.speed_step = SpeedAndStep(cfg.psdapf)
+        self.psychology = PsychologicalLimits(cfg)
         self.attraction = GoalAttractionTask(model, cost=cfg.attraction_cost, k_att=cfg.k_att)
         reference = cfg.attraction_cost**2
         self.repulsion = DistanceRepulsionTask(model, cfg.repulsion_weight, reference)
@@ -161,18 +162,15 @@ class PsdapfController:
         self._dof_names = [
             f"joint:{model.joint(int(model.dof_jntid[i])).name}" for i in range(model.nv)
         ]
-        self.fallbacks = 0
-        self.ticks = 0
         self.reset()
         self._warm_up()
 
     def _warm_up(self) -> None:
         """One tick on a still scene, then forget it: the first real tick is not slow.
 
-        It builds the solver's workspace and loads the compiled kernels. (A loop
-        that must not meet a full garbage collection freezes what it set up, as the
-        simulator's episode loop does: ``gc.collect(); gc.freeze()`` before,
-        ``gc.unfreeze()`` after.)
+        It builds the solver's workspace and loads the compiled kernels. (A loop that
+        must not meet a full garbage collection freezes what it set up, as the
+        simulator's episode loop does: ``gc.freeze()`` before, ``gc.unfreeze()`` after.)
         """
         q = (
             np.clip(
@@ -195,13 +193,9 @@ class PsdapfController:
 
     def reset(self, q: npt.ArrayLike | None = None) -> None:
         """Forget the past: nominal speed and maximum step, no hand or face history."""
-        self.speed_step.reset()
+        self.psychology.reset()
         self._t_prev: float | None = None
         self._x_prev: FloatArray | None = None
-        self._face = FaceState(
-            t=-math.inf, valid=False, e_x=1, attention=1, lost_reason="no face yet"
-        )
-        self.estimator.reset()
         self.person.reset()
         if self.smoothing is not None:
             self.smoothing.set_previous(None)
@@ -217,7 +211,12 @@ class PsdapfController:
     @property
     def face(self) -> FaceState:
         """The face state used at the last tick."""
-        return self._face
+        return self.psychology.face
+
+    @property
+    def speed_step(self) -> SpeedAndStep:
+        """The P-SDAPF speed and step rules (their state after the last tick)."""
+        return self.psychology.speed_step
 
     # -- the tick ----------------------------------------------------------------------
 
@@ -229,8 +228,79 @@ class PsdapfController:
                 or goal, time not after the previous tick's).
         """
         t0 = time.perf_counter()
-        cfg = self.config
-        dt = cfg.dt
+        dt = self.config.dt
+        obs_t, q, goal, others = self._checked(observation)
+
+        # 1. The person; 2. the psychological limits.
+        face = self.psychology.read_face(observation.face, obs_t)
+        hand_problem = self.person.update_hand(
+            observation.hand, checked_vector("hand.position", observation.hand.position, 3), obs_t
+        )
+        t1 = time.perf_counter()
+        bounds = self.psychology.advance(face, dt)
+
+        # 3. The person as a value for the separation rows, then kinematics.
+        hand, predicted = self._perceive(observation, face, obs_t, others)
+        self.configuration.update(q)
+        x = self.configuration.data.site_xpos[self._site].copy()
+        v_ee = _ZERO3 if self._x_prev is None else (x - self._x_prev) * (1.0 / dt)
+        self._x_prev = x
+        t2 = time.perf_counter()
+
+        # 4. Forces -> task parameters; limits. 5. Solve, or fall back.
+        f_net = self._set_costs_and_bounds(x, v_ee, goal, q, hand, predicted, bounds)
+        result = self.qp.solve(self.configuration, dt)
+        dq, fallback = self._displacement(result, hand_problem)
+        if fallback is not None:
+            self.fallbacks += 1
+        if self.smoothing is not None:
+            self.smoothing.set_previous(dq)
+        self.ticks += 1
+        t3 = time.perf_counter()
+        timing = TickTiming(
+            (t1 - t0) * 1e6,
+            (t2 - t1) * 1e6,
+            result.assembly_us,
+            result.solve_us,
+            (t3 - t0) * 1e6,
+            result.distances_us,
+        )
+        reached = math.sqrt(float((x - goal) @ (x - goal))) <= self.config.goal_tolerance
+        rules = self.psychology.speed_step
+        return Command(
+            t=obs_t,
+            dq=dq,
+            qdot=dq / dt,
+            q_target=q + dq,
+            velocity_scale=bounds.velocity_scale,
+            speed=rules.speed,
+            step_size=rules.step,
+            ee_bound=bounds.ee_bound,
+            active_constraints=(
+                active_constraints(self.qp, dq, result.slack, dt, self._dof_names)
+                if fallback is None
+                else ()
+            ),
+            slack=float(result.slack.max()) if result.slack.size else 0.0,
+            min_separation=self.separation_limit.min_measured_distance(),
+            predicted_hand=None if predicted is None else predicted[0],
+            net_force=np.array(f_net),
+            elastic=self.qp.elastic,
+            face=face,
+            fallback=fallback,
+            status=result.status,
+            reached=reached,
+            timing=timing,
+            hand_state=self.person.hand_state,
+            hand_uncertainty=self.person.hand_uncertainty,
+        )
+
+    # -- pieces of the tick --------------------------------------------------------
+
+    def _checked(
+        self, observation: Observation
+    ) -> tuple[float, FloatArray, FloatArray, HumanBodies | None]:
+        """``(t, q, goal, others)`` of a well-formed observation; its time becomes the last."""
         obs_t = float(observation.t)
         if not math.isfinite(obs_t):
             raise ObservationError(f"observation time must be finite, got {observation.t!r}")
@@ -249,149 +319,82 @@ class PsdapfController:
             if problem is not None:
                 raise ObservationError(f"observation.others: {problem}")
         self._t_prev = obs_t
+        return obs_t, q, goal, others
 
-        # 1. The person.
-        face = self._face_state(observation.face, obs_t)
+    def _perceive(
+        self, observation: Observation, face: FaceState, now: float, others: HumanBodies | None
+    ) -> tuple[FloatArray, tuple[FloatArray, FloatArray] | None]:
+        """The person's parts (and ``others``) into the separation limit.
+
+        Returns:
+            Where the forces see the hand (far away when never seen) and the
+            prediction ``(P_pre, V_pre)``, if any.
+        """
         person = self.person
-        hand_problem = person.update_hand(
-            observation.hand, checked_vector("hand.position", observation.hand.position, 3), obs_t
-        )
-        t1 = time.perf_counter()
-
-        # 2. Psychological limits.
-        self._advance_speed_and_step(face, dt)
-        f = cfg.psdapf
-        ee_bound = min(self.speed_step.speed, self.speed_step.step / f.t_m)
-        velocity_scale = min(1.0, ee_bound / f.speed)
-
-        # 3. The person as a value for the separation rows, then kinematics.
-        data = self.configuration.data
-        seen, age = person.locate_hand(obs_t)
+        seen, age = person.locate_hand(now)
         hand = _PARKED if seen is None else seen
         if seen is not None:
             person.see_elbow(observation.elbow, seen, age)
         head_velocity = person.see_head(observation.head)
-        predicted = person.predict(face, hand, obs_t) if person.known else None
-        radius = cfg.hand_radius if face.valid else cfg.lost_face_radius
+        predicted = person.predict(face, hand, now) if person.known else None
+        radius = self.config.hand_radius if face.valid else self.config.lost_face_radius
         bodies = person.bodies(
             seen, head_velocity, None if predicted is None else predicted[0], radius
         )
         if others is not None:
             bodies = bodies.merged(others)
         self.separation_limit.update(bodies)
-        self.configuration.update(q)
-        x = data.site_xpos[self._site].copy()
-        v_ee = _ZERO3 if self._x_prev is None else (x - self._x_prev) * (1.0 / dt)
-        self._x_prev = x
-        t2 = time.perf_counter()
+        return hand, predicted
 
-        # 4. Forces -> task parameters; limits.
-        points = [(hand, person.hand_velocity)] + ([] if predicted is None else [predicted])
+    def _set_costs_and_bounds(
+        self,
+        x: FloatArray,
+        v_ee: FloatArray,
+        goal: FloatArray,
+        q: FloatArray,
+        hand: FloatArray,
+        predicted: tuple[FloatArray, FloatArray] | None,
+        bounds: MotionBounds,
+    ) -> list[float]:
+        r"""The forces into the tasks, the bounds into the limits; the net force [m/s].
+
+        The forces are scaled by :math:`\sigma = \min(1, b_{ee} / |F|)`.
+        """
+        cfg = self.config
+        points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
         f_rep, f_rev = repulsive_forces(cfg.psdapf, x, v_ee, goal, points)
         f_att = eq.attractive_force(x, goal, cfg.k_att)
         f_net = (
             f_att + cfg.repulsion_weight * f_rep + cfg.velocity_repulsion_weight * f_rev
         ).tolist()
         net = math.sqrt(f_net[0] * f_net[0] + f_net[1] * f_net[1] + f_net[2] * f_net[2])
+        ee_bound = bounds.ee_bound
         sigma = 1.0 if net <= ee_bound else ee_bound / net
-        self.attraction.goal = goal  # validated above
+        dt = cfg.dt
+        self.attraction.goal = goal  # validated
         self.attraction.set_scale(sigma, dt)
         self.repulsion.set_force(f_rep, sigma, dt)
         self.velocity_repulsion.set_force(f_rev, sigma, dt)
         if self.posture is not None and self.posture.target_q is None:
             self.posture.set_target(q)
-        self.velocity_limit.scale = max(velocity_scale, 1e-6)
-        self.ee_limit.speed, self.ee_limit.step_rate = ee_bound, self.speed_step.step / f.t_m
+        self.velocity_limit.scale = max(bounds.velocity_scale, 1e-6)
+        self.ee_limit.speed, self.ee_limit.step_rate = ee_bound, bounds.step_rate
+        return f_net
 
-        # 5. Solve, or fall back.
-        result = self.qp.solve(self.configuration, dt)
-        fallback = hand_problem
+    def _displacement(
+        self, result: SolveResult, hand_problem: str | None
+    ) -> tuple[FloatArray, str | None]:
+        r"""The tick's :math:`\Delta q` and, when it is not the QP's answer, why."""
+        nv = self.model.nv
         if hand_problem is not None:
-            dq = np.zeros(self.model.nv)
-            status = result.status
-        elif result.dq is None:
-            dq, fallback = retreat(self.separation_limit, self.qp), f"solver: {result.status}"
-            status = result.status
-        else:
-            # The solver's own tolerance may leave a joint a hair past its box: never
-            # past the joint's speed limit (the box the QP had, lifted or not).
-            nv = self.model.nv
-            dq = np.maximum(result.dq, self.qp.lower[:nv])
-            np.minimum(dq, self.qp.upper[:nv], out=dq)
-            status = result.status
-        if fallback is not None:
-            self.fallbacks += 1
-        if self.smoothing is not None:
-            self.smoothing.set_previous(dq)
-        self.ticks += 1
-        t3 = time.perf_counter()
+            return np.zeros(nv), hand_problem
+        if result.dq is None:
+            return retreat(self.separation_limit, self.qp), f"solver: {result.status}"
+        # The solver's own tolerance may leave a joint a hair past its box: never
+        # past the joint's speed limit (the box the QP had, lifted or not).
+        dq = np.maximum(result.dq, self.qp.lower[:nv])
+        np.minimum(dq, self.qp.upper[:nv], out=dq)
+        return dq, None
 
-        min_sep = self.separation_limit.min_measured_distance()
-        timing = TickTiming(
-            (t1 - t0) * 1e6,
-            (t2 - t1) * 1e6,
-            result.assembly_us,
-            result.solve_us,
-            (t3 - t0) * 1e6,
-            result.distances_us,
-        )
-        slack = float(result.slack.max()) if result.slack.size else 0.0
-        reached = math.sqrt(float((x - goal) @ (x - goal))) <= cfg.goal_tolerance
-        return Command(
-            t=obs_t,
-            dq=dq,
-            qdot=dq / dt,
-            q_target=q + dq,
-            velocity_scale=velocity_scale,
-            speed=self.speed_step.speed,
-            step_size=self.speed_step.step,
-            ee_bound=ee_bound,
-            active_constraints=(
-                active_constraints(self.qp, dq, result.slack, dt, self._dof_names)
-                if fallback is None
-                else ()
-            ),
-            slack=slack,
-            min_separation=min_sep,
-            predicted_hand=None if predicted is None else predicted[0],
-            net_force=np.array(f_net),
-            elastic=self.qp.elastic,
-            face=face,
-            fallback=fallback,
-            status=status,
-            reached=reached,
-            timing=timing,
-            hand_state=person.hand_state,
-            hand_uncertainty=person.hand_uncertainty,
-        )
 
-    # -- pieces of the tick --------------------------------------------------------
-
-    def _face_state(self, face: OpenFaceFrame | FaceState | None, now: float) -> FaceState:
-        if isinstance(face, FaceState):
-            state = face
-        elif face is not None:
-            state = self.estimator.update(face, now=now)
-        else:
-            state = self._face
-        if state.valid and now - state.t > self.config.max_face_age:
-            state = FaceState(
-                t=state.t,
-                valid=False,
-                expression=state.expression,
-                e_x=1,
-                expression_confidence=0.0,
-                attention=1,
-                lost_reason=f"no face frame for {now - state.t:.2f} s",
-            )
-        self._face = state
-        return state
-
-    def _advance_speed_and_step(self, face: FaceState, dt: float) -> None:
-        rules = self.speed_step
-        if not self.config.uses_psychology:
-            rules.nominal()
-        elif not face.valid:
-            rules.cautious()
-        else:
-            rules.advance(face.e_x, face.attention, face.a_h, face.abnormal, dt)
+__all__ = ["Command", "ControllerConfig", "Observation", "PsdapfController", "TrackedPoint"]

@@ -143,6 +143,32 @@ def _capsule_pair(
 
 
 @numba.njit(cache=True)
+def _box_witness(
+    px: float, py: float, pz: float, ex: float, ey: float, ez: float
+) -> tuple[float, float, float, float, float, float]:
+    """The box point closest to local ``p`` and the outward normal there (box frame)."""
+    if abs(px) > ex or abs(py) > ey or abs(pz) > ez:
+        bx, by, bz = min(max(px, -ex), ex), min(max(py, -ey), ey), min(max(pz, -ez), ez)
+        nx, ny, nz = px - bx, py - by, pz - bz
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+        return bx, by, bz, nx / norm, ny / norm, nz / norm
+    # Inside: the nearest face.
+    bx, by, bz = px, py, pz
+    nx, ny, nz = 0.0, 0.0, 0.0
+    qx, qy, qz = abs(px) - ex, abs(py) - ey, abs(pz) - ez
+    if qx >= qy and qx >= qz:
+        sign = 1.0 if px >= 0.0 else -1.0
+        bx, nx = sign * ex, sign
+    elif qy >= qz:
+        sign = 1.0 if py >= 0.0 else -1.0
+        by, ny = sign * ey, sign
+    else:
+        sign = 1.0 if pz >= 0.0 else -1.0
+        bz, nz = sign * ez, sign
+    return bx, by, bz, nx, ny, nz
+
+
+@numba.njit(cache=True)
 def _box_pair(
     centre: FloatArray,
     rot: FloatArray,
@@ -188,26 +214,7 @@ def _box_pair(
             value = _box_sd(cx, cy, cz, ex, ey, ez)
             if value < best:
                 best, t = value, candidate
-    px, py, pz = ax + t * dx, ay + t * dy, az + t * dz
-    # The closest box point and the outward normal there, in the box frame.
-    if abs(px) > ex or abs(py) > ey or abs(pz) > ez:
-        bx, by, bz = min(max(px, -ex), ex), min(max(py, -ey), ey), min(max(pz, -ez), ez)
-        nx, ny, nz = px - bx, py - by, pz - bz
-        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
-        nx, ny, nz = nx / norm, ny / norm, nz / norm
-    else:  # inside: the nearest face
-        bx, by, bz = px, py, pz
-        nx, ny, nz = 0.0, 0.0, 0.0
-        qx, qy, qz = abs(px) - ex, abs(py) - ey, abs(pz) - ez
-        if qx >= qy and qx >= qz:
-            sign = 1.0 if px >= 0.0 else -1.0
-            bx, nx = sign * ex, sign
-        elif qy >= qz:
-            sign = 1.0 if py >= 0.0 else -1.0
-            by, ny = sign * ey, sign
-        else:
-            sign = 1.0 if pz >= 0.0 else -1.0
-            bz, nz = sign * ez, sign
+    bx, by, bz, nx, ny, nz = _box_witness(ax + t * dx, ay + t * dy, az + t * dz, ex, ey, ez)
     for k in range(3):
         robot_point[k] = centre[k] + rot[k, 0] * bx + rot[k, 1] * by + rot[k, 2] * bz
         normal[k] = rot[k, 0] * nx + rot[k, 1] * ny + rot[k, 2] * nz

@@ -92,29 +92,7 @@ class PsdapfQP:
         self.m = nv + self.n_ee + 2 * k
         self._ee_site = ee_limit.site_id if ee_limit is not None else -1
 
-        # Dense images of P (upper triangle used) and A; the CSC values are read
-        # from them through fixed index maps, so the sparsity never changes.
-        self.P = np.zeros((self.nx, self.nx))
-        self.q = np.zeros(self.nx)
-        self.A = np.zeros((self.m, self.nx))
-        self.lower = np.full(self.m, -_INF)
-        self.upper = np.full(self.m, _INF)
-        self.A[:nv, :nv] = np.eye(nv)
-        r0 = nv + self.n_ee
-        if k:
-            self.A[r0 : r0 + k, nv:] = -np.eye(k)
-            self.A[r0 + k :, nv:] = np.eye(k)
-            self.lower[r0 + k :] = 0.0
-            self.P[nv:, nv:] = self.settings.slack_quadratic * np.eye(k)
-
-        p_mask = np.zeros((self.nx, self.nx), dtype=bool)
-        p_mask[:nv, :nv] = np.triu(np.ones((nv, nv), dtype=bool))
-        p_mask[nv:, nv:] = np.eye(k, dtype=bool)
-        a_mask = self.A != 0.0
-        a_mask[nv : nv + self.n_ee, :nv] = True
-        a_mask[r0 : r0 + k, :nv] = True
-        self._p_mask = p_mask
-        self._a_mask = a_mask
+        self._allocate_images()
         self._hard: OsqpWorkspace | None = None
         self._elastic: OsqpWorkspace | None = None
         self.elastic = False
@@ -148,6 +126,35 @@ class PsdapfQP:
         self.solves = 0
         #: Elastic ticks whose DAQP answer failed and the OSQP workspace solved instead.
         self.retries = 0
+
+    def _allocate_images(self) -> None:
+        """Dense images of P (upper triangle used) and A, and their sparsity masks.
+
+        The CSC values are read from them through fixed index maps, so the
+        sparsity never changes.
+        """
+        nv, k = self.nv, self.n_sep
+        self.P = np.zeros((self.nx, self.nx))
+        self.q = np.zeros(self.nx)
+        self.A = np.zeros((self.m, self.nx))
+        self.lower = np.full(self.m, -_INF)
+        self.upper = np.full(self.m, _INF)
+        self.A[:nv, :nv] = np.eye(nv)
+        r0 = nv + self.n_ee
+        if k:
+            self.A[r0 : r0 + k, nv:] = -np.eye(k)
+            self.A[r0 + k :, nv:] = np.eye(k)
+            self.lower[r0 + k :] = 0.0
+            self.P[nv:, nv:] = self.settings.slack_quadratic * np.eye(k)
+
+        p_mask = np.zeros((self.nx, self.nx), dtype=bool)
+        p_mask[:nv, :nv] = np.triu(np.ones((nv, nv), dtype=bool))
+        p_mask[nv:, nv:] = np.eye(k, dtype=bool)
+        a_mask = self.A != 0.0
+        a_mask[nv : nv + self.n_ee, :nv] = True
+        a_mask[r0 : r0 + k, :nv] = True
+        self._p_mask = p_mask
+        self._a_mask = a_mask
 
     # -- assembly -------------------------------------------------------------------
 

@@ -162,10 +162,29 @@ def capsule_pose(start: npt.ArrayLike, end: npt.ArrayLike) -> tuple[FloatArray, 
     return centre, np.array([w / n, x / n, y / n, 0.0])
 
 
+def default_robot_geoms(model: mujoco.MjModel) -> list[int]:
+    """TIAGo's collision geoms, or every colliding geom of a body some joint moves."""
+    try:
+        return robot_collision_geoms(model)
+    except ConfigError:
+        pass
+    moving = [int(model.body_dofnum[b]) > 0 for b in range(model.nbody)]
+    for b in range(1, model.nbody):
+        moving[b] = moving[b] or moving[int(model.body_parentid[b])]
+    return [
+        g
+        for g in range(model.ngeom)
+        if moving[int(model.geom_bodyid[g])]
+        and (model.geom_contype[g] or model.geom_conaffinity[g])
+        and int(model.geom_type[g]) != int(mujoco.mjtGeom.mjGEOM_PLANE)
+    ]
+
+
 __all__ = [
     "arm_geoms",
     "capsule_pose",
     "collision_only_model",
+    "default_robot_geoms",
     "environment_geoms",
     "geom_ids",
     "human_geoms",

@@ -28,7 +28,7 @@ from ..separation import ProtectiveSeparation
 from ..shapes import RobotShapes
 from .base import NO_BOUND, RowBlock
 from .fused_rows import human_rows
-from .geoms import arm_geoms, geom_ids, robot_collision_geoms
+from .geoms import arm_geoms, default_robot_geoms, geom_ids
 from .separation_rows import HumanSeparationRow
 
 FloatArray = npt.NDArray[np.float64]
@@ -128,7 +128,9 @@ class HumanSeparationLimit(RowBlock):
         self.speed_margin = float(speed_margin)
         self.human_acceleration = float(human_acceleration)
 
-        robot = geom_ids(model, robot_geoms) if robot_geoms is not None else _default_robot(model)
+        robot = (
+            geom_ids(model, robot_geoms) if robot_geoms is not None else default_robot_geoms(model)
+        )
         if not robot:
             raise ConfigError("HumanSeparationLimit needs robot geoms")
         self.shapes = RobotShapes.from_model(model, robot)
@@ -137,18 +139,7 @@ class HumanSeparationLimit(RowBlock):
         ) or robot
         self._path_shape = np.isin(self.shapes.geoms, path)
         self.chains = JointChains.from_model(model)
-        if acceleration is None:
-            accel = np.zeros(model.nv)
-            try:
-                limits = ArmLimits.from_model(model)
-                accel[limits.dofs] = limits.acceleration
-            except ConfigError:
-                pass
-        else:
-            accel = np.asarray(acceleration, dtype=float)
-            if accel.shape != (model.nv,) or not np.all(accel >= 0.0):
-                raise ConfigError(f"acceleration limits must be {model.nv} numbers >= 0")
-        self.acceleration = accel
+        self.acceleration = _acceleration_limits(model, acceleration)
         self._geom_names = [
             mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or f"geom{g}"
             for g in self.shapes.geoms
@@ -386,22 +377,20 @@ class HumanSeparationLimit(RowBlock):
         return records
 
 
-def _default_robot(model: mujoco.MjModel) -> list[int]:
-    """TIAGo's collision geoms, or every colliding geom of a body some joint moves."""
-    try:
-        return robot_collision_geoms(model)
-    except ConfigError:
-        pass
-    moving = [int(model.body_dofnum[b]) > 0 for b in range(model.nbody)]
-    for b in range(1, model.nbody):
-        moving[b] = moving[b] or moving[int(model.body_parentid[b])]
-    return [
-        g
-        for g in range(model.ngeom)
-        if moving[int(model.geom_bodyid[g])]
-        and (model.geom_contype[g] or model.geom_conaffinity[g])
-        and int(model.geom_type[g]) != int(mujoco.mjtGeom.mjGEOM_PLANE)
-    ]
+def _acceleration_limits(model: mujoco.MjModel, given: npt.ArrayLike | None) -> FloatArray:
+    """Each dof's acceleration limit: ``given``, else the URDF's (0 where unknown)."""
+    if given is None:
+        accel = np.zeros(model.nv)
+        try:
+            limits = ArmLimits.from_model(model)
+            accel[limits.dofs] = limits.acceleration
+        except ConfigError:
+            pass
+        return accel
+    accel = np.asarray(given, dtype=float)
+    if accel.shape != (model.nv,) or not np.all(accel >= 0.0):
+        raise ConfigError(f"acceleration limits must be {model.nv} numbers >= 0")
+    return accel
 
 
 __all__ = ["MAX_UNCERTAINTY", "HumanSeparationLimit", "HumanSeparationRow"]
