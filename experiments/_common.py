@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from qp_psdapf.analysis import format_table
+
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 
 
 def print_rows(rows: list[dict], columns: list[str]) -> None:
-    from qp_psdapf.metrics import format_table
-
     print(format_table(rows, columns))

@@ -6,7 +6,8 @@ import argparse
 
 from _common import RESULTS, print_rows
 
-from qp_psdapf.sim.experiment import DEFAULT_METHODS, run_comparison
+from qp_psdapf.analysis import DEFAULT_METHODS, run_comparison
+from qp_psdapf.sim.scenarios import ScenarioOptions
 
 COLUMNS = [
     "method",
@@ -26,8 +27,6 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--hand-speed", type=float, default=None)
     args = parser.parse_args()
-    from qp_psdapf.sim.scenarios import ScenarioOptions
-
     out = RESULTS / "fig4_head_turn"
     result = run_comparison(
         "head_turn",

@@ -6,7 +6,7 @@ import argparse
 
 from _common import RESULTS, print_rows
 
-from qp_psdapf.sim.experiment import DEFAULT_METHODS, run_comparison
+from qp_psdapf.analysis import DEFAULT_METHODS, run_comparison
 
 COLUMNS = [
     "method",

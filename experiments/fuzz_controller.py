@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import math
 import time
 
@@ -17,6 +18,17 @@ from qp_psdapf import ObservationError, load_scene
 from qp_psdapf.human import FaceState
 from qp_psdapf.qp import Observation, PsdapfController, TrackedPoint
 from qp_psdapf.robot import READY_QPOS, TiagoOptions, tiago_limits
+
+
+@dataclasses.dataclass
+class Tally:
+    """What the fuzzing counted."""
+
+    raised: collections.Counter[str] = dataclasses.field(default_factory=collections.Counter)
+    nan: int = 0
+    excess: int = 0
+    commands: int = 0
+    worst: float = 0.0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,14 +42,34 @@ def main(argv: list[str] | None = None) -> int:
     controller = PsdapfController(model)
     ready = np.array(READY_QPOS)
     controller.reset(ready)
+    tally = Tally()
+    started = time.perf_counter()
+    fuzz(args.ticks, rng, controller, ready, limits.velocity, tally)
+    elapsed = time.perf_counter() - started
+    raised, nan, excess = tally.raised, tally.nan, tally.excess
+    print(
+        f"{args.ticks} ticks in {elapsed:.0f} s: {tally.commands} commands, raised {dict(raised)}"
+    )
+    print(
+        f"non-finite commands: {nan}; velocity-limit excesses: {excess}; "
+        f"largest |qdot| / limit: {tally.worst:.3f}; fallbacks: {controller.fallbacks}"
+    )
+    return 0 if nan == 0 and excess == 0 and set(raised) <= {"ObservationError"} else 1
+
+
+def fuzz(
+    ticks: int,
+    rng: np.random.Generator,
+    controller: PsdapfController,
+    ready: np.ndarray,
+    velocity_limit: np.ndarray,
+    tally: Tally,
+) -> None:
+    """``ticks`` fuzzed control ticks; what came back counted in ``tally``."""
     q = ready.copy()
     t = 0.0
     hand = np.array([0.8, -0.1, 1.0])
-    raised: collections.Counter[str] = collections.Counter()
-    nan = excess = commands = 0
-    worst = 0.0
-    started = time.perf_counter()
-    for _ in range(args.ticks):
+    for _ in range(ticks):
         event = rng.random()
         t += 0.01 if event > 0.03 else float(rng.uniform(-0.05, 0.0))  # time going backwards
         if rng.random() < 0.02:
@@ -49,46 +81,53 @@ def main(argv: list[str] | None = None) -> int:
             hand = rng.uniform([0.2, -0.8, 0.6], [1.4, 0.8, 1.6])
         else:
             hand = hand + rng.normal(0.0, 0.01, 3)
-        measured = hand.copy()
-        if rng.random() < 0.03:
-            measured[rng.integers(3)] = rng.choice([math.nan, math.inf, -math.inf])
-        capture = t - 0.033 if rng.random() > 0.05 else t - float(rng.uniform(0.0, 2.0))
-        face = FaceState(t=t) if rng.random() < 0.5 else None
-        q_obs = q.copy()
-        if rng.random() < 0.01:
-            q_obs[rng.integers(8)] = math.nan
-        try:
-            command = controller.step(
-                Observation(
-                    t=t,
-                    q=q_obs,
-                    goal=rng.uniform([0.4, -0.4, 0.8], [0.9, 0.4, 1.2]),
-                    hand=TrackedPoint(capture, measured),
-                    face=face,
-                )
-            )
-        except ObservationError:
-            raised["ObservationError"] += 1
-            continue
-        except Exception as error:
-            raised[type(error).__name__] += 1
-            continue
-        commands += 1
-        if not (np.all(np.isfinite(command.dq)) and np.all(np.isfinite(command.q_target))):
-            nan += 1
-            continue
-        ratio = float(np.max(np.abs(command.qdot) / limits.velocity))
-        worst = max(worst, ratio)
-        if ratio > 1.0 + 1e-9:
-            excess += 1
-        q = command.q_target
-    elapsed = time.perf_counter() - started
-    print(f"{args.ticks} ticks in {elapsed:.0f} s: {commands} commands, raised {dict(raised)}")
-    print(
-        f"non-finite commands: {nan}; velocity-limit excesses: {excess}; "
-        f"largest |qdot| / limit: {worst:.3f}; fallbacks: {controller.fallbacks}"
+        q = step(controller, observation(rng, t, q, hand), velocity_limit, tally, q)
+
+
+def observation(rng: np.random.Generator, t: float, q: np.ndarray, hand: np.ndarray) -> Observation:
+    """The robot's view at ``t``: sometimes non-finite, stale or without a face."""
+    measured = hand.copy()
+    if rng.random() < 0.03:
+        measured[rng.integers(3)] = rng.choice([math.nan, math.inf, -math.inf])
+    capture = t - 0.033 if rng.random() > 0.05 else t - float(rng.uniform(0.0, 2.0))
+    face = FaceState(t=t) if rng.random() < 0.5 else None
+    q_obs = q.copy()
+    if rng.random() < 0.01:
+        q_obs[rng.integers(8)] = math.nan
+    return Observation(
+        t=t,
+        q=q_obs,
+        goal=rng.uniform([0.4, -0.4, 0.8], [0.9, 0.4, 1.2]),
+        hand=TrackedPoint(capture, measured),
+        face=face,
     )
-    return 0 if nan == 0 and excess == 0 and set(raised) <= {"ObservationError"} else 1
+
+
+def step(
+    controller: PsdapfController,
+    obs: Observation,
+    velocity_limit: np.ndarray,
+    tally: Tally,
+    q: np.ndarray,
+) -> np.ndarray:
+    """One tick; the joints it leads to (``q`` when it raised or was not finite)."""
+    try:
+        command = controller.step(obs)
+    except ObservationError:
+        tally.raised["ObservationError"] += 1
+        return q
+    except Exception as error:
+        tally.raised[type(error).__name__] += 1
+        return q
+    tally.commands += 1
+    if not (np.all(np.isfinite(command.dq)) and np.all(np.isfinite(command.q_target))):
+        tally.nan += 1
+        return q
+    ratio = float(np.max(np.abs(command.qdot) / velocity_limit))
+    tally.worst = max(tally.worst, ratio)
+    if ratio > 1.0 + 1e-9:
+        tally.excess += 1
+    return command.q_target
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import json
 
 from _common import RESULTS
 
-from qp_psdapf.metrics import episode_metrics
+from qp_psdapf.analysis import episode_metrics, plot_hand_speed_sweep
 from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim.methods import make_method
 from qp_psdapf.sim.runner import run_episode
@@ -59,11 +59,9 @@ def main() -> None:
     out.write_text(json.dumps(table, indent=2))
     print(f"written {out}")
     try:
-        from qp_psdapf.plots import plot_hand_speed_sweep
-
         figure = RESULTS / "hand_speed_sweep.png"
         print(plot_hand_speed_sweep(table, figure, d_min=config.separation.d_min))
-    except ImportError:
+    except ImportError:  # matplotlib is optional
         pass
 
 

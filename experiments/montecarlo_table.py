@@ -7,9 +7,9 @@ import time
 
 from _common import RESULTS, print_rows
 
-from qp_psdapf.cli._progress import progress_bar
+from qp_psdapf.analysis import plot_montecarlo, run_montecarlo
+from qp_psdapf.cli import progress_bar
 from qp_psdapf.qp import ControllerConfig
-from qp_psdapf.sim.experiment import run_montecarlo
 
 
 def main() -> None:
@@ -36,11 +36,9 @@ def main() -> None:
         f"({len(rows)} rows) -> {csv}"
     )
     try:
-        from qp_psdapf.plots import plot_montecarlo
-
         figure = RESULTS / "montecarlo" / "montecarlo.png"
         print(plot_montecarlo(rows, figure, d_min=config.separation.d_min))
-    except ImportError:
+    except ImportError:  # matplotlib is optional
         pass
 
 

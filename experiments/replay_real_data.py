@@ -7,7 +7,7 @@ from pathlib import Path
 
 from _common import RESULTS, print_rows
 
-from qp_psdapf.sim.experiment import DEFAULT_METHODS, run_comparison
+from qp_psdapf.analysis import DEFAULT_METHODS, run_comparison
 from qp_psdapf.sim.scenarios import ScenarioOptions
 
 COLUMNS = [

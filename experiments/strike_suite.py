@@ -30,11 +30,10 @@ from typing import Any
 
 import numpy as np
 
-from qp_psdapf import metrics as mt
+from qp_psdapf.analysis import METRICS_COLUMNS, format_table, run_and_score
 from qp_psdapf.human.tracking import TrackerConfig
 from qp_psdapf.qp import ControllerConfig, ProtectiveSeparation, SolverSettings
-from qp_psdapf.sim.experiment import run_and_score
-from qp_psdapf.sim.runner import SimConfig
+from qp_psdapf.sim.config import SimConfig
 from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
 from qp_psdapf.sim.strike import STRIKE_DIRECTIONS
 
@@ -173,6 +172,41 @@ def figure(rows: list[dict], path: Path, d_min: float) -> Path | None:
     return path
 
 
+def run_all(todo: list, methods: tuple[str, ...], variant: dict[str, Any], jobs: int) -> list[dict]:
+    """Every case across ``jobs`` processes, with a progress bar when tqdm is installed."""
+    rows: list[dict] = []
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover
+        tqdm = None
+    bar = tqdm(total=len(todo), desc="strike suite", file=sys.stderr) if tqdm else None
+    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
+        for result in pool.map(_worker, [(c, methods, variant) for c in todo], chunksize=4):
+            rows.extend(result)
+            if bar is not None:
+                bar.update(1)
+    if bar is not None:
+        bar.close()
+    return rows
+
+
+def write_csv(rows: list[dict], path: Path) -> None:
+    """The contract's columns plus the suite's (direction, aim, speed, fault, escape, reason)."""
+    extra = ("direction", "aim", "speed", "fault", "escape", "reason")
+    header = list(METRICS_COLUMNS) + list(extra)
+    lines = [",".join(header)]
+    for r in rows:
+        cells = []
+        for c in header:
+            v = r[c]
+            text = "" if v is None else str(v)
+            if isinstance(v, float) and np.isnan(v) and c == "contact_closing_speed":
+                text = ""
+            cells.append('"' + text.replace('"', "'") + '"' if "," in text else text)
+        lines.append(",".join(cells))
+    path.write_text("\n".join(lines) + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/strike_suite"))
@@ -209,37 +243,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    rows: list[dict] = []
-    try:
-        from tqdm import tqdm
-    except ImportError:  # pragma: no cover
-        tqdm = None
-    bar = tqdm(total=len(todo), desc="strike suite", file=sys.stderr) if tqdm else None
-    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        for result in pool.map(_worker, [(c, methods, variant) for c in todo], chunksize=4):
-            rows.extend(result)
-            if bar is not None:
-                bar.update(1)
-    if bar is not None:
-        bar.close()
+    rows = run_all(todo, methods, variant, args.jobs)
     elapsed = time.perf_counter() - started
-    extra = ("direction", "aim", "speed", "fault", "escape", "reason")
-    header = list(mt.METRICS_COLUMNS) + list(extra)
-    lines = [",".join(header)]
-    for r in rows:
-        cells = []
-        for c in header:
-            v = r[c]
-            text = "" if v is None else str(v)
-            if isinstance(v, float) and np.isnan(v) and c == "contact_closing_speed":
-                text = ""
-            cells.append('"' + text.replace('"', "'") + '"' if "," in text else text)
-        lines.append(",".join(cells))
-    (args.out / "metrics.csv").write_text("\n".join(lines) + "\n")
+    write_csv(rows, args.out / "metrics.csv")
     summary = summarise(rows)
     record = {"variant": variant, "seeds": seeds, "summary": summary, "seconds": elapsed}
     (args.out / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
-    print(mt.format_table(summary))
+    print(format_table(summary))
     print(f"{len(rows)} episodes in {elapsed:.0f} s; metrics: {args.out / 'metrics.csv'}")
     path = figure(rows, args.out / "strike_suite.png", controller_config(variant).separation.d_min)
     if path:

@@ -26,9 +26,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import mink
+import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from .core.exceptions import ConfigError
 from .core.names import GRIPPER_SITE, HAND_BODY
 from .human import FaceState
 from .human.bodies import BodyPart, HumanBodies
@@ -43,6 +45,10 @@ from .sim.scenarios import ScenarioOptions, build_scenario, scenario_model
 FloatArray = npt.NDArray[np.float64]
 
 DT = 0.01
+#: The controllers that guard more parts (``scaling``), with the people they see.
+_SCALED = {"2_hands": 1, "2_people": 2}
+#: The stages of our tick's breakdown (``breakdown_median_us``).
+_PARTS = ("human", "kinematics", "distances", "assembly", "solve")
 
 
 @dataclass(frozen=True)
@@ -230,9 +236,8 @@ def run_benchmark(
     Also, on the same stream: the first tick of a freshly built controller, and the
     tick with a second hand and a second person (``scaling``: those controllers are
     given the one-hand controller's joints each tick, so only the parts differ); and,
-    with ``realtime``,
-    how much faster than real time a 20 s ``head_turn`` runs with ``qp_psdapf`` and
-    with a controller that does nothing.
+    with ``realtime``, how much faster than real time a 20 s ``head_turn`` runs with
+    ``qp_psdapf`` and with a controller that does nothing.
 
     Args:
         ticks: Number of ticks (>= 10).
@@ -241,16 +246,19 @@ def run_benchmark(
 
     Returns:
         Medians and 99th percentiles [µs], and QP-P-SDAPF's tick breakdown.
+
+    Raises:
+        ConfigError: ``ticks`` is below 10 (a ValueError).
     """
     if ticks < 10:
-        raise ValueError("run_benchmark needs at least 10 ticks")
+        raise ConfigError("run_benchmark needs at least 10 ticks")
     model = load_scene("table", TiagoOptions(visual_meshes=False))
     q0 = np.array(READY_QPOS)
     ours = PsdapfController(model)
     ours.reset(q0)
     ours_daqp = PsdapfController(model, ControllerConfig(solver=SolverSettings(solver="daqp")))
     ours_daqp.reset(q0)
-    scaled = {"2_hands": PsdapfController(model), "2_people": PsdapfController(model)}
+    scaled = {name: PsdapfController(model) for name in _SCALED}
     for controller in scaled.values():
         controller.reset(q0)
     stock = {name: _StockMink(model, q0, name) for name in ("osqp", "daqp")}
@@ -258,14 +266,22 @@ def run_benchmark(
     data.update(q0)
     x0 = data.data.site(GRIPPER_SITE).xpos.copy()
     hand_at = hand_path(x0)
+    first_tick = _first_tick_us(model, q0, x0, hand_at)
+    loop = _Loop({"ours": ours, "ours_daqp": ours_daqp, **scaled}, stock, q0, hand_at(-DT))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices for stock mink
+        for k in range(ticks):
+            loop.tick(k, x0, hand_at)
+            if progress is not None:
+                progress(k)
+    factors = realtime_factors() if realtime else (math.nan, math.nan)
+    return _result(ticks, loop, first_tick, factors)
 
-    keys = ("ours", "ours_daqp", "osqp", "daqp", "2_hands", "2_people")
-    times: dict[str, list[float]] = {k: [] for k in keys}
-    parts: dict[str, list[float]] = {
-        k: [] for k in ("human", "kinematics", "distances", "assembly", "solve")
-    }
-    rows: list[int] = []
-    q = {name: q0.copy() for name in ("ours", "ours_daqp", *scaled)}
+
+def _first_tick_us(
+    model: mujoco.MjModel, q0: FloatArray, x0: FloatArray, hand_at: Callable[[float], FloatArray]
+) -> float:
+    """The wall time of a freshly built controller's first tick [µs]."""
     first = PsdapfController(model)
     first.reset(q0)
     hand0 = hand_at(0.0)
@@ -275,90 +291,107 @@ def run_benchmark(
             t=0.0, q=q0, goal=_goal(x0, 0.0), hand=TrackedPoint(0.0, hand0), face=FaceState(t=0.0)
         )
     )
-    first_tick = (time.perf_counter() - start) * 1e6
-    previous = hand_at(-DT)
-    elastic = 0
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices for stock mink
-        for k in range(ticks):
-            t = k * DT
-            hand = hand_at(t)
-            velocity = (hand - previous) / DT
-            previous = hand
-            goal = _goal(x0, t)
-            face = FaceState(t=t)
-            ours_controllers = {"ours": ours, "ours_daqp": ours_daqp, **scaled}
-            # The scaling runs follow the one-hand run's joints, so that they differ from
-            # it only in the parts they guard, not in where their arm went.
-            for name in scaled:
-                q[name] = q["ours"]
-            # Each tick in a different order, so no controller always runs first (after the
-            # stock ones' cache traffic) and the ratios measured are fair.
-            order = [*ours_controllers, *stock]
-            shift = k % len(order)
-            for name in order[shift:] + order[:shift]:
-                if name in stock:
-                    start = time.perf_counter()
-                    stock[name].tick(goal, hand)
-                    times[name].append((time.perf_counter() - start) * 1e6)
-                    continue
-                controller = ours_controllers[name]
-                others = None
-                if name in scaled:
-                    others = _other_parts(hand, velocity, 2 if name == "2_people" else 1)
-                observation = Observation(
-                    t=t,
-                    q=q[name],
-                    goal=goal,
-                    hand=TrackedPoint(t, hand, velocity),
-                    elbow=TrackedPoint(t, hand + np.array([0.25, 0.0, 0.0])),
-                    face=face,
-                    others=others,
-                )
+    return (time.perf_counter() - start) * 1e6
+
+
+class _Loop:
+    """The interleaved timing loop: every controller once a tick, in a rotating order."""
+
+    def __init__(
+        self,
+        ours: dict[str, PsdapfController],
+        stock: dict[str, _StockMink],
+        q0: FloatArray,
+        previous: FloatArray,
+    ) -> None:
+        self.ours = ours
+        self.stock = stock
+        self.times: dict[str, list[float]] = {k: [] for k in (*ours, *stock)}
+        self.parts: dict[str, list[float]] = {k: [] for k in _PARTS}
+        self.rows: list[int] = []
+        self.elastic = 0
+        self.q = {name: q0.copy() for name in ours}
+        self.previous = previous  # the hand one tick earlier [m]
+
+    def tick(self, k: int, x0: FloatArray, hand_at: Callable[[float], FloatArray]) -> None:
+        """Tick ``k``: the hand and goal at ``t = k * DT``, then each controller, timed [µs]."""
+        t = k * DT
+        hand = hand_at(t)
+        velocity = (hand - self.previous) / DT
+        self.previous = hand
+        goal = _goal(x0, t)
+        face = FaceState(t=t)
+        # The scaling runs follow the one-hand run's joints, so that they differ from
+        # it only in the parts they guard, not in where their arm went.
+        for name in _SCALED:
+            self.q[name] = self.q["ours"]
+        # Each tick in a different order, so no controller always runs first (after the
+        # stock ones' cache traffic) and the ratios measured are fair.
+        order = [*self.ours, *self.stock]
+        shift = k % len(order)
+        for name in order[shift:] + order[:shift]:
+            if name in self.stock:
                 start = time.perf_counter()
-                command = controller.step(observation)
-                times[name].append((time.perf_counter() - start) * 1e6)
-                q[name] = command.q_target
-                if name == "ours":
-                    timing = command.timing
-                    parts["human"].append(timing.human_us)
-                    parts["kinematics"].append(timing.kinematics_us)
-                    parts["distances"].append(timing.distances_us)
-                    parts["assembly"].append(timing.assembly_us - timing.distances_us)
-                    parts["solve"].append(timing.solve_us)
-                    rows.append(controller.separation_limit.n_active)
-                    elastic += command.elastic
-            if progress is not None:
-                progress(k)
+                self.stock[name].tick(goal, hand)
+                self.times[name].append((time.perf_counter() - start) * 1e6)
+                continue
+            others = _other_parts(hand, velocity, _SCALED[name]) if name in _SCALED else None
+            observation = Observation(
+                t=t,
+                q=self.q[name],
+                goal=goal,
+                hand=TrackedPoint(t, hand, velocity),
+                elbow=TrackedPoint(t, hand + np.array([0.25, 0.0, 0.0])),
+                face=face,
+                others=others,
+            )
+            self._step(name, observation)
 
-    def median(values: list[float]) -> float:
-        return float(np.median(values))
+    def _step(self, name: str, observation: Observation) -> None:
+        """One tick of one of our controllers, timed; the one-hand run's breakdown too."""
+        controller = self.ours[name]
+        start = time.perf_counter()
+        command = controller.step(observation)
+        self.times[name].append((time.perf_counter() - start) * 1e6)
+        self.q[name] = command.q_target
+        if name == "ours":
+            timing = command.timing
+            self.parts["human"].append(timing.human_us)
+            self.parts["kinematics"].append(timing.kinematics_us)
+            self.parts["distances"].append(timing.distances_us)
+            self.parts["assembly"].append(timing.assembly_us - timing.distances_us)
+            self.parts["solve"].append(timing.solve_us)
+            self.rows.append(controller.separation_limit.n_active)
+            self.elastic += command.elastic
 
-    factors = realtime_factors() if realtime else (math.nan, math.nan)
 
-    def p99(values: list[float]) -> float:
-        return float(np.percentile(values, 99))
-
+def _result(
+    ticks: int, loop: _Loop, first_tick: float, factors: tuple[float, float]
+) -> BenchResult:
+    """The medians and percentiles of what the loop measured [µs]."""
+    ours = loop.ours["ours"]
+    median = {name: float(np.median(values)) for name, values in loop.times.items()}
+    p99 = {name: float(np.percentile(values, 99)) for name, values in loop.times.items()}
     return BenchResult(
         ticks=ticks,
-        qp_psdapf_median_us=median(times["ours"]),
-        qp_psdapf_p99_us=p99(times["ours"]),
-        mink_osqp_median_us=median(times["osqp"]),
-        mink_osqp_p99_us=p99(times["osqp"]),
-        mink_daqp_median_us=median(times["daqp"]),
-        mink_daqp_p99_us=p99(times["daqp"]),
-        breakdown_median_us={name: median(values) for name, values in parts.items()},
-        qp_psdapf_daqp_median_us=median(times["ours_daqp"]),
-        qp_psdapf_daqp_p99_us=p99(times["ours_daqp"]),
-        rows_median=float(np.median(rows)),
-        elastic_ticks=int(elastic),
+        qp_psdapf_median_us=median["ours"],
+        qp_psdapf_p99_us=p99["ours"],
+        mink_osqp_median_us=median["osqp"],
+        mink_osqp_p99_us=p99["osqp"],
+        mink_daqp_median_us=median["daqp"],
+        mink_daqp_p99_us=p99["daqp"],
+        breakdown_median_us={name: float(np.median(v)) for name, v in loop.parts.items()},
+        qp_psdapf_daqp_median_us=median["ours_daqp"],
+        qp_psdapf_daqp_p99_us=p99["ours_daqp"],
+        rows_median=float(np.median(loop.rows)),
+        elastic_ticks=int(loop.elastic),
         fallbacks=int(ours.fallbacks),
         osqp_refinements=ours.qp.refinements,
         first_tick_us=first_tick,
         scaling={
-            "1_hand": median(times["ours"]),
-            "2_hands": median(times["2_hands"]),
-            "2_people": median(times["2_people"]),
+            "1_hand": median["ours"],
+            "2_hands": median["2_hands"],
+            "2_people": median["2_people"],
         },
         realtime_factor=factors[0],
         realtime_factor_null=factors[1],

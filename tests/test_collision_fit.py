@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from qp_psdapf import RobotModelError
-from qp_psdapf.robot.collision_fit import _enclosing_circle, fit_box, fit_capsule, read_stl_vertices
+from qp_psdapf.robot.collision_fit import enclosing_circle, fit_box, fit_capsule, read_stl_vertices
 
 coords = st.floats(-1.0, 1.0, allow_nan=False, width=32)
 
@@ -17,7 +17,7 @@ coords = st.floats(-1.0, 1.0, allow_nan=False, width=32)
 @settings(max_examples=80, deadline=None)
 @given(arrays(np.float64, st.tuples(st.integers(2, 40), st.just(2)), elements=coords))
 def test_enclosing_circle_encloses_and_touches(points):
-    center, radius = _enclosing_circle(points)
+    center, radius = enclosing_circle(points)
     dist = np.linalg.norm(points - center, axis=1)
     assert dist.max() <= radius + 1e-9
     assert dist.max() >= radius - 1e-9  # at least one point on the circle

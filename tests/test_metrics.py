@@ -1,4 +1,4 @@
-"""Episode metrics (qp_psdapf.metrics) on hand-made paths and series, and metrics.csv I/O."""
+"""Episode metrics (qp_psdapf.analysis) on hand-made paths and series, and metrics.csv I/O."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from qp_psdapf import metrics as mt
+from qp_psdapf import analysis as mt
 from qp_psdapf.core.exceptions import InputFileError
 from qp_psdapf.human import Expression
 from qp_psdapf.sim.log import EpisodeLog

@@ -32,16 +32,7 @@ LAYERS = {
     "cli": 8,
 }
 # Top-level modules, by the layer they belong to.
-LAYERS |= {
-    "speed_step": 1,
-    "urdf": 2,
-    "collision_fit": 2,
-    "scenes": 2,
-    "arm_limits": 2,
-    "servo": 2,
-    "metrics": 6,
-    "plots": 6,
-}
+LAYERS |= {"speed_step": 1}
 
 BUILTIN_ERRORS = {
     name

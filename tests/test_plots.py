@@ -1,4 +1,4 @@
-"""Figures (qp_psdapf.plots): each writes a 1600×1000 PNG atomically from synthetic logs."""
+"""Figures (qp_psdapf.analysis.plots): each writes a 1600×1000 PNG atomically from made-up logs."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from qp_psdapf import metrics as mt
-from qp_psdapf import plots  # imports matplotlib only when a figure is drawn
+from qp_psdapf import analysis as mt
+from qp_psdapf.analysis import plots  # imports matplotlib only when a figure is drawn
 from qp_psdapf.sim.log import EpisodeLog
 
 pytest.importorskip("matplotlib")
@@ -178,6 +178,6 @@ def test_method_colours_never_use_the_hand_colour() -> None:
 def test_importing_plots_does_not_import_matplotlib() -> None:
     import subprocess
 
-    code = "import sys, qp_psdapf.plots, qp_psdapf.metrics; print('matplotlib' in sys.modules)"
+    code = "import sys, qp_psdapf.analysis; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

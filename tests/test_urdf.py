@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from qp_psdapf import RobotModelError
 from qp_psdapf.robot import find_tiago_urdf
-from qp_psdapf.robot.urdf import matrix_to_quat, read_urdf, rpy_to_matrix
+from qp_psdapf.robot.pose import matrix_to_quat, rpy_to_matrix
+from qp_psdapf.robot.urdf import read_urdf
 
 angles = st.floats(-np.pi, np.pi, allow_nan=False)
 
@@ -79,3 +80,12 @@ def test_bad_urdf_errors_name_file_and_element(tmp_path, text, match):
 def test_missing_urdf_file(tmp_path):
     with pytest.raises(RobotModelError, match="URDF not found"):
         read_urdf(tmp_path / "missing.urdf")
+
+
+def test_a_number_that_is_not_one_names_the_element(tmp_path) -> None:
+    path = tmp_path / "bad.urdf"
+    path.write_text(
+        '<robot name="r"><link name="a"><inertial><mass value="heavy"/></inertial></link></robot>'
+    )
+    with pytest.raises(RobotModelError, match="mass value='heavy'"):
+        read_urdf(path)

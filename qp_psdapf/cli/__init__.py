@@ -12,7 +12,11 @@ import sys
 from collections.abc import Sequence
 from importlib import import_module
 
+from .. import __version__
 from ..core.exceptions import QpPsdapfError
+from .progress import progress_bar
+
+__all__ = ["SUBCOMMANDS", "build_parser", "main", "progress_bar"]
 
 #: Subcommand name -> module (in this package) implementing it.
 SUBCOMMANDS: dict[str, str] = {
@@ -32,8 +36,6 @@ def build_parser() -> argparse.ArgumentParser:
             "their face and attention and keeping a hard separation from their hand."
         ),
     )
-    from .. import __version__
-
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True

@@ -10,6 +10,9 @@ import json
 import sys
 from typing import Any
 
+from ..benchmark import run_benchmark
+from .progress import progress_bar
+
 HELP = "Time the QP-P-SDAPF tick against stock mink.solve_ik (OSQP, DAQP) in one run."
 
 
@@ -25,9 +28,6 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print it."""
-    from ..benchmark import run_benchmark
-    from ._progress import progress_bar
-
     if args.ticks < 10:
         print("qp-psdapf bench: --ticks must be at least 10", file=sys.stderr)
         return 2

@@ -10,7 +10,13 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ._sim_args import add_perception_arguments, sim_config
+from ..analysis.comparison import run_comparison
+from ..analysis.methods import parse_methods
+from ..analysis.metrics_csv import METRICS_COLUMNS
+from ..analysis.tables import format_table
+from ..sim.scenarios import ScenarioOptions
+from .progress import progress_bar
+from .sim_args import add_perception_arguments, sim_config
 
 HELP = "Run every method on one scenario and seed; write metrics.csv, logs and figures."
 
@@ -78,11 +84,6 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparison and print the metrics table."""
-    from ..metrics import METRICS_COLUMNS, format_table
-    from ..sim.experiment import parse_methods, run_comparison
-    from ..sim.scenarios import ScenarioOptions
-    from ._progress import progress_bar
-
     methods = parse_methods(args.methods)
     options = ScenarioOptions(
         face_csv=args.face_csv,

@@ -11,7 +11,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ._sim_args import add_perception_arguments, sim_config
+from ..analysis.methods import MONTECARLO_METHODS, parse_methods
+from ..analysis.montecarlo import run_montecarlo
+from ..analysis.plots import plot_montecarlo
+from ..analysis.tables import format_table
+from ..qp import ControllerConfig
+from ..sim.scenarios import ScenarioOptions
+from .progress import progress_bar
+from .sim_args import add_perception_arguments, sim_config
 
 HELP = "Randomised episodes across processes; one metrics row each and a summary."
 
@@ -55,12 +62,6 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run the episodes and print the per-method summary."""
-    from ..metrics import format_table
-    from ..qp import ControllerConfig
-    from ..sim.experiment import MONTECARLO_METHODS, parse_methods, run_montecarlo
-    from ..sim.scenarios import ScenarioOptions
-    from ._progress import progress_bar
-
     if args.episodes < 1:
         print("qp-psdapf montecarlo: --episodes must be >= 1", file=sys.stderr)
         return 2
@@ -87,10 +88,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"metrics: {csv}")
     print(f"summary: {Path(args.out) / 'summary.json'}")
     try:
-        from ..plots import plot_montecarlo
-
         figure = plot_montecarlo(rows, Path(args.out) / "montecarlo.png", config.separation.d_min)
         print(f"figure: {figure}")
-    except ImportError as error:
+    except ImportError as error:  # matplotlib is optional (MissingDependencyError)
         print(f"no figure: {error}")
     return 0

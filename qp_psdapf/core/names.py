@@ -28,10 +28,14 @@ PREDICTED_HAND_GEOM = "human_hand_predicted_geom"
 HAND_PATH_GEOM = "human_hand_path_geom"
 #: Mocap bodies every scene provides (checked by :func:`~qp_psdapf.robot.scenes.load_scene`).
 REQUIRED_MOCAP_BODIES = (HAND_BODY, HEAD_BODY)
+#: The pick-and-place objects of the ``table`` scene (mocap bodies).
+STAPLER_BODY = "stapler"
+CUP_BODY = "cup"
 #: The frame in every scene where the robot's root link is attached.
 ROBOT_MOUNT = "robot_mount"
 
 __all__ = [
+    "CUP_BODY",
     "GRIPPER_SITE",
     "HAND_BODY",
     "HAND_PATH_BODY",
@@ -43,4 +47,5 @@ __all__ = [
     "REQUIRED_MOCAP_BODIES",
     "ROBOT_MOUNT",
     "SECOND_HAND_BODY",
+    "STAPLER_BODY",
 ]

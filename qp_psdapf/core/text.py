@@ -11,14 +11,16 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .exceptions import InputFileError
+from .exceptions import DataError, InputFileError
 
 #: Spellings of "not a number" (lower case) that C, MSVC and pandas write.
 NAN_SPELLINGS = frozenset(
     {"nan", "-nan", "+nan", "nan(ind)", "-nan(ind)", "1.#qnan", "-1.#qnan", "1.#ind", "-1.#ind"}
 )
 #: Spellings of infinity (lower case).
-INF_SPELLINGS = frozenset({"inf", "-inf", "+inf", "1.#inf", "-1.#inf", "infinity", "-infinity"})
+INF_SPELLINGS = frozenset(
+    {"inf", "-inf", "+inf", "1.#inf", "-1.#inf", "infinity", "-infinity", "+infinity"}
+)
 
 
 def parse_cell(cell: str) -> float:
@@ -29,7 +31,8 @@ def parse_cell(cell: str) -> float:
     (no ``_`` digit separators, no trailing letters).
 
     Raises:
-        ValueError: The cell is not a number (the caller names the file and line).
+        DataError: The cell is not a number (a ``ValueError``; the caller names the
+            file and line).
     """
     s = cell.strip()
     if not s:
@@ -40,7 +43,7 @@ def parse_cell(cell: str) -> float:
     if low in INF_SPELLINGS:
         return -math.inf if low.startswith("-") else math.inf
     if not s.isascii() or "_" in s or not (s[-1].isdigit() or s[-1] == "."):
-        raise ValueError(s)
+        raise DataError(s)
     return float(s)
 
 

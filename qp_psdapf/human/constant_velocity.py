@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from ..core.exceptions import ConfigError
+from ..core.exceptions import ConfigError, DataError
 from .state import HandState
 
 FloatArray = npt.NDArray[np.float64]
@@ -38,20 +38,24 @@ def backward_velocity(
 
     Returns:
         Shape (T, 3) [m/s]; NaN for the first ``window`` samples.
+
+    Raises:
+        ConfigError: If ``window`` < 1.
+        DataError: If the shapes do not match or the times do not increase.
     """
     p = np.asarray(positions, dtype=float)
     t = np.asarray(times, dtype=float)
     if window < 1:
         raise ConfigError(f"backward_velocity: window must be >= 1, got {window}")
     if p.ndim != 2 or t.shape != (p.shape[0],):
-        raise ValueError(
+        raise DataError(
             f"backward_velocity: positions (T, 3) and times (T,), got {p.shape}, {t.shape}"
         )
     v = np.full_like(p, np.nan)
     if p.shape[0] > window:
         dt = t[window:] - t[:-window]
         if np.any(dt <= 0.0):
-            raise ValueError("backward_velocity: times must increase")
+            raise DataError("backward_velocity: times must increase")
         v[window:] = (p[window:] - p[:-window]) / dt[:, None]
     return v
 

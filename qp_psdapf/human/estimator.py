@@ -5,9 +5,10 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
-from .attention import AttentionEstimator
+from .attention import AttentionEstimator, AttentionResult
 from .expression import ExpressionClassifier, detect_au_scale
 from .openface import OpenFaceFrame, OpenFaceTrack
 from .state import Expression, FaceState
@@ -111,17 +112,8 @@ class HumanStateEstimator:
                 frame.t,
                 f"stale frame: {now - frame.t:.3f} s old (max_frame_age {self.max_frame_age:g} s)",
             )
-        return FaceState(
-            t=frame.t,
-            valid=True,
-            expression=expression,
-            e_x=e_x,
-            expression_confidence=confidence,
-            attention=ar.attention,
-            a_h=ar.a_h,
-            turn_angles=ar.turn_angles,
-            turn_direction=ar.turn_direction,
-            turn_rate=ar.turn_rate,
+        return _valid_state(
+            frame.t, expression, e_x, confidence, ar, ar.turn_direction, ar.turn_rate
         )
 
     def estimate(
@@ -168,19 +160,40 @@ class HumanStateEstimator:
             else:
                 expression = Expression(int(stills.expression[k]))
                 e_x, confidence = int(stills.e_x[k]), float(stills.confidence[k])
-            states.append(
-                FaceState(
-                    t=frame.t,
-                    valid=True,
-                    expression=expression,
-                    e_x=e_x,
-                    expression_confidence=confidence,
-                    attention=ar.attention,
-                    a_h=ar.a_h,
-                    turn_angles=ar.turn_angles,
-                    turn_direction=np.zeros(2),
-                    turn_rate=0.0,
-                )
-            )
+            states.append(_valid_state(frame.t, expression, e_x, confidence, ar, np.zeros(2), 0.0))
         self._last_t = None
         return states
+
+
+def _valid_state(
+    t: float,
+    expression: Expression,
+    e_x: int,
+    confidence: float,
+    attention: AttentionResult,
+    turn_direction: npt.NDArray[np.float64],
+    turn_rate: float,
+) -> FaceState:
+    """The state of a usable face.
+
+    Args:
+        t: Frame time [s].
+        expression: The (smoothed) expression.
+        e_x: The paper's :math:`E_x`.
+        confidence: The expression's confidence [0–1].
+        attention: The attention estimate (H, :math:`A_h` [rad], turning angles [rad]).
+        turn_direction: Unit turn direction, shape (2,) [-] (zero: none).
+        turn_rate: Turn rate [rad/s].
+    """
+    return FaceState(
+        t=t,
+        valid=True,
+        expression=expression,
+        e_x=e_x,
+        expression_confidence=confidence,
+        attention=attention.attention,
+        a_h=attention.a_h,
+        turn_angles=attention.turn_angles,
+        turn_direction=turn_direction,
+        turn_rate=turn_rate,
+    )

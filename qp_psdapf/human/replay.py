@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterator
 
+from ..core.exceptions import ConfigError
 from .openface import OpenFaceFrame, OpenFaceTrack
 
 
@@ -41,10 +42,10 @@ def replay(
         Each frame of ``track``.
 
     Raises:
-        ValueError: If ``speed`` is not positive and finite.
+        ConfigError: If ``speed`` is not positive and finite (a ``ValueError``).
     """
     if not (speed > 0.0 and speed < float("inf")):
-        raise ValueError(f"replay: speed must be positive and finite, got {speed!r}")
+        raise ConfigError(f"replay: speed must be positive and finite, got {speed!r}")
     return _replay(track, realtime, speed, clock, sleep)
 
 

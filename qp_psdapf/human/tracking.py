@@ -244,18 +244,7 @@ class HandTracker:
         ix, iy, iz = zx - px, zy - py, zz - pz
         squared = ix * ix + iy * iy + iz * iz
         if squared / s > cfg.gate:
-            # Not believed, but not ignored either: until a frame is accepted again the
-            # hand may be as far off as that frame says, within a hand's reach.
-            self._doubt = min(math.sqrt(squared), cfg.max_speed * tau)
-            self._rejections += 1
-            self.rejected += 1
-            previous = self._rejected_frame
-            self._rejected_frame = (t, zx, zy, zz)
-            if self._rejections >= cfg.max_rejections:
-                self._start(t, (zx, zy, zz), previous)
-                self._arrival = arrival
-                return True
-            return False
+            return self._outlier(t, (zx, zy, zz), squared, tau, arrival)
         nis = squared / s
         prior_p00 = p00
         if nis > cfg.maneuver_gate:
@@ -281,6 +270,32 @@ class HandTracker:
         self._doubt = 0.0
         self.accepted += 1
         return True
+
+    def _outlier(
+        self, t: float, z: tuple[float, float, float], squared: float, tau: float, arrival: float
+    ) -> bool:
+        """Take a gated-out measurement; returns whether it restarted the track.
+
+        Args:
+            t: Its capture time [s].
+            z: The measured hand centre [m].
+            squared: The squared norm of its innovation [m²].
+            tau: Time since the last accepted measurement [s].
+            arrival: When it arrived [s].
+        """
+        cfg = self.config
+        # Not believed, but not ignored either: until a frame is accepted again the
+        # hand may be as far off as that frame says, within a hand's reach.
+        self._doubt = min(math.sqrt(squared), cfg.max_speed * tau)
+        self._rejections += 1
+        self.rejected += 1
+        previous = self._rejected_frame
+        self._rejected_frame = (t, *z)
+        if self._rejections >= cfg.max_rejections:
+            self._start(t, z, previous)
+            self._arrival = arrival
+            return True
+        return False
 
     @property
     def noise(self) -> float:

@@ -41,6 +41,11 @@ class RobotShapes(NamedTuple):
     offset: FloatArray
     rbound: FloatArray
 
+    @property
+    def geometry(self) -> tuple[IntArray, IntArray, FloatArray, FloatArray, FloatArray]:
+        """``(geoms, kind, size, offset, rbound)``: the shapes as the distance kernels take them."""
+        return self.geoms, self.kind, self.size, self.offset, self.rbound
+
     @classmethod
     def from_model(
         cls, model: mujoco.MjModel, geoms: list[int], planes: bool = False

@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
-from .tiago import CONTROLLED_JOINTS
+from .chain import CONTROLLED_JOINTS
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -95,8 +95,15 @@ def _first_outside(
     return int(outside[0]) + start if outside.size else -1
 
 
-def _enclosing_circle(points: FloatArray) -> tuple[FloatArray, float]:
-    """Smallest circle enclosing 2-D points (Welzl's move-to-front, on the convex hull)."""
+def enclosing_circle(points: FloatArray) -> tuple[FloatArray, float]:
+    """Smallest circle enclosing 2-D points (Welzl's move-to-front, on the convex hull).
+
+    Args:
+        points: Shape (n, 2), n >= 1 [m].
+
+    Returns:
+        ``(center, radius)`` [m].
+    """
     pts = points
     if len(pts) > 3:
         from scipy.spatial import ConvexHull, QhullError
@@ -167,7 +174,7 @@ def _capsule_along(points: FloatArray, axis: FloatArray, margin: float) -> Capsu
     w = np.cross(axis, u)
     t = points @ axis
     planar = np.stack([points @ u, points @ w], axis=1)
-    center2, radius = _enclosing_circle(planar)
+    center2, radius = enclosing_circle(planar)
     rho = np.linalg.norm(planar - center2, axis=1)
     reach = np.sqrt(np.maximum(radius**2 - rho**2, 0.0))
     t_hi = float(np.max(t - reach))

@@ -14,7 +14,8 @@ import mujoco
 
 from ..core.exceptions import SceneError
 from ..core.names import HUMAN_PREFIX, REQUIRED_MOCAP_BODIES, ROBOT_MOUNT
-from .tiago import TiagoOptions, add_tiago
+from .options import TiagoOptions
+from .tiago import add_tiago
 
 #: Geoms of the person (every scene names its human geoms with this prefix).
 HUMAN_GEOM_PREFIX = HUMAN_PREFIX

@@ -9,90 +9,16 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
 from ..core.exceptions import RobotModelError
+from .pose import Pose, rpy_to_matrix
 
 FloatArray = npt.NDArray[np.float64]
-
-
-def rpy_to_matrix(rpy: npt.ArrayLike) -> FloatArray:
-    r"""Rotation matrix of URDF roll-pitch-yaw angles (fixed axes X, then Y, then Z).
-
-    .. math::
-
-        R = R_z(\text{yaw}) \, R_y(\text{pitch}) \, R_x(\text{roll})
-
-    Args:
-        rpy: (roll, pitch, yaw) [rad].
-
-    Returns:
-        The 3x3 rotation matrix.
-    """
-    r, p, y = (float(a) for a in np.asarray(rpy, dtype=float))
-    cr, sr = math.cos(r), math.sin(r)
-    cp, sp = math.cos(p), math.sin(p)
-    cy, sy = math.cos(y), math.sin(y)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def matrix_to_quat(rotation: npt.ArrayLike) -> FloatArray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix, with w >= 0."""
-    m = np.asarray(rotation, dtype=float)
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0.0:
-        s = 2.0 * math.sqrt(trace + 1.0)
-        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
-    quat = np.asarray(q)
-    quat /= np.linalg.norm(quat)
-    return quat if quat[0] >= 0.0 else -quat
-
-
-@dataclass(frozen=True)
-class Pose:
-    """A rigid transform: ``x_parent = rotation @ x_child + translation``.
-
-    Attributes:
-        translation: [m], shape (3,).
-        rotation: 3x3 rotation matrix.
-    """
-
-    translation: FloatArray = field(default_factory=lambda: np.zeros(3))
-    rotation: FloatArray = field(default_factory=lambda: np.eye(3))
-
-    @property
-    def quat(self) -> FloatArray:
-        """The rotation as a unit quaternion (w, x, y, z)."""
-        return matrix_to_quat(self.rotation)
-
-    def compose(self, other: Pose) -> Pose:
-        """This transform followed (on the child side) by ``other``."""
-        return Pose(
-            self.translation + self.rotation @ other.translation, self.rotation @ other.rotation
-        )
-
-    def apply(self, points: npt.ArrayLike) -> FloatArray:
-        """Map points of shape (..., 3) from the child to the parent frame."""
-        return np.asarray(np.asarray(points, dtype=float) @ self.rotation.T + self.translation)
 
 
 @dataclass(frozen=True)
@@ -217,6 +143,15 @@ class Urdf:
 _SUPPORTED_JOINTS = ("revolute", "continuous", "prismatic", "fixed")
 
 
+def _number(element: ET.Element, key: str, default: str) -> float:
+    """Attribute ``key`` of ``element`` as a float (``default`` when absent)."""
+    text = element.get(key, default)
+    try:
+        return float(text)
+    except ValueError as error:
+        raise RobotModelError(f"<{element.tag} {key}={text!r}>: not a number") from error
+
+
 def _floats(text: str | None, count: int, default: float, where: str) -> FloatArray:
     if text is None:
         return np.full(count, default)
@@ -262,13 +197,13 @@ def _shape(element: ET.Element, materials: dict[str, FloatArray], where: str) ->
             "box", origin, _floats(shape.get("size"), 3, 0.0, f"{where} <box>"), None, rgba
         )
     if shape.tag == "cylinder":
-        radius = float(shape.get("radius", "nan"))
-        length = float(shape.get("length", "nan"))
+        radius = _number(shape, "radius", "nan")
+        length = _number(shape, "length", "nan")
         if not (radius > 0 and length > 0):
             raise RobotModelError(f"{where}: <cylinder> needs positive radius and length")
         return Shape("cylinder", origin, np.array([radius, length]), None, rgba)
     if shape.tag == "sphere":
-        radius = float(shape.get("radius", "nan"))
+        radius = _number(shape, "radius", "nan")
         if not radius > 0:
             raise RobotModelError(f"{where}: <sphere> needs a positive radius")
         return Shape("sphere", origin, np.array([radius]), None, rgba)
@@ -279,15 +214,111 @@ def _inertial(element: ET.Element | None, where: str) -> Inertial | None:
     if element is None:
         return None
     mass_element = element.find("mass")
-    mass = float(mass_element.get("value", "0")) if mass_element is not None else 0.0
+    mass = _number(mass_element, "value", "0") if mass_element is not None else 0.0
     inertia_element = element.find("inertia")
     inertia = np.zeros((3, 3))
     if inertia_element is not None:
-        get = inertia_element.get
-        ixx, iyy, izz = (float(get(k, "0")) for k in ("ixx", "iyy", "izz"))
-        ixy, ixz, iyz = (float(get(k, "0")) for k in ("ixy", "ixz", "iyz"))
+        ixx, iyy, izz = (_number(inertia_element, k, "0") for k in ("ixx", "iyy", "izz"))
+        ixy, ixz, iyz = (_number(inertia_element, k, "0") for k in ("ixy", "ixz", "iyz"))
         inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
     return Inertial(mass, _origin(element.find("origin"), where), inertia)
+
+
+def _materials(root: ET.Element, path: Path) -> dict[str, FloatArray]:
+    """The named top-level ``<material>`` colours (RGBA)."""
+    materials: dict[str, FloatArray] = {}
+    for material in root.findall("material"):
+        color = material.find("color")
+        if color is not None and material.get("name"):
+            materials[material.get("name", "")] = _floats(color.get("rgba"), 4, 1.0, f"{path}")
+    return materials
+
+
+def _link(element: ET.Element, materials: dict[str, FloatArray], path: Path) -> Link:
+    """One ``<link>``: its inertial and its visual and collision shapes."""
+    name = element.get("name")
+    if not name:
+        raise RobotModelError(f"{path}: <link> without a name")
+    where = f"{path}: link {name!r}"
+    visuals = [_shape(v, materials, f"{where} <visual>") for v in element.findall("visual")]
+    collisions = [
+        _shape(c, materials, f"{where} <collision>") for c in element.findall("collision")
+    ]
+    return Link(
+        name,
+        _inertial(element.find("inertial"), f"{where} <inertial>"),
+        tuple(s for s in visuals if s is not None),
+        tuple(s for s in collisions if s is not None),
+    )
+
+
+def _axis(element: ET.Element, jtype: str, where: str) -> FloatArray:
+    """A joint's unit axis (the URDF default x when absent; as written for a fixed joint)."""
+    axis_element = element.find("axis")
+    axis = _floats(
+        axis_element.get("xyz") if axis_element is not None else None, 3, 0.0, f"{where} <axis>"
+    )
+    if jtype == "fixed":
+        return axis
+    if axis_element is None:
+        axis = np.array([1.0, 0.0, 0.0])  # the URDF default
+    norm = float(np.linalg.norm(axis))
+    if norm == 0.0:
+        raise RobotModelError(f"{where}: zero joint axis")
+    return axis / norm
+
+
+def _limits(element: ET.Element, jtype: str, where: str) -> tuple[float, float, float, float]:
+    """A joint's ``(lower, upper, velocity, effort)`` [rad or m, rad/s or m/s, N m or N]."""
+    limit = element.find("limit")
+    lower, upper, velocity, effort = -math.inf, math.inf, math.inf, math.inf
+    if limit is not None:
+        velocity = _number(limit, "velocity", "inf")
+        effort = _number(limit, "effort", "inf")
+        if jtype in ("revolute", "prismatic"):
+            lower = _number(limit, "lower", "0")
+            upper = _number(limit, "upper", "0")
+    elif jtype in ("revolute", "prismatic"):
+        raise RobotModelError(f"{where}: a {jtype} joint needs <limit>")
+    return lower, upper, velocity, effort
+
+
+def _joint(element: ET.Element, links: dict[str, Link], path: Path) -> Joint:
+    """One ``<joint>`` between two of ``links``."""
+    name = element.get("name")
+    jtype = element.get("type")
+    if not name or not jtype:
+        raise RobotModelError(f"{path}: <joint> without name or type")
+    where = f"{path}: joint {name!r}"
+    if jtype not in _SUPPORTED_JOINTS:
+        raise RobotModelError(f"{where}: unsupported type {jtype!r}")
+    parent = element.find("parent")
+    child = element.find("child")
+    if parent is None or child is None:
+        raise RobotModelError(f"{where}: <parent> and <child> are required")
+    parent_link, child_link = parent.get("link", ""), child.get("link", "")
+    for link in (parent_link, child_link):
+        if link not in links:
+            raise RobotModelError(f"{where}: refers to unknown link {link!r}")
+    axis = _axis(element, jtype, where)
+    lower, upper, velocity, effort = _limits(element, jtype, where)
+    dynamics = element.find("dynamics")
+    damping = _number(dynamics, "damping", "0") if dynamics is not None else 0.0
+    friction = _number(dynamics, "friction", "0") if dynamics is not None else 0.0
+    return Joint(
+        name,
+        jtype,
+        parent_link,
+        child_link,
+        _origin(element.find("origin"), where),
+        axis,
+        lower,
+        upper,
+        velocity,
+        effort,
+        damping,
+        friction,
+    )
 
 
 def read_urdf(path: str | Path) -> Urdf:
@@ -312,83 +343,13 @@ def read_urdf(path: str | Path) -> Urdf:
         raise RobotModelError(f"{path}: not valid XML ({error})") from error
     if root.tag != "robot":
         raise RobotModelError(f"{path}: root element is <{root.tag}>, expected <robot>")
-
-    materials: dict[str, FloatArray] = {}
-    for material in root.findall("material"):
-        color = material.find("color")
-        if color is not None and material.get("name"):
-            materials[material.get("name", "")] = _floats(color.get("rgba"), 4, 1.0, f"{path}")
-
+    materials = _materials(root, path)
     links: dict[str, Link] = {}
     for element in root.findall("link"):
-        name = element.get("name")
-        if not name:
-            raise RobotModelError(f"{path}: <link> without a name")
-        where = f"{path}: link {name!r}"
-        visuals = [_shape(v, materials, f"{where} <visual>") for v in element.findall("visual")]
-        collisions = [
-            _shape(c, materials, f"{where} <collision>") for c in element.findall("collision")
-        ]
-        links[name] = Link(
-            name,
-            _inertial(element.find("inertial"), f"{where} <inertial>"),
-            tuple(s for s in visuals if s is not None),
-            tuple(s for s in collisions if s is not None),
-        )
-
+        link = _link(element, materials, path)
+        links[link.name] = link
     joints: dict[str, Joint] = {}
     for element in root.findall("joint"):
-        name = element.get("name")
-        jtype = element.get("type")
-        if not name or not jtype:
-            raise RobotModelError(f"{path}: <joint> without name or type")
-        where = f"{path}: joint {name!r}"
-        if jtype not in _SUPPORTED_JOINTS:
-            raise RobotModelError(f"{where}: unsupported type {jtype!r}")
-        parent = element.find("parent")
-        child = element.find("child")
-        if parent is None or child is None:
-            raise RobotModelError(f"{where}: <parent> and <child> are required")
-        parent_link, child_link = parent.get("link", ""), child.get("link", "")
-        for link in (parent_link, child_link):
-            if link not in links:
-                raise RobotModelError(f"{where}: refers to unknown link {link!r}")
-        axis_element = element.find("axis")
-        axis = _floats(
-            axis_element.get("xyz") if axis_element is not None else None, 3, 0.0, f"{where} <axis>"
-        )
-        if jtype != "fixed":
-            if axis_element is None:
-                axis = np.array([1.0, 0.0, 0.0])  # the URDF default
-            norm = float(np.linalg.norm(axis))
-            if norm == 0.0:
-                raise RobotModelError(f"{where}: zero joint axis")
-            axis = axis / norm
-        limit = element.find("limit")
-        lower, upper, velocity, effort = -math.inf, math.inf, math.inf, math.inf
-        if limit is not None:
-            velocity = float(limit.get("velocity", "inf"))
-            effort = float(limit.get("effort", "inf"))
-            if jtype in ("revolute", "prismatic"):
-                lower = float(limit.get("lower", "0"))
-                upper = float(limit.get("upper", "0"))
-        elif jtype in ("revolute", "prismatic"):
-            raise RobotModelError(f"{where}: a {jtype} joint needs <limit>")
-        dynamics = element.find("dynamics")
-        damping = float(dynamics.get("damping", "0")) if dynamics is not None else 0.0
-        friction = float(dynamics.get("friction", "0")) if dynamics is not None else 0.0
-        joints[name] = Joint(
-            name,
-            jtype,
-            parent_link,
-            child_link,
-            _origin(element.find("origin"), where),
-            axis,
-            lower,
-            upper,
-            velocity,
-            effort,
-            damping,
-            friction,
-        )
+        joint = _joint(element, links, path)
+        joints[joint.name] = joint
     return Urdf(path, root.get("name", ""), links, joints)

@@ -14,7 +14,8 @@ approach is the first tick of the last run of *threat* ticks before it (at most
 ``lookback`` before; gaps of up to ``merge_gap`` allowed within a run), a threat
 being judged on the hand as perceived (the delivered measurements, with their
 latency and noise; a frame that jumped farther than any hand moves is a phantom
-and ignored; the velocity is taken over the last believed frames):
+and ignored; the velocity is taken over the last believed frames:
+:mod:`~qp_psdapf.safety.perception`):
 
 .. math::
 
@@ -59,6 +60,7 @@ from ..core.rotations import x_axis_quaternion
 from ..robot.servo import ServoReference
 from .escapes import EscapeMotion, escape_library
 from .meter import SeparationMeter
+from .perception import perceive_hand
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -254,50 +256,26 @@ class EvasionOracle:
         mocap_pos[:] = (0.0, 0.0, -100.0)
         qpos = np.zeros(model.nq)
         qvel = np.zeros(model.nv)
-        capture = np.asarray(record.hand_measured_t, dtype=float)
-        age = np.asarray(record.t, dtype=float) - capture
-        usual = float(np.nanmedian(age)) if np.isfinite(age).any() else 0.0
-        kept: list[tuple[float, FloatArray]] = []  # consistent (capture time, position)
-        hand_velocity = np.zeros(3)
-        velocities = np.zeros((n, 3))
-        frames: list[tuple[float, FloatArray]] = []
-        believed = np.zeros(n, dtype=bool)
-        positions = np.zeros((n, 3))
+        seen = perceive_hand(
+            record.t,
+            record.hand_measured,
+            record.hand_measured_t,
+            self.max_hand_speed,
+            self.jump_tolerance,
+        )
+        hand_sign = max(self.sign_speed, 3.0 * seen.velocity_noise)
         for k in range(n):
-            hand = np.asarray(record.hand_measured[k], dtype=float)
-            if not np.all(np.isfinite(hand)):
+            if not seen.believed[k]:
                 continue
-            if not kept or capture[k] > kept[-1][0]:
-                # A new frame: believed if no hand could have got there since the last
-                # believed one (a phantom is no sign), then a velocity over two frames.
-                if kept:
-                    elapsed = capture[k] - kept[-1][0]
-                    jump = float(np.linalg.norm(hand - kept[-1][1]))
-                    if jump > self.max_hand_speed * elapsed + self.jump_tolerance:
-                        continue
-                kept.append((float(capture[k]), hand))
-                frames.append((float(capture[k]), hand))
-                del kept[:-3]
-                first_t, first_p = kept[0]
-                if capture[k] > first_t:
-                    hand_velocity = (hand - first_p) / (capture[k] - first_t)
-            velocities[k] = hand_velocity
-            positions[k] = kept[-1][1]
-            believed[k] = True
-        hand_sign = max(self.sign_speed, 3.0 * _velocity_noise(frames))
-        for k in range(n):
-            if not believed[k]:
-                continue
-            hand = positions[k]
-            hand_velocity = velocities[k]
-            mocap_pos[self._hand_mocap] = hand
+            hand_velocity = seen.velocities[k]
+            mocap_pos[self._hand_mocap] = seen.positions[k]
             mocap_quat[self._hand_mocap] = x_axis_quaternion(record.elbow[k] - record.hand[k])
             mocap_pos[self._head_mocap] = record.head[k]
             qpos[: record.q.shape[1]] = record.q[k]
             qvel[: record.q.shape[1]] = record.qvel[k]
             pair = self._meter.closest(qpos, mocap_pos, mocap_quat, qvel)
             approach = -float(pair.normal @ hand_velocity)
-            lost = bool(age[k] > usual + self.stale_after)
+            lost = bool(seen.age[k] > seen.usual_age + self.stale_after)
             moving = approach > hand_sign or pair.closing_speed > self.sign_speed
             out[k] = pair.distance < self.sign_distance and (moving or lost)
         return out
@@ -361,24 +339,6 @@ class EvasionOracle:
             servo.track(references[i], data.qpos[:n_joints])
             servo.step(data, dt, physics)
         return lowest
-
-
-def _velocity_noise(frames: list[tuple[float, FloatArray]]) -> float:
-    r"""Noise of a velocity taken over two frame intervals, from the frames' positions [m/s].
-
-    The position noise :math:`\sigma` per axis from the second differences
-    (standard deviation :math:`\sqrt 6 \sigma`, robustly: 1.4826 times their median
-    absolute deviation), then :math:`\sqrt 2 \sigma / (2 \Delta t)`.
-    """
-    if len(frames) < 10:
-        return 0.0
-    t = np.array([f[0] for f in frames])
-    p = np.array([f[1] for f in frames])
-    second = p[2:] - 2.0 * p[1:-1] + p[:-2]
-    sigma = 1.4826 * float(np.median(np.abs(second - np.median(second, axis=0)), axis=0).max())
-    sigma /= math.sqrt(6.0)
-    interval = float(np.median(np.diff(t)))
-    return math.sqrt(2.0) * sigma / (2.0 * interval) if interval > 0 else 0.0
 
 
 def _runs(mask: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:

@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.atomic import atomic_open
-from ..core.exceptions import InputFileError
+from ..core.exceptions import DataError, InputFileError, NotSerialisableError
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -119,7 +119,12 @@ class EpisodeLog:
         return tuple(f.name for f in fields(cls) if f.name != "meta")
 
     def validate(self) -> None:
-        """Check every series has ``N`` rows and the documented width."""
+        """Check every series has ``N`` rows and the documented width.
+
+        Raises:
+            DataError: A series has the wrong number of rows or the wrong width (a
+                ValueError).
+        """
         n = len(self.t)
         widths = {
             "q": 8,
@@ -137,11 +142,9 @@ class EpisodeLog:
         for name in self.array_fields():
             value = np.asarray(getattr(self, name))
             if value.shape[0] != n:
-                raise ValueError(f"EpisodeLog.{name} has {value.shape[0]} rows, t has {n}")
+                raise DataError(f"EpisodeLog.{name} has {value.shape[0]} rows, t has {n}")
             if name in widths and value.shape[1:] != (widths[name],):
-                raise ValueError(
-                    f"EpisodeLog.{name} must be (N, {widths[name]}), got {value.shape}"
-                )
+                raise DataError(f"EpisodeLog.{name} must be (N, {widths[name]}), got {value.shape}")
 
     def save(self, path: str | Path) -> Path:
         """Write the log as a compressed ``.npz``, atomically (temporary file, then rename)."""
@@ -194,8 +197,13 @@ _ADDED_FIELDS: dict[str, tuple[int, ...]] = {
 
 
 def _jsonable(value: Any) -> Any:
+    """The ``json.dumps`` default hook of ``meta``: numpy scalars and arrays as Python values.
+
+    Raises:
+        NotSerialisableError: Any other value (a TypeError, as ``json`` expects).
+    """
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):
         return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+    raise NotSerialisableError(f"{type(value).__name__} is not JSON serialisable")

@@ -12,6 +12,10 @@ from .config import SimConfig
 
 FloatArray = npt.NDArray[np.float64]
 
+#: What the tracker delivers: capture time [s], positions [m] and velocities [m/s]
+#: by part (``"hand"``, ``"elbow"``, ``"head"``, and ``"hand2"`` for a second hand).
+Measurement = tuple[float, dict[str, FloatArray], dict[str, FloatArray]]
+
 
 class Perception:
     r"""The robot's tracker: delayed, noisy, camera-rate positions and filtered velocities.
@@ -55,9 +59,7 @@ class Perception:
         self._t_capture = -math.inf
         self.outliers = 0
 
-    def observe(
-        self, t: float, gripper: FloatArray | None = None
-    ) -> tuple[float, dict[str, FloatArray], dict[str, FloatArray]]:
+    def observe(self, t: float, gripper: FloatArray | None = None) -> Measurement:
         """``(capture time, positions, velocities)`` of the latest delivered measurement.
 
         Args:
@@ -120,4 +122,4 @@ def second_hand_part(
     return HumanBodies.of([BodyPart.sphere(position, HAND_RADIUS, velocity["hand2"], name="hand2")])
 
 
-__all__ = ["Perception", "second_hand_part"]
+__all__ = ["Measurement", "Perception", "second_hand_part"]

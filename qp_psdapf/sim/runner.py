@@ -33,7 +33,7 @@ import numpy.typing as npt
 
 from ..core.names import GRIPPER_SITE, HAND_BODY, HEAD_BODY, PREDICTED_HAND_BODY, SECOND_HAND_BODY
 from ..core.rotations import x_axis_quaternion
-from ..human import FaceState, OpenFaceFrame
+from ..human import OpenFaceFrame
 from ..qp import Observation, TrackedPoint
 from ..qp.separation import ProtectiveSeparation
 from ..robot.servo import ServoReference
@@ -41,7 +41,9 @@ from ..safety.meter import SEPARATION_CAP, SeparationMeter
 from .config import DROPOUT_DELAY, RANDOM_FAULTS, SimConfig, random_faults
 from .log import EpisodeLog
 from .methods import FACE_METHODS, Method
-from .perception import Perception, second_hand_part
+from .perception import Measurement, Perception, second_hand_part
+from .person import PersonSample
+from .recorder import EpisodeRecorder
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -113,131 +115,190 @@ def run_episode(
     method.reset(q0)
     servo = ServoReference(model, cfg.max_reference_lag)
     servo.reset(q0)
-    rng = np.random.default_rng([spec.seed, 1])
     perception = Perception(
         spec.person,
         cfg,
-        rng,
+        np.random.default_rng([spec.seed, 1]),
         fault_rng=np.random.default_rng([spec.seed, 3]),
         dropout_start=0.0 if spec.hazard_start is None else spec.hazard_start + DROPOUT_DELAY,
     )
     meter = SeparationMeter(model)
-    hand_mocap = int(model.body_mocapid[model.body(HAND_BODY).id])
-    head_mocap = int(model.body_mocapid[model.body(HEAD_BODY).id])
-    ghost = int(model.body_mocapid[model.body(PREDICTED_HAND_BODY).id])
-    second_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, SECOND_HAND_BODY)
-    second_mocap = int(model.body_mocapid[second_body]) if second_body >= 0 else -1
-    hands = 1
+    bodies = _PersonBodies(model)
     site = model.site(GRIPPER_SITE).id
     reads_face = method.name in FACE_METHODS
-    n = round(spec.duration / cfg.control_dt)
-    log = _Recorder(n)
-    goal_index = 0
-    reached_at: float | None = None
-    goals = [np.asarray(g, dtype=float) for g in spec.goals]
+    log = EpisodeRecorder(round(spec.duration / cfg.control_dt))
+    phases = _GoalPhases(spec)
     face_t = -math.inf
-    ee_previous = data.site_xpos[site].copy()
-    hand_previous: FloatArray | None = None
+    ee_speed = _Speed(cfg.control_dt)
+    hand_speed = _Speed(cfg.control_dt)
 
     # What the episode set up stays out of the cyclic collector while it runs, so a
     # full collection cannot land in the loop; released after. (No collection first:
     # in a long-lived worker it costs tens of ms an episode.)
     gc.freeze()
     try:
-        for k in range(n):
+        for k in range(log.n):
             t = k * cfg.control_dt
-            truth = spec.person.sample(t)  # type: ignore[attr-defined]
-            data.mocap_pos[hand_mocap] = truth.hand
-            data.mocap_quat[hand_mocap] = x_axis_quaternion(truth.elbow - truth.hand)
-            data.mocap_pos[head_mocap] = truth.head
-            data.mocap_quat[head_mocap] = truth.head_quat
-            if truth.second_hand is not None and second_mocap >= 0:
-                data.mocap_pos[second_mocap] = truth.second_hand
-                hands = 2
-
-            # Goal phases: the next goal becomes current once this one is reached and held.
+            truth: PersonSample = spec.person.sample(t)  # type: ignore[attr-defined]
+            bodies.place(data, truth)
             ee = data.site_xpos[site].copy()
-            goal = goals[goal_index]
-            if _norm(ee - goal) <= spec.goal_tolerance:
-                if reached_at is None:
-                    reached_at = t
-                if goal_index + 1 < len(goals) and t - reached_at >= spec.hold:
-                    goal_index += 1
-                    goal = goals[goal_index]
-                    reached_at = None
-            else:
-                reached_at = None if goal_index + 1 < len(goals) else reached_at
+            goal = phases.update(t, ee)
             if spec.attach is not None:
-                spec.attach(t, data, goal_index, reached_at is not None)
-
-            t_capture, measured, velocity = perception.observe(t, ee)
+                spec.attach(t, data, phases.index, phases.reached)
+            measurement = perception.observe(t, ee)
             frames = spec.face.frames(face_t, t) if reads_face else []  # type: ignore[attr-defined]
             face_t = t
-            face_frame: OpenFaceFrame | None = frames[-1] if frames else None
-            observation = Observation(
-                t=t,
-                q=data.qpos[:8].copy(),
-                goal=goal,
-                hand=TrackedPoint(t_capture, measured["hand"], velocity["hand"]),
-                elbow=TrackedPoint(t_capture, measured["elbow"]),
-                head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
-                face=face_frame,
-                others=second_hand_part(t, t_capture, measured, velocity),
-            )
+            observation = _observation(t, data, goal, measurement, frames[-1] if frames else None)
             output = method.step(observation)
-            predicted = output.predicted_hand
-            data.mocap_pos[ghost] = predicted if predicted is not None else (0.0, 0.0, -100.0)
-
+            bodies.show_prediction(data, output.predicted_hand)
             # True separation and the protective distance at this tick.
-            clearance, _, closing = meter.closest(
-                data.qpos, data.mocap_pos, data.mocap_quat, data.qvel
+            closest = meter.closest(data.qpos, data.mocap_pos, data.mocap_quat, data.qvel)
+            ee_now = ee_speed.update(ee)
+            protective = sep.distance(hand_speed.update(truth.hand), ee_now)
+            log.record(
+                t, data, servo.value, ee, goal, truth, measurement, closest, protective, output
             )
-            ee_speed = _norm(ee - ee_previous) / cfg.control_dt if k else 0.0
-            hand_speed = (
-                0.0 if hand_previous is None else _norm(truth.hand - hand_previous) / cfg.control_dt
-            )
-            hand_previous = truth.hand.copy()
-            ee_previous = ee
-            face = output.face
-            log.append(
-                t=t,
-                q=data.qpos[:8],
-                qvel=data.qvel[:8],
-                reference=servo.value,
-                ee=ee,
-                goal=goal,
-                hand=truth.hand,
-                elbow=truth.elbow,
-                hand_measured=measured["hand"],
-                hand_measured_t=t_capture,
-                hand_velocity_measured=velocity["hand"],
-                predicted_hand=predicted,
-                head=truth.head,
-                separation=clearance,
-                closing_speed=closing,
-                protective=sep.distance(hand_speed, ee_speed),
-                face=face,
-                true_expression=int(truth.expression),
-                true_attentive=bool(truth.attentive),
-                turn_angle=float(truth.turn_angle),
-                output=output,
-            )
-
             # The servos track an integrated reference (qp_psdapf.servo).
             dq = np.asarray(output.q_target, dtype=float) - observation.q
             servo.advance(dq, data.qpos[:8])
             servo.step(data, cfg.control_dt, cfg.physics)
     finally:
         gc.unfreeze()
+    return log.finish(_meta(spec, method, cfg, sep, phases, perception, bodies.hands, data))
 
-    meta = {
+
+def _norm(v: FloatArray) -> float:
+    """Euclidean norm of a 3-vector (plain floats: cheaper than numpy's)."""
+    x, y, z = v.tolist()
+    return math.sqrt(x * x + y * y + z * z)
+
+
+class _GoalPhases:
+    """The gripper's successive goals: the next becomes current once this one is reached and held.
+
+    Args:
+        spec: The episode (its goals [m], ``goal_tolerance`` [m] and ``hold`` [s]).
+    """
+
+    def __init__(self, spec: EpisodeSpec) -> None:
+        self.goals = [np.asarray(g, dtype=float) for g in spec.goals]
+        self.tolerance = spec.goal_tolerance
+        self.hold = spec.hold
+        self.index = 0
+        self.reached_at: float | None = None
+
+    @property
+    def reached(self) -> bool:
+        """Whether the gripper is at the current goal (held there since ``reached_at``)."""
+        return self.reached_at is not None
+
+    def update(self, t: float, ee: FloatArray) -> FloatArray:
+        """The goal at ``t`` [s] for the gripper at ``ee`` [m]: moves on once held long enough."""
+        goal = self.goals[self.index]
+        last = self.index + 1 >= len(self.goals)
+        if _norm(ee - goal) <= self.tolerance:
+            if self.reached_at is None:
+                self.reached_at = t
+            if not last and t - self.reached_at >= self.hold:
+                self.index += 1
+                goal = self.goals[self.index]
+                self.reached_at = None
+        elif not last:
+            self.reached_at = None
+        return goal
+
+
+class _Speed:
+    """A point's speed by finite differences over the control period (0 at the first tick).
+
+    Args:
+        dt: Control period [s].
+    """
+
+    def __init__(self, dt: float) -> None:
+        self.dt = dt
+        self.previous: FloatArray | None = None
+
+    def update(self, position: FloatArray) -> float:
+        """The speed [m/s] from the previous ``position`` [m] to this one."""
+        speed = 0.0 if self.previous is None else _norm(position - self.previous) / self.dt
+        self.previous = position.copy()
+        return speed
+
+
+class _PersonBodies:
+    """The mocap bodies the closed loop moves: the person's and the predicted hand.
+
+    Args:
+        model: The scene (a second hand is optional).
+
+    Attributes:
+        hands: How many hands the episode has shown so far (1 or 2).
+    """
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.hand = int(model.body_mocapid[model.body(HAND_BODY).id])
+        self.head = int(model.body_mocapid[model.body(HEAD_BODY).id])
+        self.ghost = int(model.body_mocapid[model.body(PREDICTED_HAND_BODY).id])
+        second = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, SECOND_HAND_BODY)
+        self.second = int(model.body_mocapid[second]) if second >= 0 else -1
+        self.hands = 1
+
+    def place(self, data: mujoco.MjData, truth: PersonSample) -> None:
+        """Move the person's bodies to their true state (the forearm along hand to elbow)."""
+        data.mocap_pos[self.hand] = truth.hand
+        data.mocap_quat[self.hand] = x_axis_quaternion(truth.elbow - truth.hand)
+        data.mocap_pos[self.head] = truth.head
+        data.mocap_quat[self.head] = truth.head_quat
+        if truth.second_hand is not None and self.second >= 0:
+            data.mocap_pos[self.second] = truth.second_hand
+            self.hands = 2
+
+    def show_prediction(self, data: mujoco.MjData, predicted: FloatArray | None) -> None:
+        """Draw the predicted hand [m], or park it out of sight (none)."""
+        data.mocap_pos[self.ghost] = predicted if predicted is not None else (0.0, 0.0, -100.0)
+
+
+def _observation(
+    t: float,
+    data: mujoco.MjData,
+    goal: FloatArray,
+    measurement: Measurement,
+    face: OpenFaceFrame | None,
+) -> Observation:
+    """What the method sees at ``t`` [s]: its joints, its goal [m], the person as perceived."""
+    t_capture, measured, velocity = measurement
+    return Observation(
+        t=t,
+        q=data.qpos[:8].copy(),
+        goal=goal,
+        hand=TrackedPoint(t_capture, measured["hand"], velocity["hand"]),
+        elbow=TrackedPoint(t_capture, measured["elbow"]),
+        head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
+        face=face,
+        others=second_hand_part(t, t_capture, measured, velocity),
+    )
+
+
+def _meta(
+    spec: EpisodeSpec,
+    method: Method,
+    cfg: SimConfig,
+    sep: ProtectiveSeparation,
+    phases: _GoalPhases,
+    perception: Perception,
+    hands: int,
+    data: mujoco.MjData,
+) -> dict[str, object]:
+    """The log's metadata: the episode, the method, the settings and what happened."""
+    meta: dict[str, object] = {
         "scenario": spec.scenario,
         "seed": spec.seed,
         "method": method.name,
         "dt": cfg.control_dt,
         "d_min": sep.d_min,
         "goal_tolerance": spec.goal_tolerance,
-        "goals": [g.tolist() for g in goals],
+        "goals": [g.tolist() for g in phases.goals],
         "physics": cfg.physics,
         "perception": cfg.faults(),
         "hazard_start": spec.hazard_start,
@@ -250,124 +311,7 @@ def run_episode(
         },
     }
     meta.update(spec.meta or {})
-    return log.finish(meta)
-
-
-def _norm(v: FloatArray) -> float:
-    """Euclidean norm of a 3-vector (plain floats: cheaper than numpy's)."""
-    x, y, z = v.tolist()
-    return math.sqrt(x * x + y * y + z * z)
-
-
-class _Recorder:
-    """Preallocated arrays for the episode log."""
-
-    def __init__(self, n: int) -> None:
-        self.n = n
-        self.k = 0
-        z3 = lambda: np.full((n, 3), np.nan)  # noqa: E731
-        self.arrays: dict[str, np.ndarray] = {
-            "t": np.zeros(n),
-            "q": np.zeros((n, 8)),
-            "qvel": np.zeros((n, 8)),
-            "reference": np.zeros((n, 8)),
-            "ee": z3(),
-            "goal": z3(),
-            "hand": z3(),
-            "elbow": z3(),
-            "hand_measured": z3(),
-            "hand_measured_t": np.zeros(n),
-            "hand_velocity_measured": z3(),
-            "predicted_hand": z3(),
-            "head": z3(),
-            "separation": np.zeros(n),
-            "closing_speed": np.zeros(n),
-            "protective": np.zeros(n),
-            "face_valid": np.zeros(n, dtype=bool),
-            "expression": np.full(n, -1, dtype=np.int64),
-            "true_expression": np.zeros(n, dtype=np.int64),
-            "true_attentive": np.zeros(n, dtype=bool),
-            "e_x": np.zeros(n, dtype=np.int64),
-            "attention": np.zeros(n, dtype=np.int64),
-            "turn_angle": np.zeros(n),
-            "speed": np.zeros(n),
-            "velocity_scale": np.zeros(n),
-            "step_size": np.zeros(n),
-            "slack": np.zeros(n),
-            "elastic": np.zeros(n, dtype=bool),
-            "active": np.zeros(n, dtype=np.int64),
-            "fallback": np.zeros(n, dtype=bool),
-            "tick_us": np.zeros(n),
-        }
-
-    def append(
-        self,
-        *,
-        t: float,
-        q: FloatArray,
-        qvel: FloatArray,
-        reference: FloatArray,
-        ee: FloatArray,
-        goal: FloatArray,
-        hand: FloatArray,
-        elbow: FloatArray,
-        hand_measured: FloatArray,
-        hand_measured_t: float,
-        hand_velocity_measured: FloatArray,
-        predicted_hand: FloatArray | None,
-        head: FloatArray,
-        separation: float,
-        closing_speed: float,
-        protective: float,
-        face: FaceState | None,
-        true_expression: int,
-        true_attentive: bool,
-        turn_angle: float,
-        output: object,
-    ) -> None:
-        a, k = self.arrays, self.k
-        a["t"][k] = t
-        a["q"][k] = q
-        a["qvel"][k] = qvel
-        a["reference"][k] = reference
-        a["ee"][k] = ee
-        a["goal"][k] = goal
-        a["hand"][k] = hand
-        a["elbow"][k] = elbow
-        a["hand_measured"][k] = hand_measured
-        a["hand_measured_t"][k] = hand_measured_t
-        a["hand_velocity_measured"][k] = hand_velocity_measured
-        if predicted_hand is not None:
-            a["predicted_hand"][k] = predicted_hand
-        a["head"][k] = head
-        a["separation"][k] = separation
-        a["closing_speed"][k] = closing_speed
-        a["protective"][k] = protective
-        if face is not None:
-            a["face_valid"][k] = face.valid
-            a["expression"][k] = int(face.expression)
-            a["e_x"][k] = face.e_x
-            a["attention"][k] = face.attention
-        a["true_expression"][k] = true_expression
-        a["true_attentive"][k] = true_attentive
-        a["turn_angle"][k] = turn_angle
-        out = output
-        a["speed"][k] = out.speed  # type: ignore[attr-defined]
-        a["velocity_scale"][k] = out.velocity_scale  # type: ignore[attr-defined]
-        a["step_size"][k] = out.step_size  # type: ignore[attr-defined]
-        a["slack"][k] = out.slack  # type: ignore[attr-defined]
-        a["elastic"][k] = out.elastic  # type: ignore[attr-defined]
-        a["active"][k] = out.active  # type: ignore[attr-defined]
-        a["fallback"][k] = out.fallback  # type: ignore[attr-defined]
-        a["tick_us"][k] = out.tick_us  # type: ignore[attr-defined]
-        self.k += 1
-
-    def finish(self, meta: dict[str, object]) -> EpisodeLog:
-        k = self.k
-        values = {name: array[:k].copy() for name, array in self.arrays.items()}
-        log = EpisodeLog(**values, meta=meta)
-        log.validate()
-        return log
+    return meta
 
 
 __all__ = [

@@ -162,23 +162,9 @@ def plan_strike(
         aim = "path"
     p1, p2 = (np.array(g) for g in PATH_GOALS)
     point = np.array(PARK_POSITION) if aim == "gripper" else 0.5 * (p1 + p2)
-    if direction in _TRAVEL:
-        u = np.array(_TRAVEL[direction])
-    else:
-        motion = (p2 - p1) / np.linalg.norm(p2 - p1)
-        u = -motion if direction == "headon" else motion
+    u = _travel(direction, p1, p2)
     if jitter is not None:
-        tilt = jitter.normal(size=3)
-        tilt -= (tilt @ u) * u
-        tilt /= max(float(np.linalg.norm(tilt)), 1e-9)
-        u = u * math.cos(JITTER_ANGLE * jitter.random()) + tilt * math.sin(
-            JITTER_ANGLE * jitter.random()
-        )
-        u /= np.linalg.norm(u)
-        offset = jitter.normal(size=3)
-        point = point + offset / max(float(np.linalg.norm(offset)), 1e-9) * JITTER_AIM * (
-            jitter.random()
-        )
+        u, point = _jittered(u, point, jitter)
     run_up = RUN_UP + max(extra_run_up, 0.0)
     if direction == "below":  # from a hand resting on the table
         run_up = float(point[2] - HAND_ON_TABLE_Z)
@@ -189,14 +175,7 @@ def plan_strike(
     amplitude = float(np.linalg.norm(target - origin))
     duration = max(0.2, 1.875 * amplitude / speed)
     if start is None:
-        if aim == "gripper":
-            start = PARKED_STRIKE_START
-        else:
-            arrival = 0.5 + float(np.linalg.norm(point - p1)) / EXPECTED_ARM_SPEED
-            tau = _min_jerk_inverse(float(np.linalg.norm(point - origin)) / amplitude)
-            start = max(0.3, arrival - tau * duration)
-        if jitter is not None:
-            start = max(0.3, start + JITTER_START * (2.0 * jitter.random() - 1.0))
+        start = _default_start(aim, point, origin, amplitude, duration, p1, jitter)
     return Strike(
         direction,
         aim,
@@ -207,6 +186,78 @@ def plan_strike(
         _tuple(point),
         float(duration),
     )
+
+
+def _travel(direction: str, p1: FloatArray, p2: FloatArray) -> FloatArray:
+    """Unit direction of travel of the hand (world frame) for ``direction``.
+
+    Args:
+        direction: One of :data:`STRIKE_DIRECTIONS`.
+        p1: Start of the arm's path [m], shape (3,).
+        p2: End of the arm's path [m], shape (3,).
+    """
+    if direction in _TRAVEL:
+        return np.array(_TRAVEL[direction])
+    motion = (p2 - p1) / np.linalg.norm(p2 - p1)
+    return -motion if direction == "headon" else motion
+
+
+def _jittered(
+    u: FloatArray, point: FloatArray, jitter: np.random.Generator
+) -> tuple[FloatArray, FloatArray]:
+    """A jittered strike line: its direction and aim point, perturbed.
+
+    The direction is tilted by up to :data:`JITTER_ANGLE`, the aim point moved by
+    up to :data:`JITTER_AIM` [m].
+
+    Args:
+        u: Unit direction of travel, shape (3,).
+        point: Aim point [m], shape (3,).
+        jitter: Draws the perturbation.
+    """
+    tilt = jitter.normal(size=3)
+    tilt -= (tilt @ u) * u
+    tilt /= max(float(np.linalg.norm(tilt)), 1e-9)
+    u = u * math.cos(JITTER_ANGLE * jitter.random()) + tilt * math.sin(
+        JITTER_ANGLE * jitter.random()
+    )
+    u /= np.linalg.norm(u)
+    offset = jitter.normal(size=3)
+    point = point + offset / max(float(np.linalg.norm(offset)), 1e-9) * JITTER_AIM * (
+        jitter.random()
+    )
+    return u, point
+
+
+def _default_start(
+    aim: str,
+    point: FloatArray,
+    origin: FloatArray,
+    amplitude: float,
+    duration: float,
+    p1: FloatArray,
+    jitter: np.random.Generator | None,
+) -> float:
+    """When a strike starts unless told [s]: parked, or on time for the gripper on its path.
+
+    Args:
+        aim: ``"gripper"`` or ``"path"``.
+        point: Aim point [m], shape (3,).
+        origin: Hand centre at the start [m], shape (3,).
+        amplitude: Length of the hand's movement [m].
+        duration: Movement time [s].
+        p1: Start of the arm's path [m], shape (3,).
+        jitter: Moves the start by up to :data:`JITTER_START` (``None``: not).
+    """
+    if aim == "gripper":
+        start = PARKED_STRIKE_START
+    else:
+        arrival = 0.5 + float(np.linalg.norm(point - p1)) / EXPECTED_ARM_SPEED
+        tau = _min_jerk_inverse(float(np.linalg.norm(point - origin)) / amplitude)
+        start = max(0.3, arrival - tau * duration)
+    if jitter is not None:
+        start = max(0.3, start + JITTER_START * (2.0 * jitter.random() - 1.0))
+    return start
 
 
 def strike_person(strike: Strike, duration: float) -> ScriptedPerson:

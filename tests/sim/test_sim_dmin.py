@@ -7,10 +7,9 @@ import mink
 import numpy as np
 import pytest
 
-from qp_psdapf.metrics import time_below
+from qp_psdapf.analysis import run_comparison, time_below
 from qp_psdapf.qp import ControllerConfig, ProtectiveSeparation
 from qp_psdapf.qp.limits import human_geoms
-from qp_psdapf.sim.experiment import run_comparison
 from qp_psdapf.sim.methods import make_method
 from qp_psdapf.sim.scenarios import ScenarioOptions, scenario_model
 

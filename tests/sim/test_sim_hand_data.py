@@ -19,8 +19,7 @@ from _sim_synth import write_openface
 
 from qp_psdapf.core.exceptions import ConfigError, InputFileError
 from qp_psdapf.human import Expression, read_openface
-from qp_psdapf.sim.face import face_truth
-from qp_psdapf.sim.hand_data import (
+from qp_psdapf.sim.data import (
     DYNAMIC_HANDOVER_ZED,
     ICL_HUMAN_ASSEMBLY,
     ICL_INTENT_TRAJ_KINECT,
@@ -35,6 +34,7 @@ from qp_psdapf.sim.hand_data import (
     read_hand_data,
     to_table_frame,
 )
+from qp_psdapf.sim.face import face_truth
 from qp_psdapf.sim.person import DEFAULT_ELBOW_OFFSET, DEFAULT_HEAD, FACING_QUAT
 
 REPO = Path(__file__).resolve().parents[2]

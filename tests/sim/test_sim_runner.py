@@ -9,11 +9,16 @@ import numpy as np
 import pytest
 
 from qp_psdapf import ConfigError
+from qp_psdapf.analysis import (
+    METRICS_COLUMNS,
+    parse_methods,
+    read_metrics_csv,
+    run_comparison,
+    run_montecarlo,
+)
 from qp_psdapf.cli import main
-from qp_psdapf.metrics import METRICS_COLUMNS, read_metrics_csv
 from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim import EpisodeLog
-from qp_psdapf.sim.experiment import parse_methods, run_comparison, run_montecarlo
 from qp_psdapf.sim.methods import METHOD_NAMES, make_method
 from qp_psdapf.sim.runner import SimConfig, run_episode
 from qp_psdapf.sim.scenarios import SCENARIO_NAMES, ScenarioOptions, build_scenario, scenario_model

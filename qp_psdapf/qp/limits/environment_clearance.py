@@ -134,11 +134,10 @@ class EnvironmentClearanceLimit(RowBlock):
         if self._arguments_data is not data:
             capsules, shapes, chains = self.capsules, self.shapes, self.chains
             self._arguments = (
-                shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
+                *shapes.geometry,
                 capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
                 capsules.radius, data.geom_xpos, data.geom_xmat, self._allowed, self._reach,
-                chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis,
-                chains.joint_body, data.xanchor, data.xaxis, data.xmat, self.clearance,
+                *chains, data.xanchor, data.xaxis, data.xmat, self.clearance,
                 self.gain, self._segments, self._buffers, self._chosen, self.G, self.h,
                 self.distance,
             )  # fmt: skip

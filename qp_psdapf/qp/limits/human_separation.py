@@ -282,14 +282,8 @@ class HumanSeparationLimit(RowBlock):
         if self._arguments_data is not data:
             shapes, chains = self.shapes, self.chains
             self._arguments = (
-                (
-                    shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
-                    shapes.bodies, data.geom_xpos, data.geom_xmat,
-                ),
-                (
-                    chains.chain, chains.dof_kind, chains.dof_joint, chains.dof_axis,
-                    chains.joint_body, data.xanchor, data.xaxis, data.xmat, self.acceleration,
-                ),
+                (*shapes.geometry, shapes.bodies, data.geom_xpos, data.geom_xmat),
+                (*chains, data.xanchor, data.xaxis, data.xmat, self.acceleration),
                 (
                     self._buffers, self._chosen_buffer, self.G, self.h, self.bound, self.kinds,
                     self._closest_measured,

@@ -1,0 +1,140 @@
+"""Comparisons: every method on the same episode, measured alike.
+
+:func:`run_comparison` runs each method on one scenario and seed and writes, into
+an output folder (every file written atomically):
+
+* ``metrics.csv``: one row per method, the contract's columns
+  (:data:`~qp_psdapf.analysis.metrics_csv.METRICS_COLUMNS`);
+* ``logs/<method>.npz``: the episode logs (:class:`~qp_psdapf.sim.log.EpisodeLog`);
+* ``figures/``: 3-D trajectories, the paper's panels per method, separation vs time;
+* ``run.json``: what was run, the perception faults and the oracle's verdicts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..qp import ControllerConfig
+from ..sim.config import SimConfig
+from ..sim.log import EpisodeLog
+from ..sim.scenarios import ScenarioOptions, build_scenario, scenario_model
+from .methods import DEFAULT_METHODS
+from .metrics_csv import write_metrics_csv
+from .plots import plot_paper_panels, plot_separation, plot_trajectories_3d
+from .records import verdict_record, write_json
+from .scoring import run_and_score
+
+__all__ = ["ComparisonResult", "comparison_figures", "run_comparison"]
+
+
+@dataclass(frozen=True)
+class ComparisonResult:
+    """What :func:`run_comparison` produced.
+
+    Attributes:
+        out: The output folder.
+        rows: One metrics row per method (dicts with the contract's columns).
+        logs: The episode logs, by method.
+        metrics_csv: Path of ``metrics.csv``.
+        figures: Paths of the figures written (empty when matplotlib is missing).
+    """
+
+    out: Path
+    rows: list[dict[str, Any]]
+    logs: dict[str, EpisodeLog]
+    metrics_csv: Path
+    figures: list[Path]
+
+
+def run_comparison(
+    scenario: str,
+    out: str | Path,
+    *,
+    seed: int = 0,
+    methods: Sequence[str] = DEFAULT_METHODS,
+    options: ScenarioOptions | None = None,
+    sim: SimConfig | None = None,
+    figures: bool = True,
+    progress: Callable[[str], None] | None = None,
+    oracle: bool = True,
+    config: ControllerConfig | None = None,
+) -> ComparisonResult:
+    """Run every method on one scenario and seed; write metrics, logs and figures.
+
+    Args:
+        scenario: ``facial``, ``head_turn``, ``pick_place``, ``replay`` or ``random``.
+        out: Output folder (created).
+        seed: Random seed (the person, the face stream, the perception noise).
+        methods: Method names (:data:`~qp_psdapf.sim.methods.METHOD_NAMES`).
+        options: Scenario options (face CSV, hand data, hand speed, duration).
+        sim: Simulation settings.
+        figures: Draw the figures (needs matplotlib).
+        progress: Called with each method's name before it runs.
+        oracle: Run the evasion oracle on episodes that went below ``d_min``
+            (``avoidable`` column; ``unknown`` without it).
+        config: The controller's parameters (default :class:`ControllerConfig`); its
+            ``separation`` gives every method, the scores and the figures ``d_min``.
+
+    Returns:
+        The rows, the logs and the paths written.
+    """
+    out = Path(out)
+    (out / "logs").mkdir(parents=True, exist_ok=True)
+    model = scenario_model()
+    logs: dict[str, EpisodeLog] = {}
+    rows = []
+    verdicts: dict[str, dict[str, Any]] = {}
+    for name in methods:
+        if progress is not None:
+            progress(name)
+        spec = build_scenario(scenario, seed, options)
+        log, row, verdict = run_and_score(model, spec, name, sim, oracle, config)
+        log.save(out / "logs" / f"{name}.npz")
+        logs[name] = log
+        rows.append(row)
+        if verdict is not None:
+            verdicts[name] = verdict_record(verdict)
+    metrics_csv = write_metrics_csv(rows, out / "metrics.csv")
+    written: list[Path] = []
+    if figures:
+        written = comparison_figures(list(logs.values()), out / "figures")
+    write_json(
+        out / "run.json",
+        {
+            "scenario": scenario,
+            "seed": seed,
+            "methods": list(methods),
+            "options": None if options is None else options.to_dict(),
+            "perception": (sim or SimConfig()).faults(),
+            "oracle": verdicts,
+        },
+    )
+    return ComparisonResult(out, rows, logs, Path(metrics_csv), written)
+
+
+def comparison_figures(logs: list[EpisodeLog], folder: Path) -> list[Path]:
+    """The figures of a comparison: 3-D trajectories, separation, each method's panels.
+
+    ``d_min`` comes from each log's ``meta["d_min"]`` (the run's separation).
+
+    Args:
+        logs: The episodes, one per method, on one scenario and seed.
+        folder: Where the PNG files go (created).
+
+    Returns:
+        The paths written; those before the first failure when matplotlib is missing
+        (none).
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    try:
+        paths.append(plot_trajectories_3d(logs, folder / "trajectories_3d.png"))
+        paths.append(plot_separation(logs, folder / "separation.png"))
+        for log in logs:
+            paths.append(plot_paper_panels(log, folder / f"panels_{log.meta['method']}.png"))
+    except ImportError:  # matplotlib is optional (MissingDependencyError)
+        return paths
+    return [Path(p) for p in paths]

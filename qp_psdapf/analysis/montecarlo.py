@@ -1,0 +1,128 @@
+"""Monte Carlo runs: randomised episodes across processes, every method on each.
+
+:func:`run_montecarlo` writes one ``metrics.csv`` row per episode and method and a
+per-method summary (``summary.json``, :func:`~qp_psdapf.analysis.summary.summarise`).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+from ..core.exceptions import ConfigError
+from ..qp import ControllerConfig
+from ..sim.config import SimConfig, random_faults
+from ..sim.scenarios import ScenarioOptions, build_scenario, random_strike_options, scenario_model
+from .methods import MONTECARLO_METHODS
+from .metrics_csv import write_metrics_csv
+from .records import write_json
+from .scoring import run_and_score
+from .summary import summarise
+
+__all__ = ["run_montecarlo"]
+
+_Task = tuple[
+    int,
+    str,
+    tuple[str, ...],
+    ScenarioOptions | None,
+    SimConfig | None,
+    bool,
+    ControllerConfig | None,
+]
+"""One episode of a run: seed, scenario, methods, options, sim, oracle, config."""
+
+
+def _montecarlo_episode(args: _Task) -> list[dict[str, Any]]:
+    seed, scenario, methods, options, sim, oracle, config = args
+    model = scenario_model()
+    base = sim or SimConfig()
+    if scenario == "strike":
+        options = random_strike_options(seed, options)
+        base = random_faults(seed, base)
+    rows = []
+    for name in methods:
+        spec = build_scenario(scenario, seed, options)
+        _, row, _ = run_and_score(model, spec, name, base, oracle, config)
+        rows.append(row)
+    return rows
+
+
+def run_montecarlo(
+    episodes: int,
+    out: str | Path,
+    *,
+    jobs: int | None = None,
+    methods: Sequence[str] = MONTECARLO_METHODS,
+    first_seed: int = 0,
+    options: ScenarioOptions | None = None,
+    sim: SimConfig | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    scenario: str = "random",
+    oracle: bool = True,
+    config: ControllerConfig | None = None,
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]], Path]:
+    """Randomised episodes, ``jobs`` processes; one row per episode and method.
+
+    Args:
+        episodes: Number of episodes (seeds ``first_seed`` ...).
+        out: Output folder.
+        jobs: Worker processes (default: the cores).
+        methods: Method names.
+        first_seed: Seed of the first episode.
+        options: Scenario options (fixed for every episode).
+        sim: Simulation settings.
+        progress: Called with ``(done, total)`` after each episode.
+        scenario: ``"random"`` (a random person and task) or ``"strike"`` (a random
+            strike: direction, aim, speed 0.5–2.0 m/s and one perception fault
+            drawn per seed, :func:`~qp_psdapf.sim.scenarios.random_strike_options`,
+            :func:`~qp_psdapf.sim.config.random_faults`).
+        oracle: Run the evasion oracle on episodes below ``d_min``.
+        config: The controller's parameters (default :class:`ControllerConfig`), with
+            the run's ``d_min``.
+
+    Returns:
+        ``(rows, summary, metrics_csv)``; ``summary.json`` is written beside
+        ``metrics.csv``.
+
+    Raises:
+        ConfigError: An unknown scenario, no episode, or fewer than one job.
+    """
+    if scenario not in ("random", "strike"):
+        raise ConfigError(f"montecarlo scenario must be 'random' or 'strike', got {scenario!r}")
+    if episodes < 1:
+        raise ConfigError("montecarlo needs at least one episode")
+    jobs = jobs or os.cpu_count() or 1
+    if jobs < 1:
+        raise ConfigError("--jobs must be >= 1")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    tasks: list[_Task] = [
+        (first_seed + i, scenario, tuple(methods), options, sim, oracle, config)
+        for i in range(episodes)
+    ]
+    rows: list[dict[str, Any]] = []
+    done = 0
+    if jobs == 1:
+        for task in tasks:
+            rows.extend(_montecarlo_episode(task))
+            done += 1
+            if progress is not None:
+                progress(done, episodes)
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            for result in pool.map(
+                _montecarlo_episode, tasks, chunksize=max(1, episodes // (8 * jobs))
+            ):
+                rows.extend(result)
+                done += 1
+                if progress is not None:
+                    progress(done, episodes)
+    rows.sort(key=lambda r: (int(r["seed"]), str(r["method"])))
+    metrics_csv = Path(write_metrics_csv(rows, out / "metrics.csv"))
+    summary = summarise(rows)
+    write_json(out / "summary.json", summary)
+    return rows, summary, metrics_csv

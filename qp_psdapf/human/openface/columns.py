@@ -1,0 +1,163 @@
+"""One column of an OpenFace CSV: its cells as numbers, and the checks of the key columns.
+
+Cells go through the package's one cell parser,
+:func:`qp_psdapf.core.text.parse_cell` (a column of plain decimal numbers, the
+common case, takes Python's ``float`` directly). Each problem is an
+:class:`~qp_psdapf.core.exceptions.InputFileError` naming file, line and column.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from ...core.exceptions import InputFileError
+from ...core.text import parse_cell
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+def parse_column(
+    path: Path, cells: list[str], lines: IntArray, j: int, name: str
+) -> tuple[FloatArray, BoolArray]:
+    """Parse one column's cells.
+
+    Args:
+        path: The file, for the messages.
+        cells: The column's cells, one per data row.
+        lines: 1-based line of each row, shape (n,).
+        j: 0-based column index.
+        name: Column name.
+
+    Returns:
+        The values (NaN where empty), shape (n,), and the empty-cell mask, shape (n,).
+
+    Raises:
+        InputFileError: A cell is not a number.
+    """
+    joined = "".join(cells)
+    if joined.isascii() and "_" not in joined:
+        try:
+            values = np.array([float(c) for c in cells], dtype=float)
+        except ValueError:
+            pass
+        else:
+            return values, np.zeros(len(cells), dtype=bool)
+    values = np.empty(len(cells), dtype=float)
+    empty = np.zeros(len(cells), dtype=bool)
+    for k, cell in enumerate(cells):
+        try:
+            values[k] = parse_cell(cell)
+        except ValueError:
+            shown = cell.strip()
+            if len(shown) > 24:
+                shown = shown[:21] + "..."
+            raise InputFileError(
+                path,
+                f"not a number: {shown!r}",
+                line=int(lines[k]),
+                column=f"{j + 1} ({name})",
+            ) from None
+        empty[k] = not cell.strip()
+    return values, empty
+
+
+def require_integers(
+    path: Path, *, values: FloatArray, missing: BoolArray, lines: IntArray, j: int, name: str
+) -> None:
+    """Check that a column (``frame``, ``face_id``) holds non-negative integers.
+
+    Args:
+        path: The file, for the messages.
+        values: The parsed column, shape (n,).
+        missing: Its empty cells, shape (n,).
+        lines: 1-based line of each row, shape (n,).
+        j: 0-based column index.
+        name: Column name.
+
+    Raises:
+        InputFileError: At the first empty, non-finite, fractional or negative value.
+    """
+    bad = missing | ~np.isfinite(values) | (values != np.round(values)) | (values < 0)
+    _reject_first(
+        path,
+        bad,
+        (values, missing, lines),
+        f"{name} must be a non-negative integer",
+        "g",
+        f"{j + 1} ({name})",
+    )
+
+
+def check_timestamps(
+    path: Path, t: FloatArray, missing: BoolArray, lines: IntArray, j: int
+) -> None:
+    """Check the ``timestamp`` column: finite, non-negative, increasing.
+
+    Every timestamp equal is accepted too: OpenFace's image mode writes 0 for
+    every row.
+
+    Args:
+        path: The file, for the messages.
+        t: The timestamps [s], shape (n,).
+        missing: Their empty cells, shape (n,).
+        lines: 1-based line of each row, shape (n,).
+        j: 0-based column index.
+
+    Raises:
+        InputFileError: At the first missing, non-finite or negative timestamp, or
+            the first that goes backwards or repeats.
+    """
+    label = f"{j + 1} (timestamp)"
+    bad = missing | ~np.isfinite(t)
+    _reject_first(path, bad, (t, missing, lines), "timestamp must be a finite number", "", label)
+    if np.any(t < 0.0):
+        k = int(np.argmax(t < 0.0))
+        raise InputFileError(
+            path, f"negative timestamp {t[k]:g} s", line=int(lines[k]), column=label
+        )
+    if t.size > 1 and np.all(t == t[0]):
+        return  # image sequence (OpenFace's image mode writes timestamp 0 for every row)
+    step = np.diff(t)
+    if np.any(step <= 0.0):
+        k = int(np.argmax(step <= 0.0)) + 1
+        how = "goes backwards" if step[k - 1] < 0.0 else "repeats"
+        raise InputFileError(
+            path,
+            f"timestamp {how}: {t[k]:g} s after {t[k - 1]:g} s (line {int(lines[k - 1])}); "
+            "timestamps must increase",
+            line=int(lines[k]),
+            column=label,
+        )
+
+
+def _reject_first(
+    path: Path,
+    bad: BoolArray,
+    column: tuple[FloatArray, BoolArray, IntArray],
+    rule: str,
+    spec: str,
+    label: str,
+) -> None:
+    """Raise for the first ``bad`` cell of a column: ``"<rule>, got <value or empty>"``.
+
+    Args:
+        path: The file, for the messages.
+        bad: Which cells break the rule, shape (n,).
+        column: The column's values, empty cells and 1-based lines, each shape (n,).
+        rule: What the column must hold.
+        spec: Format spec of the value shown (``"g"``, or ``""`` for ``str``).
+        label: The column, as the error names it.
+
+    Raises:
+        InputFileError: If any cell is bad.
+    """
+    if np.any(bad):
+        values, missing, lines = column
+        k = int(np.argmax(bad))
+        shown = "empty" if missing[k] else format(values[k], spec)
+        raise InputFileError(path, f"{rule}, got {shown}", line=int(lines[k]), column=label)

@@ -1,0 +1,101 @@
+"""The command-line choices that shape a scenario, and the hand speeds they allow."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ...core.exceptions import ConfigError
+from ..strike import STRIKE_AIMS, STRIKE_DIRECTIONS
+
+#: Peak speed of the scripted reaches unless ``--hand-speed`` says otherwise [m/s].
+DEFAULT_HAND_SPEED = 0.6
+#: Peak speed of a strike unless ``--hand-speed`` says otherwise [m/s].
+DEFAULT_STRIKE_SPEED = 1.0
+#: The fastest hand a scenario accepts [m/s]: beyond the ISO 13855 approach speed
+#: (2.0 m/s), with room for the fastest recorded human reaches.
+MAX_HAND_SPEED = 5.0
+
+
+@dataclass(frozen=True)
+class ScenarioOptions:
+    """Command-line choices that shape a scenario.
+
+    Attributes:
+        face_csv: An OpenFace CSV to replay as the face (``replay``; any scenario).
+        hand_data: A real hand trajectory to replay as the hand (``replay``).
+        hand_data_index: Which trajectory in a file that holds several.
+        hand_speed: Peak speed of the scripted reaches [m/s] (> 0, at most
+            :data:`MAX_HAND_SPEED`).
+        duration: Episode length [s] (> 0), overriding the scenario's.
+        direction: Where a ``strike`` comes from (:data:`~qp_psdapf.sim.strike.STRIKE_DIRECTIONS`).
+        aim: What a ``strike`` goes through: ``"gripper"`` or ``"path"``.
+        strike_start: When a ``strike`` starts [s] (default: the scenario's timing).
+        second_hand: A second hand that strikes at the same time, at the gripper, from
+            this direction (``strike``; ``None``: one hand).
+    """
+
+    face_csv: Path | None = None
+    hand_data: Path | None = None
+    hand_data_index: int = 0
+    hand_speed: float | None = None
+    duration: float | None = None
+    direction: str = "person"
+    aim: str = "gripper"
+    strike_start: float | None = None
+    second_hand: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.hand_speed is not None and not (
+            math.isfinite(self.hand_speed) and self.hand_speed > 0
+        ):
+            raise ConfigError(f"--hand-speed must be > 0 m/s, got {self.hand_speed!r}")
+        if self.hand_speed is not None and self.hand_speed > MAX_HAND_SPEED:
+            raise ConfigError(
+                f"--hand-speed {self.hand_speed!r} m/s is beyond what a human hand does "
+                f"(at most {MAX_HAND_SPEED} m/s)"
+            )
+        if self.direction not in STRIKE_DIRECTIONS:
+            raise ConfigError(
+                f"--direction must be one of {', '.join(STRIKE_DIRECTIONS)}, got {self.direction!r}"
+            )
+        if self.second_hand is not None and self.second_hand not in STRIKE_DIRECTIONS:
+            raise ConfigError(
+                f"--second-hand must be one of {', '.join(STRIKE_DIRECTIONS)}, "
+                f"got {self.second_hand!r}"
+            )
+        if self.aim not in STRIKE_AIMS:
+            raise ConfigError(f"--aim must be one of {', '.join(STRIKE_AIMS)}, got {self.aim!r}")
+        if self.strike_start is not None and not (
+            math.isfinite(self.strike_start) and self.strike_start >= 0
+        ):
+            raise ConfigError(f"strike_start must be >= 0 s, got {self.strike_start!r}")
+        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
+            raise ConfigError(f"--duration must be > 0 s, got {self.duration!r}")
+        for name in ("face_csv", "hand_data"):
+            path = getattr(self, name)
+            if path is not None and not Path(path).exists():
+                raise ConfigError(f"--{name.replace('_', '-')} {path}: no such file")
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-friendly form."""
+        return {
+            "face_csv": None if self.face_csv is None else str(self.face_csv),
+            "hand_data": None if self.hand_data is None else str(self.hand_data),
+            "hand_data_index": self.hand_data_index,
+            "hand_speed": self.hand_speed,
+            "duration": self.duration,
+            "direction": self.direction,
+            "aim": self.aim,
+            "strike_start": self.strike_start,
+            "second_hand": self.second_hand,
+        }
+
+
+__all__ = [
+    "DEFAULT_HAND_SPEED",
+    "DEFAULT_STRIKE_SPEED",
+    "MAX_HAND_SPEED",
+    "ScenarioOptions",
+]
