@@ -466,7 +466,8 @@ def test_episode_metrics_row() -> None:
     row = mt.episode_metrics(episode_log())
     assert tuple(row) == mt.METRICS_COLUMNS
     assert mt.METRICS_COLUMNS[:4] == ("scenario", "seed", "method", "success")
-    assert len(mt.METRICS_COLUMNS) == 20
+    assert len(mt.METRICS_COLUMNS) == 22
+    assert mt.METRICS_COLUMNS[-2:] == ("near_abnormal_s", "near_abnormal_mean_speed")
     assert (row["scenario"], row["seed"], row["method"]) == ("facial", 7, "qp_psdapf")
     assert row["success"] is True
     # the goal is the last point; within 1 cm from the tick ~1 cm before it
@@ -631,7 +632,7 @@ def test_malformed_csv_names_line_and_column(tmp_path: Path) -> None:
     [
         (lambda ls: [ls[0].replace("fall_backs", "fallbacks"), *ls[1:]], 1, "missing column"),
         (lambda ls: [ls[0] + ",extra", *ls[1:]], 1, "unknown column"),
-        (lambda ls: [ls[0], ls[1] + ",1"], 2, "expected 20 cells, found 21"),
+        (lambda ls: [ls[0], ls[1] + ",1"], 2, "expected 22 cells, found 23"),
         (lambda ls: [ls[0], ls[1].replace(",True,", ",maybe,", 1)], 2, "not a boolean"),
         (lambda ls: [ls[0], ls[1].replace(",7,", ",7.5,", 1)], 2, "not an integer"),
         (lambda ls: [], None, "empty file"),
@@ -731,3 +732,23 @@ def test_format_table_is_fixed_width() -> None:
     assert "yes" in row_table  # booleans
     assert "nan" in mt.format_table([{"x": math.nan}])
     assert mt.format_table([], ["a", "b"]).splitlines()[0].split() == ["a", "b"]
+
+
+def test_near_abnormal_counts_only_the_abnormal_ticks_within_half_a_metre() -> None:
+    t = np.arange(0.0, 1.0, 0.1)  # 10 ticks, 9 intervals
+    ee = np.c_[0.1 * np.arange(10), np.zeros(10), np.zeros(10)]  # 1 m/s along x
+    person = np.zeros((10, 3))
+    distance = mt.distance_to_person(ee, person, person + [0.0, 0.0, -0.3], person + [5, 5, 5])
+    np.testing.assert_allclose(distance, ee[:, 0])  # the hand is the nearest part
+    expression = np.full(10, int(Expression.NEUTRAL))
+    attentive = np.ones(10, dtype=bool)
+    assert mt.near_abnormal(t, ee, distance, expression, attentive)[0] == 0.0
+    expression[:] = int(Expression.SURPRISE)
+    seconds, speed = mt.near_abnormal(t, ee, distance, expression, attentive)
+    assert seconds == pytest.approx(0.6)  # ticks at 0.0 ... 0.5 m
+    assert speed == pytest.approx(1.0)
+    attentive[:] = False
+    expression[:] = int(Expression.NEUTRAL)  # looking away is abnormal too
+    assert mt.near_abnormal(t, ee, distance, expression, attentive)[0] == pytest.approx(0.6)
+    far = mt.near_abnormal(t, ee, distance + 1.0, expression, attentive)
+    assert far[0] == 0.0 and np.isnan(far[1])

@@ -62,6 +62,11 @@ class MetricsRow(TypedDict):
             none, ``"unknown"`` when it was not run; empty when the floor held.
         contact_closing_speed: :func:`contact_closing_speed` [m/s]; empty (NaN)
             when the floor held.
+        near_abnormal_s: Time the end effector spent within 0.5 m of the person
+            while their face was abnormal or they were inattentive
+            (:func:`near_abnormal`) [s].
+        near_abnormal_mean_speed: Its mean speed there [m/s]; empty (NaN) when
+            there was no such time.
     """
 
     scenario: str
@@ -84,11 +89,13 @@ class MetricsRow(TypedDict):
     qp_fallbacks: int
     avoidable: str
     contact_closing_speed: float
+    near_abnormal_s: float
+    near_abnormal_mean_speed: float
 
 
 #: Columns written empty (not ``nan``) when their value is NaN: they only have a
 #: value for episodes that went below ``d_min``.
-EMPTY_WHEN_NAN = frozenset({"contact_closing_speed"})
+EMPTY_WHEN_NAN = frozenset({"contact_closing_speed", "near_abnormal_mean_speed"})
 
 #: The values of the ``avoidable`` column.
 AVOIDABLE_VALUES = ("true", "false", "unknown", "")

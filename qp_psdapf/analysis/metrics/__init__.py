@@ -9,7 +9,8 @@ them all and returns the contract row. The modules, by family:
   ``below_protective_s``, ``contact_closing_speed``;
 - :mod:`.path`: ``path_length_m``, ``sharp_turns``;
 - :mod:`.progress`: goal phases, ``fall_backs``, ``success``, ``time_to_goal_s``;
-- :mod:`.motion`: ``rms_jerk``, ``mean_speed_normal``, ``mean_speed_abnormal``;
+- :mod:`.motion`: ``rms_jerk``, ``mean_speed_normal``, ``mean_speed_abnormal``,
+  ``near_abnormal`` (``near_abnormal_s``, ``near_abnormal_mean_speed``);
 - :mod:`.method_series`: ``min_step``, ``tick_median_us``, ``tick_p99_us``,
   ``qp_fallbacks``;
 - :mod:`.episode`: :func:`episode_metrics`, the whole row;
@@ -35,7 +36,16 @@ from __future__ import annotations
 
 from .episode import episode_metrics
 from .method_series import min_step, qp_fallbacks, tick_percentile
-from .motion import ee_speed, mean_speed_abnormal, mean_speed_normal, normal_face, rms_jerk
+from .motion import (
+    NEAR_RADIUS,
+    distance_to_person,
+    ee_speed,
+    mean_speed_abnormal,
+    mean_speed_normal,
+    near_abnormal,
+    normal_face,
+    rms_jerk,
+)
 from .path import (
     SHARP_TURN_ANGLE,
     SHARP_TURN_STEP,
@@ -64,12 +74,14 @@ __all__ = [
     "FALL_BACK_RISE",
     "FALL_BACK_WINDOW",
     "GOAL_SWITCH_TOLERANCE",
+    "NEAR_RADIUS",
     "SHARP_TURN_ANGLE",
     "SHARP_TURN_STEP",
     "GoalOutcome",
     "contact_closing_speed",
     "distance_rise",
     "distance_to_goal",
+    "distance_to_person",
     "ee_speed",
     "episode_metrics",
     "fall_back_onsets",
@@ -80,6 +92,7 @@ __all__ = [
     "mean_speed_normal",
     "min_separation",
     "min_step",
+    "near_abnormal",
     "normal_face",
     "path_length",
     "qp_fallbacks",

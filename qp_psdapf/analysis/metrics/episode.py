@@ -11,7 +11,13 @@ from ...core.exceptions import DataError
 from ...sim.log import EpisodeLog
 from .arrays import as_points, as_times
 from .method_series import min_step, qp_fallbacks, tick_percentile
-from .motion import mean_speed_abnormal, mean_speed_normal, rms_jerk
+from .motion import (
+    distance_to_person,
+    mean_speed_abnormal,
+    mean_speed_normal,
+    near_abnormal,
+    rms_jerk,
+)
 from .path import path_length, sharp_turns
 from .progress import fall_backs, goal_outcome
 from .separation import contact_closing_speed, min_separation, time_below
@@ -52,6 +58,13 @@ def episode_metrics(log: EpisodeLog, avoidable: bool | str | None = "unknown") -
     goals = meta.get("goals")
     final_goal = goals[-1] if goals else None
     outcome = goal_outcome(t, ee, goal, float(meta["goal_tolerance"]), final_goal=final_goal)
+    near_s, near_speed = near_abnormal(
+        t,
+        ee,
+        distance_to_person(ee, log.hand, log.elbow, log.head),
+        log.true_expression,
+        log.true_attentive,
+    )
     return dict(
         scenario=str(meta["scenario"]),
         seed=int(meta["seed"]),
@@ -75,6 +88,8 @@ def episode_metrics(log: EpisodeLog, avoidable: bool | str | None = "unknown") -
         contact_closing_speed=contact_closing_speed(
             log.separation, log.closing_speed, float(meta["d_min"])
         ),
+        near_abnormal_s=near_s,
+        near_abnormal_mean_speed=near_speed,
     )
 
 

@@ -147,3 +147,60 @@ def mean_speed_abnormal(
     """
     speed = ee_speed(t, ee)
     return nanmean(speed[~normal_face(true_expression, true_attentive)])
+
+
+#: The radius of ``near_abnormal_*``: the end effector within it is near the person [m].
+NEAR_RADIUS = 0.5
+
+
+def distance_to_person(
+    ee: npt.ArrayLike, hand: npt.ArrayLike, elbow: npt.ArrayLike, head: npt.ArrayLike
+) -> FloatArray:
+    """Distance of the end effector to the person at each tick [m].
+
+    The person is their forearm (the segment from the hand's centre to the elbow)
+    and their head's centre; NaN where the person is not logged.
+
+    Args:
+        ee: End-effector positions [m], shape (N, 3).
+        hand: Hand centres [m], shape (N, 3).
+        elbow: Elbows [m], shape (N, 3).
+        head: Head centres [m], shape (N, 3).
+    """
+    x = as_points(ee, "ee")
+    a, b, c = as_points(hand, "hand"), as_points(elbow, "elbow"), as_points(head, "head")
+    axis = b - a
+    length2 = np.einsum("ij,ij->i", axis, axis)
+    along = np.einsum("ij,ij->i", x - a, axis) / np.where(length2 > 0.0, length2, 1.0)
+    closest = a + np.clip(along, 0.0, 1.0)[:, None] * axis
+    forearm = np.linalg.norm(x - closest, axis=1)
+    return np.asarray(np.fmin(forearm, np.linalg.norm(x - c, axis=1)))
+
+
+def near_abnormal(
+    t: npt.ArrayLike,
+    ee: npt.ArrayLike,
+    person_distance: npt.ArrayLike,
+    true_expression: npt.ArrayLike,
+    true_attentive: npt.ArrayLike,
+) -> tuple[float, float]:
+    """What the person feels: ``(near_abnormal_s, near_abnormal_mean_speed)``.
+
+    The time the end effector spent within :data:`NEAR_RADIUS` of the person while
+    their face was abnormal or they were inattentive [s], and its mean speed over
+    those ticks [m/s] (NaN when there were none). The last tick, with no speed, is
+    left out of both.
+
+    Args:
+        t: Tick times [s], shape (N,).
+        ee: End-effector positions [m], shape (N, 3).
+        person_distance: :func:`distance_to_person` [m], shape (N,).
+        true_expression: Scripted expression codes, shape (N,).
+        true_attentive: Whether the person faces the robot, shape (N,).
+    """
+    times = as_times(t)
+    speed = ee_speed(times, ee)[:-1]
+    distance = np.asarray(person_distance, dtype=float)[:-1]
+    abnormal = ~normal_face(true_expression, true_attentive)[:-1]
+    near = abnormal & (distance <= NEAR_RADIUS)
+    return float(np.sum(np.diff(times)[near])), nanmean(speed[near])
