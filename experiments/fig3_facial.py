@@ -7,6 +7,7 @@ import argparse
 from _common import RESULTS, print_rows
 
 from qp_psdapf.analysis import run_comparison
+from qp_psdapf.qp import ControllerConfig
 
 COLUMNS = [
     "method",
@@ -20,12 +21,18 @@ COLUMNS = [
 ]
 
 
+#: The paper's figures: the psychological limits as the paper has them, wherever the arm is.
+PAPER = ControllerConfig(psych="paper")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     out = RESULTS / "fig3_facial"
-    result = run_comparison("facial", out, seed=args.seed, methods=["sdapf", "psdapf", "qp_psdapf"])
+    result = run_comparison(
+        "facial", out, seed=args.seed, methods=["sdapf", "psdapf", "qp_psdapf"], config=PAPER
+    )
     print_rows(result.rows, COLUMNS)
     print(f"figures: {out / 'figures'}")
 

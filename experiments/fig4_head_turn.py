@@ -7,6 +7,7 @@ import argparse
 from _common import RESULTS, print_rows
 
 from qp_psdapf.analysis import DEFAULT_METHODS, run_comparison
+from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim.scenarios import ScenarioOptions
 
 COLUMNS = [
@@ -22,6 +23,10 @@ COLUMNS = [
 ]
 
 
+#: The paper's figures: the psychological limits as the paper has them, wherever the arm is.
+PAPER = ControllerConfig(psych="paper")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--seed", type=int, default=0)
@@ -34,6 +39,7 @@ def main() -> None:
         seed=args.seed,
         methods=[*DEFAULT_METHODS, "qp_no_prediction"],
         options=ScenarioOptions(hand_speed=args.hand_speed),
+        config=PAPER,
     )
     print_rows(result.rows, COLUMNS)
     print(f"figures: {out / 'figures'}")

@@ -738,7 +738,8 @@ def test_near_abnormal_counts_only_the_abnormal_ticks_within_half_a_metre() -> N
     t = np.arange(0.0, 1.0, 0.1)  # 10 ticks, 9 intervals
     ee = np.c_[0.1 * np.arange(10), np.zeros(10), np.zeros(10)]  # 1 m/s along x
     person = np.zeros((10, 3))
-    distance = mt.distance_to_person(ee, person, person + [0.0, 0.0, -0.3], person + [5, 5, 5])
+    elbow, head = person + np.array([0.0, 0.0, -0.3]), person + np.array([5.0, 5.0, 5.0])
+    distance = mt.distance_to_person(ee, person, elbow, head)
     np.testing.assert_allclose(distance, ee[:, 0])  # the hand is the nearest part
     expression = np.full(10, int(Expression.NEUTRAL))
     attentive = np.ones(10, dtype=bool)

@@ -16,7 +16,12 @@ from ..analysis.metrics_csv import METRICS_COLUMNS
 from ..analysis.tables import format_table
 from ..sim.scenarios import ScenarioOptions
 from .progress import progress_bar
-from .sim_args import add_perception_arguments, sim_config
+from .sim_args import (
+    add_controller_arguments,
+    add_perception_arguments,
+    controller_config,
+    sim_config,
+)
 
 HELP = "Run every method on one scenario and seed; write metrics.csv, logs and figures."
 
@@ -78,6 +83,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "(one of the --direction choices; guarded by qp_psdapf through Observation.others)",
     )
     add_perception_arguments(parser)
+    add_controller_arguments(parser)
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
     return parser
 
@@ -115,6 +121,7 @@ def run(args: argparse.Namespace) -> int:
             figures=not args.no_figures,
             progress=progress,
             oracle=not args.no_oracle,
+            config=controller_config(args),
         )
         bar.update(1)
     columns = [c for c in METRICS_COLUMNS if c not in ("scenario", "seed")]

@@ -15,10 +15,14 @@ from ..analysis.methods import MONTECARLO_METHODS, parse_methods
 from ..analysis.montecarlo import run_montecarlo
 from ..analysis.plots import plot_montecarlo
 from ..analysis.tables import format_table
-from ..qp import ControllerConfig
 from ..sim.scenarios import ScenarioOptions
 from .progress import progress_bar
-from .sim_args import add_perception_arguments, sim_config
+from .sim_args import (
+    add_controller_arguments,
+    add_perception_arguments,
+    controller_config,
+    sim_config,
+)
 
 HELP = "Randomised episodes across processes; one metrics row each and a summary."
 
@@ -57,6 +61,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "speed 0.5-2.0 m/s, one perception fault per episode) (default random)",
     )
     add_perception_arguments(parser)
+    add_controller_arguments(parser)
     return parser
 
 
@@ -69,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     jobs = args.jobs or os.cpu_count() or 1
     options = ScenarioOptions(hand_speed=args.hand_speed, duration=args.duration)
     sim = sim_config(args)
-    config = ControllerConfig()
+    config = controller_config(args)
     with progress_bar(args.episodes, f"montecarlo {args.scenario}") as bar:
         rows, summary, csv = run_montecarlo(
             args.episodes,

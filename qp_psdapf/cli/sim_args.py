@@ -1,10 +1,11 @@
-"""Command-line arguments shared by ``compare`` and ``montecarlo``: the perception faults."""
+"""Command-line arguments shared by ``compare`` and ``montecarlo``: faults and the controller."""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
 
+from ..qp import ControllerConfig
 from ..sim.config import SimConfig
 
 
@@ -69,3 +70,20 @@ def sim_config(args: argparse.Namespace) -> SimConfig:
         if value is not None:
             changes[field] = float(value)
     return dataclasses.replace(SimConfig(), **changes)  # type: ignore[arg-type]
+
+
+def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--psych``: how the psychological limits depend on where the person is."""
+    parser.add_argument(
+        "--psych",
+        choices=("distance", "paper"),
+        default="distance",
+        help="distance: the slow-down for an abnormal or inattentive face applies in full "
+        "within 0.5 m of the person and fades to none at 1 m (default); paper: in full "
+        "wherever the arm is, the paper's rule",
+    )
+
+
+def controller_config(args: argparse.Namespace) -> ControllerConfig:
+    """The :class:`ControllerConfig` the arguments ask for."""
+    return ControllerConfig(psych=getattr(args, "psych", "distance"))

@@ -83,6 +83,19 @@ class ControllerConfig:
             (people look, then reach): the last :math:`P_{pre}` is held, still in the
             world, for this long. 0 uses each prediction for its own tick only.
         goal_tolerance: Distance at which the goal counts as reached [m].
+        psych: How the psychological limits depend on where the person is.
+            ``"distance"`` (the default): the P-SDAPF reduction of speed and step
+            applies in full while the gripper is within ``comfort_near`` of the
+            person and fades (smoothstep) to none at ``comfort_far``
+            (:mod:`qp_psdapf.qp.psychological_limits`); ``"paper"``: in full
+            wherever the arm is, the paper's literal rule.
+        comfort_near: Within this distance of the person (the gripper to the
+            surface of their nearest measured part) the reduction applies in full
+            [m]. 0.2 m, chosen from 100-episode Monte Carlo runs (``docs/results.md``):
+            at 0.5 m (the radius of the ``near_abnormal`` metrics) the arm still
+            reaches both goals in only 65 % of the episodes, at 0.3 m in 80 %, at
+            0.2 m in 96 %.
+        comfort_far: Beyond this distance there is no reduction [m]; 0.35 m.
     """
 
     dt: float = 0.01
@@ -117,6 +130,9 @@ class ControllerConfig:
     max_face_age: float = 0.5
     prediction_hold: float = 1.0
     goal_tolerance: float = 0.005
+    psych: Literal["distance", "paper"] = "distance"
+    comfort_near: float = 0.2
+    comfort_far: float = 0.35
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -163,6 +179,18 @@ class ControllerConfig:
             )
         if self.max_separation_rows < 1:
             raise ConfigError("ControllerConfig.max_separation_rows must be >= 1")
+        self._check_psych()
+
+    def _check_psych(self) -> None:
+        if self.psych not in ("distance", "paper"):
+            raise ConfigError(
+                f"ControllerConfig.psych must be 'distance' or 'paper', got {self.psych!r}"
+            )
+        if not (0.0 <= self.comfort_near < self.comfort_far < math.inf):
+            raise ConfigError(
+                "ControllerConfig needs 0 <= comfort_near < comfort_far (finite), got "
+                f"{self.comfort_near!r}, {self.comfort_far!r}"
+            )
 
     @property
     def uses_prediction(self) -> bool:

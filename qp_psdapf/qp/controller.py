@@ -8,9 +8,10 @@ Each tick (period :math:`\Delta t`):
    :math:`P_{pre}, V_{pre}` from a head or gaze turn.
 2. **Psychological limits.** The P-SDAPF speed and step rules
    (:func:`~qp_psdapf.fields.psdapf_speed`, :func:`~qp_psdapf.fields.psdapf_step_size`)
-   give the speed :math:`V` and step :math:`S`; the joint velocity limits are scaled
-   by :math:`s = \min(V, S/t_m) / V_{nom}` and the gripper's motion is bounded by
-   :math:`\min(V, S/t_m)\Delta t` per tick.
+   give the speed :math:`V` and step :math:`S`, weighted by the gripper's distance to
+   the person (:mod:`~qp_psdapf.qp.psychological_limits`); the joint velocity limits
+   are scaled by :math:`s = \min(V, S/t_m) / V_{nom}`, the gripper's speed bounded by
+   :math:`\min(V, S/t_m)`.
 3. **Forces as costs.** :math:`F_{att}`, :math:`F_{rep}` and :math:`F_{rev}` from
    :mod:`qp_psdapf.fields` (at the current and the predicted hand) become the
    attraction task and two work terms (:mod:`qp_psdapf.qp.tasks`).
@@ -230,21 +231,21 @@ class PsdapfController:
         t0 = time.perf_counter()
         dt = self.config.dt
         obs_t, q, goal, others = self._checked(observation)
-
         # 1. The person; 2. the psychological limits.
         face = self.psychology.read_face(observation.face, obs_t)
         hand_problem = self.person.update_hand(
             observation.hand, checked_vector("hand.position", observation.hand.position, 3), obs_t
         )
         t1 = time.perf_counter()
-        bounds = self.psychology.advance(face, dt)
+        self.psychology.advance(face, dt)
 
-        # 3. The person as a value for the separation rows, then kinematics.
+        # 3. The person for the separation rows; kinematics; the bounds where the gripper is.
         hand, predicted = self._perceive(observation, face, obs_t, others)
         self.configuration.update(q)
         x = self.configuration.data.site_xpos[self._site].copy()
         v_ee = _ZERO3 if self._x_prev is None else (x - self._x_prev) * (1.0 / dt)
         self._x_prev = x
+        bounds = self.psychology.bounds(x, self.separation_limit.bodies)
         t2 = time.perf_counter()
 
         # 4. Forces -> task parameters; limits. 5. Solve, or fall back.
@@ -390,8 +391,7 @@ class PsdapfController:
             return np.zeros(nv), hand_problem
         if result.dq is None:
             return retreat(self.separation_limit, self.qp), f"solver: {result.status}"
-        # The solver's own tolerance may leave a joint a hair past its box: never
-        # past the joint's speed limit (the box the QP had, lifted or not).
+        # The solver's tolerance may leave a joint a hair past the box it solved in.
         dq = np.maximum(result.dq, self.qp.lower[:nv])
         np.minimum(dq, self.qp.upper[:nv], out=dq)
         return dq, None

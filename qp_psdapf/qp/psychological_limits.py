@@ -13,6 +13,21 @@ bound the gripper's speed [m/s] and scale the joint velocity limits. A face lost
 for longer than ``max_face_age`` (or never seen) is the cautious case: the slowest
 speed and the smallest step at once. These limits shape task motion only; when a
 measured body needs it the solver lifts them (``PsdapfQP.limits_lifted``).
+
+**Where the person is** (``ControllerConfig.psych = "distance"``, the default). The
+comfort the rules buy matters near the person: with :math:`d` the distance from the
+gripper to the surface of the person's nearest measured part, the reduction applies
+with the weight
+
+.. math::
+
+    w(d) = 1 - \operatorname{smoothstep}\Big(\frac{d - r_n}{r_f - r_n}\Big),
+    \qquad V_w = V_{nom} - w (V_{nom} - V), \quad S_w = S_{max} - w (S_{max} - S),
+
+in full (:math:`w = 1`) within ``comfort_near`` :math:`r_n` (0.2 m), none beyond
+``comfort_far`` :math:`r_f` (0.35 m), and :math:`b_{ee} = \min(V_w, S_w / t_m)`. The
+rules themselves run as the paper's, so an arm coming towards an abnormal face meets
+the slow speed as it comes near. ``psych = "paper"`` keeps :math:`w = 1` everywhere.
 """
 
 from __future__ import annotations
@@ -20,7 +35,12 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numba
+import numpy as np
+import numpy.typing as npt
+
 from ..human import FaceState, HumanStateEstimator, OpenFaceFrame
+from ..human.bodies import MEASURED, HumanBodies
 from ..speed_step import SpeedAndStep
 from .config import ControllerConfig
 
@@ -81,8 +101,8 @@ class PsychologicalLimits:
         self.face = state
         return state
 
-    def advance(self, face: FaceState, dt: float) -> MotionBounds:
-        """One period of the rules over ``dt`` [s], and the bounds they give."""
+    def advance(self, face: FaceState, dt: float) -> None:
+        """One period of the rules over ``dt`` [s]."""
         rules = self.speed_step
         if not self.config.uses_psychology:
             rules.nominal()
@@ -90,9 +110,55 @@ class PsychologicalLimits:
             rules.cautious()
         else:
             rules.advance(face.e_x, face.attention, face.a_h, face.abnormal, dt)
+
+    def weight(self, distance: float) -> float:
+        """:math:`w(d)` of the module docstring, for the distance ``d`` [m] to the person."""
+        cfg = self.config
+        if cfg.psych == "paper":
+            return 1.0
+        u = (distance - cfg.comfort_near) / (cfg.comfort_far - cfg.comfort_near)
+        u = min(max(u, 0.0), 1.0)
+        return 1.0 - u * u * (3.0 - 2.0 * u)
+
+    def bounds(self, gripper: npt.NDArray[np.float64], bodies: HumanBodies) -> MotionBounds:
+        """The tick's bounds for the gripper at ``gripper`` [m] beside ``bodies``."""
         f = self.config.psdapf
-        ee_bound = min(rules.speed, rules.step / f.t_m)
-        return MotionBounds(ee_bound, min(1.0, ee_bound / f.speed), rules.step / f.t_m)
+        rules = self.speed_step
+        w = self.weight(
+            nearest_measured_part(gripper, bodies.start, bodies.end, bodies.radius, bodies.kind)
+        )
+        speed = f.speed - w * (f.speed - rules.speed)
+        step_rate = (f.step_max - w * (f.step_max - rules.step)) / f.t_m
+        ee_bound = min(speed, step_rate)
+        return MotionBounds(ee_bound, min(1.0, ee_bound / f.speed), step_rate)
 
 
-__all__ = ["MotionBounds", "PsychologicalLimits"]
+@numba.njit(cache=True)
+def nearest_measured_part(
+    x: npt.NDArray[np.float64],
+    start: npt.NDArray[np.float64],
+    end: npt.NDArray[np.float64],
+    radius: npt.NDArray[np.float64],
+    kind: npt.NDArray[np.intp],
+) -> float:
+    """Distance from the point ``x`` to the surface of the nearest measured part [m].
+
+    ``inf`` when there is none (the path and the prediction are not the person).
+    """
+    best = np.inf
+    for j in range(start.shape[0]):
+        if kind[j] != MEASURED:
+            continue
+        a0, a1, a2 = start[j, 0], start[j, 1], start[j, 2]
+        d0, d1, d2 = end[j, 0] - a0, end[j, 1] - a1, end[j, 2] - a2
+        length2 = d0 * d0 + d1 * d1 + d2 * d2
+        t = 0.0
+        if length2 > 0.0:
+            t = ((x[0] - a0) * d0 + (x[1] - a1) * d1 + (x[2] - a2) * d2) / length2
+            t = min(max(t, 0.0), 1.0)
+        e0, e1, e2 = x[0] - a0 - t * d0, x[1] - a1 - t * d1, x[2] - a2 - t * d2
+        best = min(best, math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - radius[j])
+    return best
+
+
+__all__ = ["MotionBounds", "PsychologicalLimits", "nearest_measured_part"]

@@ -98,7 +98,7 @@ def test_fulfilled_goal_gives_zero_motion(scene, ready):
 
 
 def test_velocity_scale_and_ee_bound_are_respected_exactly(scene, ready):
-    controller = PsdapfController(scene)
+    controller = PsdapfController(scene, ControllerConfig(psych="paper"))
     controller.reset(ready)
     velocity = tiago_limits().velocity
     scales = []
