@@ -753,3 +753,15 @@ def test_near_abnormal_counts_only_the_abnormal_ticks_within_half_a_metre() -> N
     assert mt.near_abnormal(t, ee, distance, expression, attentive)[0] == pytest.approx(0.6)
     far = mt.near_abnormal(t, ee, distance + 1.0, expression, attentive)
     assert far[0] == 0.0 and np.isnan(far[1])
+
+
+def test_the_summary_weights_the_near_abnormal_speed_by_its_time() -> None:
+    base = mt.episode_metrics(episode_log())
+    rows = [
+        {**base, "near_abnormal_s": 1.0, "near_abnormal_mean_speed": 0.1},
+        {**base, "near_abnormal_s": 3.0, "near_abnormal_mean_speed": 0.3},
+        {**base, "near_abnormal_s": 0.0, "near_abnormal_mean_speed": float("nan")},
+    ]
+    summary = mt.summarise(rows)[0]
+    assert summary["mean_near_abnormal_s"] == pytest.approx(4.0 / 3.0)
+    assert summary["near_abnormal_mean_speed"] == pytest.approx((0.1 + 0.9) / 4.0)

@@ -28,6 +28,10 @@ class SummaryRow(TypedDict):
         min_separation_m: Smallest ``min_separation_m`` over the episodes [m].
         episodes_avoidable: Episodes below ``d_min`` that the oracle found avoidable.
         max_contact_closing_speed: Largest ``contact_closing_speed`` [m/s] (NaN: none).
+        mean_near_abnormal_s: Mean ``near_abnormal_s`` per episode [s].
+        near_abnormal_mean_speed: The end effector's mean speed near the person while
+            their face was abnormal, over every episode's such time (weighted by
+            it) [m/s]; NaN when there was none.
     """
 
     method: str
@@ -42,6 +46,8 @@ class SummaryRow(TypedDict):
     min_separation_m: float
     episodes_avoidable: int
     max_contact_closing_speed: float
+    mean_near_abnormal_s: float
+    near_abnormal_mean_speed: float
 
 
 SUMMARY_COLUMNS: tuple[str, ...] = tuple(SummaryRow.__annotations__)
@@ -88,6 +94,17 @@ def summarise(rows: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
                 min_separation_m=nanmin(column("min_separation_m")),
                 episodes_avoidable=sum(str(r.get("avoidable", "")) == "true" for r in group),
                 max_contact_closing_speed=nanmax(column("contact_closing_speed")),
+                **_near_abnormal(group),
             )
         )
     return summary
+
+
+def _near_abnormal(group: list[Mapping[str, Any]]) -> dict[str, float]:
+    """The near-abnormal columns of one method (NaN for rows without them)."""
+    seconds = np.asarray([float(r.get("near_abnormal_s", np.nan)) for r in group])
+    speed = np.asarray([float(r.get("near_abnormal_mean_speed", np.nan)) for r in group])
+    timed = np.isfinite(seconds) & np.isfinite(speed) & (seconds > 0.0)
+    total = float(seconds[timed].sum())
+    weighted = float((seconds[timed] * speed[timed]).sum() / total) if total > 0.0 else np.nan
+    return {"mean_near_abnormal_s": nanmean(seconds), "near_abnormal_mean_speed": weighted}

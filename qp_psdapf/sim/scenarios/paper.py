@@ -89,18 +89,32 @@ def head_turn(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeS
 
 
 def pick_place(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec:
-    """Paper Figs. 5–6: stapler to the person's right while they move the cup to their left."""
+    """Paper Figs. 5–6: stapler to the person's right while they move the cup to their left.
+
+    Seed 0 is the scripted run of the paper's figures. Every other seed draws the
+    person around it: when they look left (±0.4 s), how far (25–45°), how long
+    after the look they carry the cup (0.2–0.6 s) and where the cup starts and ends
+    (±3 cm), so that their workspace crosses the robot's at different instants.
+    """
     options = options or ScenarioOptions()
     speed = options.hand_speed or DEFAULT_HAND_SPEED
     model = scenario_model()
     rest = np.array([1.12, 0.10, 0.84])
     cup = np.array([0.82, 0.20, 0.86])
     cup_left = np.array([0.80, -0.25, 0.88])
-    # The person looks left at 4.6 s and carries the cup across while TIAGo carries
-    # the stapler the other way over the same part of the table.
-    turn = HeadTurn(start=4.6, duration=0.35, hold=1.5, back=0.5, yaw=math.radians(35.0))
+    look, yaw, lead = 4.6, 35.0, 0.4
+    if seed:
+        rng = np.random.default_rng([seed, 7])
+        look += rng.uniform(-0.4, 0.4)
+        yaw = rng.uniform(25.0, 45.0)
+        lead = rng.uniform(0.2, 0.6)
+        cup = cup + rng.uniform(-0.03, 0.03, 3) * (1.0, 1.0, 0.0)
+        cup_left = cup_left + rng.uniform(-0.03, 0.03, 3) * (1.0, 1.0, 0.0)
+    # The person looks left and carries the cup across while TIAGo carries the
+    # stapler the other way over the same part of the table.
+    turn = HeadTurn(start=look, duration=0.35, hold=1.5, back=0.5, yaw=math.radians(yaw))
     to_cup = reach_at_speed(2.5, rest, cup, speed * 0.6)
-    carry = reach_at_speed(5.0, cup, cup_left, speed)
+    carry = reach_at_speed(look + lead, cup, cup_left, speed)
     home = reach_at_speed(carry.end + 1.5, cup_left, rest, speed * 0.6)
     person = ScriptedPerson(
         hand=tuple(rest),
