@@ -9,7 +9,8 @@ reversals). ``qp_psdapf`` runs with the paper's psychological rule (``psych="pap
 
     python experiments/pick_place_sweep.py --seeds 20 --speeds 0.4,0.6,0.9
 
-Writes results/pick_place_sweep/{metrics.csv,summary.json,pick_place_sweep.png}.
+Writes results/pick_place_sweep/{metrics.csv,rows.json,summary.json,pick_place_sweep.png}
+(``--replot`` redraws the figure from rows.json).
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from qp_psdapf.cli import progress_bar
 from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
 
-METHODS = ("sdapf", "psdapf", "qp_psdapf")
+METHODS = ("sdapf", "psdapf", "qp_psdapf", "qp_no_prediction")
 PAPER = ControllerConfig(psych="paper")
 
 
@@ -82,23 +83,35 @@ def figure(rows: list[dict[str, Any]], path: Path) -> Path | None:
     except ImportError:
         return None
     speeds = sorted({r["hand_speed"] for r in rows})
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
-    colours = ("tab:blue", "tab:orange", "tab:green")
-    for ax, column, label in zip(
-        axes, ("sharp_turns", "fall_backs"), ("sharp turns (> 45°)", "fall-backs"), strict=True
-    ):
-        for m, (method, colour) in enumerate(zip(METHODS, colours, strict=True)):
-            data = [
-                [r[column] for r in rows if r["method"] == method and r["hand_speed"] == s]
-                for s in speeds
-            ]
-            positions = [i * (len(METHODS) + 1) + m for i in range(len(speeds))]
-            box = ax.boxplot(data, positions=positions, widths=0.8, patch_artist=True)
-            for patch in box["boxes"]:
-                patch.set_facecolor(colour)
-                patch.set_alpha(0.5)
-            ax.plot([], [], color=colour, lw=8, alpha=0.5, label=method)
-        centres = [i * (len(METHODS) + 1) + 1 for i in range(len(speeds))]
+    fig, (turns_ax, backs_ax) = plt.subplots(1, 2, figsize=(12, 4.5))
+    colours = ("tab:blue", "tab:orange", "tab:green", "tab:red")
+    width = len(METHODS) + 1
+    for m, (method, colour) in enumerate(zip(METHODS, colours, strict=True)):
+        group = [
+            [r for r in rows if r["method"] == method and r["hand_speed"] == s] for s in speeds
+        ]
+        positions = [i * width + m for i in range(len(speeds))]
+        box = turns_ax.boxplot(
+            [[r["sharp_turns"] for r in g] for g in group],
+            positions=positions,
+            widths=0.8,
+            patch_artist=True,
+        )
+        for patch in box["boxes"]:
+            patch.set_facecolor(colour)
+            patch.set_alpha(0.5)
+        turns_ax.plot([], [], color=colour, lw=8, alpha=0.5, label=method)
+        backs_ax.bar(
+            positions,
+            [sum(r["fall_backs"] > 0 for r in g) for g in group],
+            width=0.8,
+            color=colour,
+            alpha=0.7,
+            label=method,
+        )
+    centres = [i * width + (len(METHODS) - 1) / 2 for i in range(len(speeds))]
+    for ax, label in ((turns_ax, "sharp turns (> 45°) per episode"),
+                      (backs_ax, "episodes with a fall-back")):  # fmt: skip
         ax.set_xticks(centres, [f"hand {s:g} m/s" for s in speeds])
         ax.set_ylabel(label)
         ax.grid(True, axis="y", alpha=0.3)
@@ -117,7 +130,14 @@ def main() -> int:
     parser.add_argument("--speeds", default="0.4,0.6,0.9", help="peak hand speeds [m/s]")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=RESULTS / "pick_place_sweep")
+    parser.add_argument(
+        "--replot", action="store_true", help="only redraw the figure from OUT/metrics.csv"
+    )
     args = parser.parse_args()
+    if args.replot:
+        rows = json.loads((args.out / "rows.json").read_text())
+        print(figure(rows, args.out / "pick_place_sweep.png"))
+        return 0
     speeds = [float(s) for s in args.speeds.split(",")]
     cases = [(seed, speed) for speed in speeds for seed in range(args.seeds)]
     args.out.mkdir(parents=True, exist_ok=True)
@@ -128,6 +148,7 @@ def main() -> int:
             rows.extend(result)
             bar.update(1)
     write_metrics_csv(rows, args.out / "metrics.csv")
+    (args.out / "rows.json").write_text(json.dumps(rows, default=float) + "\n")
     summary = summarise(rows)
     elapsed = time.perf_counter() - started
     record = {"seeds": args.seeds, "speeds": speeds, "summary": summary, "seconds": elapsed}

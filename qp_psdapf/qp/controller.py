@@ -245,7 +245,7 @@ class PsdapfController:
         x = self.configuration.data.site_xpos[self._site].copy()
         v_ee = _ZERO3 if self._x_prev is None else (x - self._x_prev) * (1.0 / dt)
         self._x_prev = x
-        bounds = self.psychology.bounds(x, self.separation_limit.bodies)
+        bounds = self.psychology.bounds(x, self.separation_limit.bodies, dt)
         t2 = time.perf_counter()
 
         # 4. Forces -> task parameters; limits. 5. Solve, or fall back.

@@ -25,9 +25,12 @@ with the weight
     \qquad V_w = V_{nom} - w (V_{nom} - V), \quad S_w = S_{max} - w (S_{max} - S),
 
 in full (:math:`w = 1`) within ``comfort_near`` :math:`r_n` (0.2 m), none beyond
-``comfort_far`` :math:`r_f` (0.35 m), and :math:`b_{ee} = \min(V_w, S_w / t_m)`. The
-rules themselves run as the paper's, so an arm coming towards an abnormal face meets
-the slow speed as it comes near. ``psych = "paper"`` keeps :math:`w = 1` everywhere.
+``comfort_far`` :math:`r_f` (0.35 m), and :math:`b_{ee} = \min(V_w, S_w / t_m)`;
+:math:`V_w` and :math:`S_w` change no faster than the rules' own rates (down at
+:math:`V_b`, up at :math:`V_{up}`; the step's likewise), so a hand moving near the arm
+does not make the bound flicker. The rules themselves run as the paper's, so an arm
+coming towards an abnormal face meets the slow speed as it comes near. ``psych = "paper"``
+keeps :math:`w = 1` everywhere.
 """
 
 from __future__ import annotations
@@ -76,6 +79,7 @@ class PsychologicalLimits:
         """Nominal speed and step, no face yet."""
         self.speed_step.reset()
         self.estimator.reset()
+        self._weighted = (self.config.psdapf.speed, self.config.psdapf.step_max)
         self.face = FaceState(
             t=-math.inf, valid=False, e_x=1, attention=1, lost_reason="no face yet"
         )
@@ -120,15 +124,30 @@ class PsychologicalLimits:
         u = min(max(u, 0.0), 1.0)
         return 1.0 - u * u * (3.0 - 2.0 * u)
 
-    def bounds(self, gripper: npt.NDArray[np.float64], bodies: HumanBodies) -> MotionBounds:
-        """The tick's bounds for the gripper at ``gripper`` [m] beside ``bodies``."""
+    def bounds(
+        self, gripper: npt.NDArray[np.float64], bodies: HumanBodies, dt: float
+    ) -> MotionBounds:
+        """The bounds for the gripper at ``gripper`` [m] beside ``bodies``, over ``dt`` [s]."""
         f = self.config.psdapf
         rules = self.speed_step
-        w = self.weight(
-            nearest_measured_part(gripper, bodies.start, bodies.end, bodies.radius, bodies.kind)
-        )
-        speed = f.speed - w * (f.speed - rules.speed)
-        step_rate = (f.step_max - w * (f.step_max - rules.step)) / f.t_m
+        speed, step = rules.speed, rules.step
+        if self.config.psych != "paper":
+            w = self.weight(
+                nearest_measured_part(gripper, bodies.start, bodies.end, bodies.radius, bodies.kind)
+            )
+            # No faster than the rules' own rates, so that a person moving near the arm
+            # does not make its speed bound flicker.
+            last_speed, last_step = self._weighted
+            speed = min(
+                max(f.speed - w * (f.speed - speed), last_speed - f.v_b * dt),
+                last_speed + f.v_up * dt,
+            )
+            step = min(
+                max(f.step_max - w * (f.step_max - step), last_step - f.step_decrement * dt),
+                last_step + f.step_increment * dt,
+            )
+            self._weighted = (speed, step)
+        step_rate = step / f.t_m
         ee_bound = min(speed, step_rate)
         return MotionBounds(ee_bound, min(1.0, ee_bound / f.speed), step_rate)
 
