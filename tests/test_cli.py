@@ -5,14 +5,13 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 from qp_psdapf.cli import SUBCOMMANDS, main
 
 
 def test_help_lists_every_subcommand(capsys):
-    try:
-        main(["--help"])
-    except SystemExit as exit_:
-        assert exit_.code == 0
+    assert main(["--help"]) == 0
     out = capsys.readouterr().out
     for name in ("compare", "bench", "face", "montecarlo"):
         assert name in out
@@ -44,3 +43,34 @@ def test_bench_reports_the_contract_keys_from_a_real_run():
     assert all(v > 0.0 for v in result["scaling"].values())
     controller_factor, null_factor = realtime_factors(duration=0.5)
     assert controller_factor > 0.0 and null_factor > 0.0
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["compare", "--scenario", "facial", "--seed", "-1"], "--seed: must be >= 0"),
+        (["montecarlo", "--episodes", "2", "--seed", "-1"], "--seed: must be >= 0"),
+        (["montecarlo", "--episodes", "2", "--jobs", "0"], "--jobs: must be >= 1"),
+        (["montecarlo", "--episodes", "2", "--jobs", "-3"], "--jobs: must be >= 1"),
+        (["compare", "--scenario", "facial", "--hand-speed", "100"], "a hand, not a projectile"),
+        (["compare", "--scenario", "facial", "--duration", "inf"], "must be a finite number"),
+    ],
+)
+def test_out_of_range_numbers_are_refused_by_the_parser(argv, message, capsys) -> None:
+    from qp_psdapf.cli import main
+
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["compare", "montecarlo"])
+def test_an_unusable_out_folder_is_a_clear_error(command, tmp_path, capsys) -> None:
+    from qp_psdapf.cli import main
+
+    a_file = tmp_path / "taken"
+    a_file.write_text("x")
+    base = ["compare", "--scenario", "facial"] if command == "compare" else [
+        "montecarlo", "--episodes", "1"]  # fmt: skip
+    for out, message in ((a_file, "is a file, not a folder"), ("/proc/x", "cannot write there")):
+        assert main([*base, "--out", str(out)]) == 2
+        assert message in capsys.readouterr().err

@@ -130,5 +130,4 @@ def test_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     event = d["attention_event_details"][0]
     assert (event["cause"], event["direction"], event["start_s"]) == ("turn", "right", 0.0)
     assert event["end_s"] == pytest.approx(1.0, abs=0.04)
-    with pytest.raises(SystemExit):
-        main(["face", str(path), "--au-scale", "zero"])
+    assert main(["face", str(path), "--au-scale", "zero"]) == 2

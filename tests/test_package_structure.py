@@ -147,3 +147,10 @@ def test_every_error_raised_derives_from_the_root(path: Path) -> None:
         and node.lineno not in protocol
     ]
     assert not raised, f"builtin exceptions raised (use a QpPsdapfError subclass): {raised}"
+
+
+def test_the_package_root_shows_its_public_names_only() -> None:
+    import qp_psdapf
+
+    assert dir(qp_psdapf) == sorted(qp_psdapf.__all__)
+    assert not {"Any", "TYPE_CHECKING", "annotations"} & set(dir(qp_psdapf))

@@ -58,7 +58,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         or bad input.
     """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exit_:  # argparse's --help (0) and its usage errors (2)
+        return int(exit_.code or 0) if not isinstance(exit_.code, str) else 2
     try:
         status: int = args._run(args)
     except QpPsdapfError as error:

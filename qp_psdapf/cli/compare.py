@@ -20,6 +20,10 @@ from .sim_args import (
     add_controller_arguments,
     add_perception_arguments,
     controller_config,
+    duration,
+    hand_speed,
+    output_folder,
+    seed,
     sim_config,
 )
 
@@ -35,7 +39,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument(
         "--scenario", required=True, choices=SCENARIOS, help="the experiment to run"
     )
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--methods",
         default=None,
@@ -53,13 +57,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--hand-speed",
-        type=float,
+        type=hand_speed,
         default=None,
         metavar="M_PER_S",
         help="peak speed of the person's hand reaches [m/s] (scenario default otherwise)",
     )
     parser.add_argument(
-        "--duration", type=float, default=None, metavar="S", help="episode length [s]"
+        "--duration", type=duration, default=None, metavar="S", help="episode length [s]"
     )
     strike = parser.add_argument_group("the strike scenario (a hand that comes at the arm)")
     strike.add_argument(
@@ -101,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         second_hand=args.second_hand,
     )
     sim = sim_config(args)
-    out = args.out or Path("results") / args.scenario
+    out = output_folder(args.out or Path("results") / args.scenario)
     with progress_bar(len(methods), f"compare {args.scenario}") as bar:
         started: list[str] = []
 

@@ -21,6 +21,11 @@ from .sim_args import (
     add_controller_arguments,
     add_perception_arguments,
     controller_config,
+    duration,
+    hand_speed,
+    jobs,
+    output_folder,
+    seed,
     sim_config,
 )
 
@@ -34,7 +39,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument("--episodes", type=int, required=True, help="number of random episodes")
     parser.add_argument(
-        "--jobs", type=int, default=None, help="worker processes (default: the cores)"
+        "--jobs", type=jobs, default=None, help="worker processes (default: the cores)"
     )
     parser.add_argument(
         "--out", type=Path, default=Path("results/montecarlo"), help="output folder"
@@ -42,16 +47,18 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     parser.add_argument(
         "--methods", default=None, help="comma-separated methods (default qp_psdapf,mink_ca)"
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (default 0)")
+    parser.add_argument(
+        "--seed", type=seed, default=0, help="seed of the first episode (default 0)"
+    )
     parser.add_argument(
         "--hand-speed",
-        type=float,
+        type=hand_speed,
         default=None,
         metavar="M_PER_S",
         help="peak hand speed of the random reaches [m/s] (random per episode otherwise)",
     )
     parser.add_argument(
-        "--duration", type=float, default=None, metavar="S", help="episode length [s]"
+        "--duration", type=duration, default=None, metavar="S", help="episode length [s]"
     )
     parser.add_argument(
         "--scenario",
@@ -71,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
         print("qp-psdapf montecarlo: --episodes must be >= 1", file=sys.stderr)
         return 2
     methods = parse_methods(args.methods, MONTECARLO_METHODS)
-    jobs = args.jobs or os.cpu_count() or 1
+    output_folder(Path(args.out))
+    workers = args.jobs or os.cpu_count() or 1
     options = ScenarioOptions(hand_speed=args.hand_speed, duration=args.duration)
     sim = sim_config(args)
     config = controller_config(args)
@@ -79,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
         rows, summary, csv = run_montecarlo(
             args.episodes,
             args.out,
-            jobs=jobs,
+            jobs=workers,
             methods=methods,
             first_seed=args.seed,
             options=options,

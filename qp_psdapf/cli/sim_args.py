@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
+from pathlib import Path
 
+from ..core.exceptions import ConfigError
 from ..qp import ControllerConfig
 from ..sim.config import SimConfig
 
@@ -87,3 +90,75 @@ def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
 def controller_config(args: argparse.Namespace) -> ControllerConfig:
     """The :class:`ControllerConfig` the arguments ask for."""
     return ControllerConfig(psych=getattr(args, "psych", "distance"))
+
+
+#: The fastest hand a scenario may be given [m/s] (a strike's limit; ISO 13855 uses 2).
+MAX_HAND_SPEED = 5.0
+
+
+def seed(text: str) -> int:
+    """A random seed: an integer >= 0 (numpy's seeds are)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 (a numpy seed), got {value}")
+    return value
+
+
+def jobs(text: str) -> int:
+    """A number of worker processes: an integer >= 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def hand_speed(text: str) -> float:
+    """A peak hand speed [m/s]: finite, > 0 and at most :data:`MAX_HAND_SPEED`."""
+    value = _number(text)
+    if not 0.0 < value <= MAX_HAND_SPEED:
+        raise argparse.ArgumentTypeError(
+            f"must be in (0, {MAX_HAND_SPEED:g}] m/s (a hand, not a projectile), got {text}"
+        )
+    return value
+
+
+def duration(text: str) -> float:
+    """An episode length [s]: a finite number > 0."""
+    value = _number(text)
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"must be a finite number of seconds > 0, got {text}")
+    return value
+
+
+def _number(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
+    return value
+
+
+def output_folder(path: Path) -> Path:
+    """``--out``, created (with its parents) and checked writable.
+
+    Raises:
+        ConfigError: It names a file, or it cannot be created or written (the reason).
+    """
+    if path.exists() and not path.is_dir():
+        raise ConfigError(f"--out {path}: is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".qp_psdapf_write_test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as error:
+        raise ConfigError(f"--out {path}: cannot write there ({error.strerror or error})") from None
+    return path

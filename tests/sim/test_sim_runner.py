@@ -250,8 +250,7 @@ def test_strike_and_fault_arguments_are_checked(tmp_path, capsys):
     assert "--outliers" in capsys.readouterr().err
     assert main([*base, "--dropout", "-1"]) == 2
     assert main([*base, "--hand-speed", "100"]) == 2
-    with pytest.raises(SystemExit):
-        main([*base, "--direction", "sideways"])
+    assert main([*base, "--direction", "sideways"]) == 2
 
 
 def test_montecarlo_draws_random_strikes(tmp_path):
