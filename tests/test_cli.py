@@ -74,3 +74,17 @@ def test_an_unusable_out_folder_is_a_clear_error(command, tmp_path, capsys) -> N
     for out, message in ((a_file, "is a file, not a folder"), ("/proc/x", "cannot write there")):
         assert main([*base, "--out", str(out)]) == 2
         assert message in capsys.readouterr().err
+
+
+def test_hand_data_outside_replay_and_missing_replay_data_are_clear_errors(
+    tmp_path, capsys, monkeypatch
+) -> None:
+    from qp_psdapf.cli import main
+
+    out = ["--out", str(tmp_path / "out")]
+    assert main(["compare", "--scenario", "facial", "--hand-data", "x.csv", *out]) == 2
+    assert "--scenario replay only" in capsys.readouterr().err
+    monkeypatch.setenv("QP_PSDAPF_DATA", str(tmp_path / "nothing"))
+    assert main(["compare", "--scenario", "replay", "--methods", "mink_ca", *out]) == 2
+    err = capsys.readouterr().err
+    assert "--face-csv" in err and "--hand-data" in err and "QP_PSDAPF_DATA" in err

@@ -765,3 +765,20 @@ def test_the_summary_weights_the_near_abnormal_speed_by_its_time() -> None:
     summary = mt.summarise(rows)[0]
     assert summary["mean_near_abnormal_s"] == pytest.approx(4.0 / 3.0)
     assert summary["near_abnormal_mean_speed"] == pytest.approx((0.1 + 0.9) / 4.0)
+
+
+def test_run_json_records_what_produced_the_run(tmp_path) -> None:
+    import json
+
+    from qp_psdapf import __version__
+    from qp_psdapf.qp import ControllerConfig
+
+    config = ControllerConfig(psych="paper")
+    mt.run_montecarlo(1, tmp_path, jobs=1, methods=["mink_ca"], oracle=False, config=config)
+    record = json.loads((tmp_path / "run.json").read_text())
+    assert record["qp_psdapf"] == __version__
+    assert record["packages"]["mujoco"] and record["packages"]["mink"]
+    assert record["config"]["psych"] == "paper"
+    assert record["config"]["separation"]["d_min"] == config.separation.d_min
+    commit = record["commit"]
+    assert commit is None or len(commit.split("+")[0]) == 40

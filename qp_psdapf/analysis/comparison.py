@@ -7,7 +7,9 @@ an output folder (every file written atomically):
   (:data:`~qp_psdapf.analysis.metrics_csv.METRICS_COLUMNS`);
 * ``logs/<method>.npz``: the episode logs (:class:`~qp_psdapf.sim.log.EpisodeLog`);
 * ``figures/``: 3-D trajectories, the paper's panels per method, separation vs time;
-* ``run.json``: what was run, the perception faults and the oracle's verdicts.
+* ``run.json``: what was run, the perception faults, the oracle's verdicts, and what
+  produced it (the package's version and commit, the libraries' versions, the
+  controller's configuration: :func:`~qp_psdapf.analysis.records.provenance`).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from ..sim.scenarios import ScenarioOptions, build_scenario, scenario_model
 from .methods import DEFAULT_METHODS
 from .metrics_csv import write_metrics_csv
 from .plots import plot_paper_panels, plot_separation, plot_trajectories_3d
-from .records import verdict_record, write_json
+from .records import provenance, verdict_record, write_json
 from .scoring import run_and_score
 
 __all__ = ["ComparisonResult", "comparison_figures", "run_comparison"]
@@ -110,6 +112,7 @@ def run_comparison(
             "options": None if options is None else options.to_dict(),
             "perception": (sim or SimConfig()).faults(),
             "oracle": verdicts,
+            **provenance(config),
         },
     )
     return ComparisonResult(out, rows, logs, Path(metrics_csv), written)

@@ -18,7 +18,7 @@ from ..sim.config import SimConfig, random_faults
 from ..sim.scenarios import ScenarioOptions, build_scenario, random_strike_options, scenario_model
 from .methods import MONTECARLO_METHODS
 from .metrics_csv import write_metrics_csv
-from .records import write_json
+from .records import provenance, write_json
 from .scoring import run_and_score
 from .summary import summarise
 
@@ -125,4 +125,16 @@ def run_montecarlo(
     metrics_csv = Path(write_metrics_csv(rows, out / "metrics.csv"))
     summary = summarise(rows)
     write_json(out / "summary.json", summary)
+    write_json(
+        out / "run.json",
+        {
+            "scenario": scenario,
+            "episodes": episodes,
+            "first_seed": first_seed,
+            "methods": list(methods),
+            "options": None if options is None else options.to_dict(),
+            "perception": (sim or SimConfig()).faults(),
+            **provenance(config),
+        },
+    )
     return rows, summary, metrics_csv

@@ -2,14 +2,23 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import platform
+import subprocess
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from .. import __version__
 from ..core.atomic import write_text
+from ..qp import ControllerConfig
 from ..safety.oracle import OracleVerdict
 
-__all__ = ["verdict_record", "write_json"]
+__all__ = ["provenance", "verdict_record", "write_json"]
+
+#: The packages behind the numbers, whose versions ``run.json`` records.
+PACKAGES = ("mujoco", "mink", "numpy", "osqp", "qpsolvers", "daqp", "numba", "pin", "scipy")
 
 
 def write_json(path: Path, value: Any) -> None:
@@ -38,3 +47,57 @@ def verdict_record(verdict: OracleVerdict) -> dict[str, Any]:
         "events": verdict.events,
         "reason": verdict.reason,
     }
+
+
+def provenance(config: ControllerConfig | None) -> dict[str, Any]:
+    """What produced a run: the package version and commit, the libraries, the configuration.
+
+    Args:
+        config: The controller's parameters of the run (``None``: the defaults).
+
+    Returns:
+        ``qp_psdapf`` (version), ``commit`` (the source checkout's ``HEAD``, with
+        ``+dirty`` when it has uncommitted changes; ``None`` outside a git checkout),
+        ``python``, ``packages`` (name: version, ``None`` when not installed) and
+        ``config`` (every :class:`ControllerConfig` field).
+    """
+    packages: dict[str, str | None] = {}
+    for name in PACKAGES:
+        try:
+            packages[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            packages[name] = None
+    return {
+        "qp_psdapf": __version__,
+        "commit": _commit(),
+        "python": platform.python_version(),
+        "packages": packages,
+        "config": dataclasses.asdict(config or ControllerConfig()),
+    }
+
+
+def _commit() -> str | None:
+    """``HEAD`` of the checkout holding this package (``+dirty`` if changed), or ``None``."""
+    here = Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+            check=False,
+        )
+        if head.returncode != 0:
+            return None
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            check=False,
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")

@@ -14,6 +14,7 @@ from ..analysis.comparison import run_comparison
 from ..analysis.methods import parse_methods
 from ..analysis.metrics_csv import METRICS_COLUMNS
 from ..analysis.tables import format_table
+from ..core.exceptions import ConfigError
 from ..sim.scenarios import ScenarioOptions
 from .progress import progress_bar
 from .sim_args import (
@@ -53,7 +54,11 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--face-csv", type=Path, default=None, help="replay this OpenFace CSV as the face"
     )
     parser.add_argument(
-        "--hand-data", type=Path, default=None, help="replay this real hand trajectory"
+        "--hand-data",
+        type=Path,
+        default=None,
+        help="replay this real hand trajectory (--scenario replay; default: the KTH handover "
+        "under $QP_PSDAPF_DATA/hand_motion, or ../shared/data beside the checkout)",
     )
     parser.add_argument(
         "--hand-speed",
@@ -95,6 +100,8 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Run the comparison and print the metrics table."""
     methods = parse_methods(args.methods)
+    if args.hand_data is not None and args.scenario != "replay":
+        raise ConfigError(f"--hand-data is read by --scenario replay only, not {args.scenario}")
     options = ScenarioOptions(
         face_csv=args.face_csv,
         hand_data=args.hand_data,

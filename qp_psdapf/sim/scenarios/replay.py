@@ -34,9 +34,17 @@ def replay(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec
     data = shared_data()
     face_csv = options.face_csv or data / "openface" / "facsvatar" / "head_test_openface2_full.csv"
     hand_file = options.hand_data or data / "hand_motion" / "kth_handovers"
-    for path, flag in ((face_csv, "--face-csv"), (hand_file, "--hand-data")):
-        if not Path(path).exists():
-            raise ConfigError(f"the replay scenario needs {flag} (default {path} is absent)")
+    missing = [
+        f"{flag} {path}"
+        for path, flag in ((face_csv, "--face-csv"), (hand_file, "--hand-data"))
+        if not Path(path).exists()
+    ]
+    if missing:
+        raise ConfigError(
+            "the replay scenario needs a face recording and a hand recording; absent: "
+            + ", ".join(missing)
+            + " (give the files, or point QP_PSDAPF_DATA at the shared data folder)"
+        )
     track = read_openface(face_csv)
     trajectory = to_table_frame(read_hand_data(hand_file, index=options.hand_data_index))
     truth = face_truth(track)
