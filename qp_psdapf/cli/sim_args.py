@@ -98,23 +98,21 @@ MAX_HAND_SPEED = 5.0
 
 def seed(text: str) -> int:
     """A random seed: an integer >= 0 (numpy's seeds are)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0 (a numpy seed), got {value}")
-    return value
+    return _integer(text, 0, " (a numpy seed)")
 
 
 def jobs(text: str) -> int:
     """A number of worker processes: an integer >= 1."""
+    return _integer(text, 1, "")
+
+
+def _integer(text: str, low: int, why: str) -> int:
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+        raise argparse.ArgumentTypeError(f"must be an integer >= {low}, got {text!r}") from None
+    if value < low:
+        raise argparse.ArgumentTypeError(f"must be >= {low}{why}, got {value}")
     return value
 
 

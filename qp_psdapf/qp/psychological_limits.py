@@ -10,8 +10,9 @@ advance the speed :math:`V` and step :math:`S`, and
     b_{ee} = \min(V, S / t_m), \qquad s = \min(1, b_{ee} / V_{nom})
 
 bound the gripper's speed [m/s] and scale the joint velocity limits. A face lost
-for longer than ``max_face_age`` (or never seen) is the cautious case: the slowest
-speed and the smallest step at once. These limits shape task motion only; when a
+for longer than ``max_face_age`` (or never seen) is the cautious case: the rules go to
+the slowest speed and the smallest step at once (the distance-weighted bound below
+follows at the rules' rates). These limits shape task motion only; when a
 measured body needs it the solver lifts them (``PsdapfQP.limits_lifted``).
 
 **Where the person is** (``ControllerConfig.psych = "distance"``, the default). The
