@@ -181,3 +181,24 @@ def test_importing_plots_does_not_import_matplotlib() -> None:
     code = "import sys, qp_psdapf.analysis; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_the_separation_legend_has_one_entry_per_method_and_style(
+    tmp_path: Path, logs: list[EpisodeLog], monkeypatch
+) -> None:
+    import matplotlib.axes
+
+    labels: list[str] = []
+    real_legend = matplotlib.axes.Axes.legend
+
+    def recording_legend(self, *args, **kwargs):  # a spy on the real method
+        legend = real_legend(self, *args, **kwargs)
+        labels.extend(t.get_text() for t in legend.get_texts())
+        return legend
+
+    monkeypatch.setattr(matplotlib.axes.Axes, "legend", recording_legend)
+    plots.plot_separation(logs, tmp_path / "separation.png")
+    methods = [str(log.meta["method"]) for log in logs]
+    assert labels[: len(methods)] == methods
+    assert sum(label.startswith("d_min") for label in labels) == 1
+    assert len(labels) == len(methods) + 3  # d_min, and the two line styles

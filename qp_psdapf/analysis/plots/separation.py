@@ -40,15 +40,11 @@ def plot_separation(logs: Sequence[EpisodeLog], path: str | Path) -> Path:
             t = np.asarray(log.t, dtype=float)
             separation = np.asarray(log.separation, dtype=float)
             method = log_method(log)
-            ax.plot(t, separation, color=colour, lw=2.0, label=f"separation ({method})")
+            ax.plot(t, separation, color=colour, lw=2.0, label=method)
             ax.plot(
-                t,
-                np.asarray(log.protective, dtype=float),
-                color=colour,
-                lw=1.3,
-                ls="--",
-                label=f"protective distance ({method})",
-            )
+                t, np.asarray(log.protective, dtype=float), color=colour, lw=1.3, ls="--",
+                label="_nolegend_",
+            )  # fmt: skip
             finite = separation[np.isfinite(separation)]
             if finite.size:
                 low = min(low, float(finite.min()))
@@ -60,6 +56,9 @@ def plot_separation(logs: Sequence[EpisodeLog], path: str | Path) -> Path:
         ax.set_ylabel("separation [m]")
         ax.set_ylim(bottom=min(low, 0.0))
         ax.grid(True, alpha=0.3)
+        # One entry per method (its colour), one per line style.
+        ax.plot([], [], color="0.3", lw=2.0, label="solid: separation")
+        ax.plot([], [], color="0.3", lw=1.3, ls="--", label="dashed: protective distance")
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=10)
         ax.set_title(f"Robot–human separation — {scenario_and_seed(logs)}", fontsize=15)
     return Path(path)
