@@ -782,3 +782,14 @@ def test_run_json_records_what_produced_the_run(tmp_path) -> None:
     assert record["config"]["separation"]["d_min"] == config.separation.d_min
     commit = record["commit"]
     assert commit is None or len(commit.split("+")[0]) == 40
+
+
+def test_a_table_fits_the_terminal_and_says_what_it_left_out() -> None:
+    rows = [mt.episode_metrics(episode_log())]
+    full = mt.format_table(rows)
+    assert max(len(line) for line in full.splitlines()) > 80
+    narrow = mt.format_table(rows, width=80)
+    lines = narrow.splitlines()
+    assert all(len(line) <= 80 for line in lines[:-1])
+    assert lines[-1].startswith("(") and "more column" in lines[-1]
+    assert lines[0].split()[0] == "scenario"

@@ -11,6 +11,17 @@ import numpy as np
 __all__ = ["format_table", "format_value"]
 
 
+def _fitting(rows: Sequence[Mapping[str, Any]], columns: list[str], width: int) -> list[str]:
+    """The leading columns whose table is at most ``width`` wide (at least one)."""
+    used = 0
+    for k, c in enumerate(columns):
+        cell = max([len(c)] + [len(format_value(row[c])) if c in row else 1 for row in rows])
+        used += cell + (2 if k else 0)
+        if used > width:
+            return columns[: max(k, 1)]
+    return columns
+
+
 def format_value(value: Any) -> str:
     """One cell of :func:`format_table`: yes/no, an integer, four significant digits or text.
 
@@ -35,7 +46,11 @@ def format_value(value: Any) -> str:
     return str(value)
 
 
-def format_table(rows: Sequence[Mapping[str, Any]], columns: Sequence[str] | None = None) -> str:
+def format_table(
+    rows: Sequence[Mapping[str, Any]],
+    columns: Sequence[str] | None = None,
+    width: int | None = None,
+) -> str:
     """Render rows as a fixed-width text table (for the command line).
 
     Numbers are right-aligned with four significant digits (scientific
@@ -45,12 +60,25 @@ def format_table(rows: Sequence[Mapping[str, Any]], columns: Sequence[str] | Non
     Args:
         rows: The rows.
         columns: The columns to show, in order; default the keys of the first row.
+        width: The widest a line may be (a terminal's width, in characters): the
+            last columns that do not fit are left out and a last line names how
+            many; ``None``: every column.
 
     Returns:
         The header line, a rule of dashes, one line per row; no trailing newline.
     """
     if columns is None:
         columns = list(rows[0]) if rows else []
+    columns = list(columns)
+    if width is not None:
+        shown = _fitting(rows, columns, width)
+        if len(shown) < len(columns):
+            left_out = len(columns) - len(shown)
+            return (
+                format_table(rows, shown)
+                + f"\n({left_out} more column{'s' if left_out > 1 else ''}: widen the terminal,"
+                " or read the CSV)"
+            )
     cells = [[format_value(row[c]) if c in row else "-" for c in columns] for row in rows]
     numeric = [
         all(

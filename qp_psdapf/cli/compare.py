@@ -6,6 +6,7 @@ Run every method on one scenario and seed; write metrics.csv, logs and figures.
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -136,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         )
         bar.update(1)
     columns = [c for c in METRICS_COLUMNS if c not in ("scenario", "seed")]
-    print(format_table(result.rows, columns))
+    print(format_table(result.rows, columns, shutil.get_terminal_size().columns))
     print(f"metrics: {result.metrics_csv}")
     print(f"logs:    {result.out / 'logs'}")
     if result.figures:

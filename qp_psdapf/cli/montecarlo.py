@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import shutil
 import sys
 from pathlib import Path
 from typing import Any
@@ -97,7 +98,11 @@ def run(args: argparse.Namespace) -> int:
             oracle=not args.no_oracle,
             config=config,
         )
-    print(format_table(summary, list(summary[0].keys()) if summary else []))
+    print(
+        format_table(
+            summary, list(summary[0].keys()) if summary else [], shutil.get_terminal_size().columns
+        )
+    )
     print(f"metrics: {csv}")
     print(f"summary: {Path(args.out) / 'summary.json'}")
     try:
