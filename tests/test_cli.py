@@ -88,3 +88,32 @@ def test_hand_data_outside_replay_and_missing_replay_data_are_clear_errors(
     assert main(["compare", "--scenario", "replay", "--methods", "mink_ca", *out]) == 2
     err = capsys.readouterr().err
     assert "--face-csv" in err and "--hand-data" in err and "QP_PSDAPF_DATA" in err
+
+
+def test_a_rerun_replaces_the_previous_run_and_a_failed_run_leaves_no_folder(
+    tmp_path, monkeypatch
+) -> None:
+    from qp_psdapf.cli import main
+
+    out = tmp_path / "run"
+    base = [
+        "compare",
+        "--scenario",
+        "facial",
+        "--duration",
+        "0.3",
+        "--no-figures",
+        "--out",
+        str(out),
+    ]
+    assert main([*base, "--methods", "sdapf,mink_ca"]) == 0
+    assert {p.name for p in (out / "logs").iterdir()} == {"sdapf.npz", "mink_ca.npz"}
+    assert main([*base, "--methods", "apf"]) == 0
+    assert {p.name for p in (out / "logs").iterdir()} == {"apf.npz"}  # the old logs are gone
+    (out / "notes.txt").write_text("mine")  # what is not a run's is left alone
+    assert main([*base, "--methods", "apf"]) == 0
+    assert (out / "notes.txt").read_text() == "mine"
+    monkeypatch.setenv("QP_PSDAPF_DATA", str(tmp_path / "nothing"))
+    failed = tmp_path / "failed"
+    assert main(["compare", "--scenario", "replay", "--out", str(failed)]) == 2
+    assert not failed.exists()

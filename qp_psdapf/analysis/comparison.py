@@ -26,7 +26,7 @@ from ..sim.scenarios import ScenarioOptions, build_scenario, scenario_model
 from .methods import DEFAULT_METHODS
 from .metrics_csv import write_metrics_csv
 from .plots import plot_paper_panels, plot_separation, plot_trajectories_3d
-from .records import provenance, verdict_record, write_json
+from .records import clear_previous_run, provenance, verdict_record, write_json
 from .scoring import run_and_score
 
 __all__ = ["ComparisonResult", "comparison_figures", "run_comparison"]
@@ -68,7 +68,8 @@ def run_comparison(
 
     Args:
         scenario: ``facial``, ``head_turn``, ``pick_place``, ``replay`` or ``random``.
-        out: Output folder (created).
+        out: Output folder (created); an earlier run's metrics, logs, figures and
+            ``run.json`` there are removed first.
         seed: Random seed (the person, the face stream, the perception noise).
         methods: Method names (:data:`~qp_psdapf.sim.methods.METHOD_NAMES`).
         options: Scenario options (face CSV, hand data, hand speed, duration).
@@ -84,6 +85,7 @@ def run_comparison(
         The rows, the logs and the paths written.
     """
     out = Path(out)
+    clear_previous_run(out, ("metrics.csv", "run.json"), ("logs/*.npz", "figures/*.png"))
     (out / "logs").mkdir(parents=True, exist_ok=True)
     model = scenario_model()
     logs: dict[str, EpisodeLog] = {}

@@ -18,7 +18,7 @@ from ..sim.config import SimConfig, random_faults
 from ..sim.scenarios import ScenarioOptions, build_scenario, random_strike_options, scenario_model
 from .methods import MONTECARLO_METHODS
 from .metrics_csv import write_metrics_csv
-from .records import provenance, write_json
+from .records import clear_previous_run, provenance, write_json
 from .scoring import run_and_score
 from .summary import summarise
 
@@ -99,6 +99,7 @@ def run_montecarlo(
     if jobs < 1:
         raise ConfigError("--jobs must be >= 1")
     out = Path(out)
+    clear_previous_run(out, ("metrics.csv", "summary.json", "run.json", "montecarlo.png"), ())
     out.mkdir(parents=True, exist_ok=True)
     tasks: list[_Task] = [
         (first_seed + i, scenario, tuple(methods), options, sim, oracle, config)

@@ -15,7 +15,7 @@ from ..core.atomic import write_text
 from ..qp import ControllerConfig
 from ..safety.oracle import OracleVerdict
 
-__all__ = ["provenance", "verdict_record", "write_json"]
+__all__ = ["clear_previous_run", "provenance", "verdict_record", "write_json"]
 
 #: The packages behind the numbers, whose versions ``run.json`` records.
 PACKAGES = ("mujoco", "mink", "numpy", "osqp", "qpsolvers", "daqp", "numba", "pin", "scipy")
@@ -101,3 +101,23 @@ def _commit() -> str | None:
     except (OSError, subprocess.SubprocessError):
         return None
     return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+
+
+def clear_previous_run(out: Path, files: tuple[str, ...], patterns: tuple[str, ...]) -> int:
+    """Remove what an earlier run of ours left in ``out``, so the new one stands alone.
+
+    Only when ``out/run.json`` says the folder holds a run (a folder of anything
+    else is left alone): the named ``files`` and the files matching ``patterns``
+    (globs relative to ``out``).
+
+    Returns:
+        How many files were removed.
+    """
+    if not (out / "run.json").is_file():
+        return 0
+    removed = 0
+    for path in [out / name for name in files] + [p for g in patterns for p in out.glob(g)]:
+        if path.is_file():
+            path.unlink()
+            removed += 1
+    return removed

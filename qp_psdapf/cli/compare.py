@@ -11,11 +11,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..analysis.comparison import run_comparison
+from ..analysis.comparison import ComparisonResult, run_comparison
 from ..analysis.methods import parse_methods
 from ..analysis.metrics_csv import METRICS_COLUMNS
 from ..analysis.tables import format_table
 from ..core.exceptions import ConfigError
+from ..sim.config import SimConfig
 from ..sim.scenarios import ScenarioOptions
 from .progress import progress_bar
 from .sim_args import (
@@ -25,6 +26,7 @@ from .sim_args import (
     duration,
     hand_speed,
     output_folder,
+    remove_if_empty,
     seed,
     sim_config,
 )
@@ -113,7 +115,36 @@ def run(args: argparse.Namespace) -> int:
         second_hand=args.second_hand,
     )
     sim = sim_config(args)
-    out = output_folder(args.out or Path("results") / args.scenario)
+    folder = args.out or Path("results") / args.scenario
+    existed = folder.exists()
+    out = output_folder(folder)
+    try:
+        result = _run(args, out, methods, options, sim)
+    except BaseException:
+        remove_if_empty(out, existed)  # a failed run leaves no empty folder behind
+        raise
+    columns = [c for c in METRICS_COLUMNS if c not in ("scenario", "seed")]
+    print(format_table(result.rows, columns, shutil.get_terminal_size().columns))
+    print(f"metrics: {result.metrics_csv}")
+    print(f"logs:    {result.out / 'logs'}")
+    if result.figures:
+        print(f"figures: {result.figures[0].parent}")
+    else:
+        print(
+            "figures: none (skipped, or matplotlib missing: pip install 'qp-psdapf[experiments]')",
+            file=sys.stderr,
+        )
+    return 0
+
+
+def _run(
+    args: argparse.Namespace,
+    out: Path,
+    methods: list[str],
+    options: ScenarioOptions,
+    sim: SimConfig,
+) -> ComparisonResult:
+    """The comparison behind a progress bar."""
     with progress_bar(len(methods), f"compare {args.scenario}") as bar:
         started: list[str] = []
 
@@ -136,15 +167,4 @@ def run(args: argparse.Namespace) -> int:
             config=controller_config(args),
         )
         bar.update(1)
-    columns = [c for c in METRICS_COLUMNS if c not in ("scenario", "seed")]
-    print(format_table(result.rows, columns, shutil.get_terminal_size().columns))
-    print(f"metrics: {result.metrics_csv}")
-    print(f"logs:    {result.out / 'logs'}")
-    if result.figures:
-        print(f"figures: {result.figures[0].parent}")
-    else:
-        print(
-            "figures: none (skipped, or matplotlib missing: pip install 'qp-psdapf[experiments]')",
-            file=sys.stderr,
-        )
-    return 0
+    return result

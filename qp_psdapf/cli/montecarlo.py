@@ -26,6 +26,7 @@ from .sim_args import (
     hand_speed,
     jobs,
     output_folder,
+    remove_if_empty,
     seed,
     sim_config,
 )
@@ -79,25 +80,30 @@ def run(args: argparse.Namespace) -> int:
         print("qp-psdapf montecarlo: --episodes must be >= 1", file=sys.stderr)
         return 2
     methods = parse_methods(args.methods, MONTECARLO_METHODS)
+    existed = Path(args.out).exists()
     output_folder(Path(args.out))
     workers = args.jobs or os.cpu_count() or 1
     options = ScenarioOptions(hand_speed=args.hand_speed, duration=args.duration)
     sim = sim_config(args)
     config = controller_config(args)
-    with progress_bar(args.episodes, f"montecarlo {args.scenario}") as bar:
-        rows, summary, csv = run_montecarlo(
-            args.episodes,
-            args.out,
-            jobs=workers,
-            methods=methods,
-            first_seed=args.seed,
-            options=options,
-            sim=sim,
-            progress=lambda done, total: bar.update(1),
-            scenario=args.scenario,
-            oracle=not args.no_oracle,
-            config=config,
-        )
+    try:
+        with progress_bar(args.episodes, f"montecarlo {args.scenario}") as bar:
+            rows, summary, csv = run_montecarlo(
+                args.episodes,
+                args.out,
+                jobs=workers,
+                methods=methods,
+                first_seed=args.seed,
+                options=options,
+                sim=sim,
+                progress=lambda done, total: bar.update(1),
+                scenario=args.scenario,
+                oracle=not args.no_oracle,
+                config=config,
+            )
+    except BaseException:
+        remove_if_empty(Path(args.out), existed)  # a failed run leaves no empty folder
+        raise
     print(
         format_table(
             summary, list(summary[0].keys()) if summary else [], shutil.get_terminal_size().columns

@@ -160,3 +160,12 @@ def output_folder(path: Path) -> Path:
     except OSError as error:
         raise ConfigError(f"--out {path}: cannot write there ({error.strerror or error})") from None
     return path
+
+
+def remove_if_empty(path: Path, existed: bool) -> None:
+    """After a failed run: the output folder it created, if nothing is in it."""
+    if existed or not path.is_dir():
+        return
+    for folder in sorted([path, *path.rglob("*")], key=lambda p: len(p.parts), reverse=True):
+        if folder.is_dir() and not any(folder.iterdir()):
+            folder.rmdir()
