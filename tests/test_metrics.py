@@ -793,3 +793,29 @@ def test_a_table_fits_the_terminal_and_says_what_it_left_out() -> None:
     assert all(len(line) <= 80 for line in lines[:-1])
     assert lines[-1].startswith("(") and "more column" in lines[-1]
     assert lines[0].split()[0] == "scenario"
+
+
+def test_an_interrupted_montecarlo_keeps_the_episodes_it_finished(tmp_path) -> None:
+    calls: list[int] = []
+
+    def interrupt_after_two(done: int, total: int) -> None:
+        calls.append(done)
+        if done == 2:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        mt.run_montecarlo(
+            5, tmp_path, jobs=1, methods=["mink_ca"], oracle=False, progress=interrupt_after_two
+        )
+    kept = mt.read_metrics_csv(tmp_path / "metrics.csv")
+    assert [r["seed"] for r in kept] == [0, 1] and calls == [1, 2]
+
+
+def test_montecarlo_across_processes_reports_every_episode(tmp_path) -> None:
+    seen: list[int] = []
+    rows, _, _ = mt.run_montecarlo(
+        4, tmp_path, jobs=2, methods=["mink_ca"], oracle=False,
+        progress=lambda done, total: seen.append(done),
+    )  # fmt: skip
+    assert seen == [1, 2, 3, 4]
+    assert [r["seed"] for r in rows] == [0, 1, 2, 3]

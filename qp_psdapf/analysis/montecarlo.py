@@ -7,8 +7,9 @@ per-method summary (``summary.json``, :func:`~qp_psdapf.analysis.summary.summari
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,9 @@ from .scoring import run_and_score
 from .summary import summarise
 
 __all__ = ["run_montecarlo"]
+
+#: Rows so far are written to ``metrics.csv`` at most this often while a run goes on [s].
+FLUSH_PERIOD = 2.0
 
 _Task = tuple[
     int,
@@ -105,25 +109,8 @@ def run_montecarlo(
         (first_seed + i, scenario, tuple(methods), options, sim, oracle, config)
         for i in range(episodes)
     ]
-    rows: list[dict[str, Any]] = []
-    done = 0
-    if jobs == 1:
-        for task in tasks:
-            rows.extend(_montecarlo_episode(task))
-            done += 1
-            if progress is not None:
-                progress(done, episodes)
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            for result in pool.map(
-                _montecarlo_episode, tasks, chunksize=max(1, episodes // (8 * jobs))
-            ):
-                rows.extend(result)
-                done += 1
-                if progress is not None:
-                    progress(done, episodes)
-    rows.sort(key=lambda r: (int(r["seed"]), str(r["method"])))
-    metrics_csv = Path(write_metrics_csv(rows, out / "metrics.csv"))
+    rows = _run_episodes(tasks, jobs, out / "metrics.csv", progress)
+    metrics_csv = _write_sorted(rows, out / "metrics.csv")
     summary = summarise(rows)
     write_json(out / "summary.json", summary)
     write_json(
@@ -139,3 +126,59 @@ def run_montecarlo(
         },
     )
     return rows, summary, metrics_csv
+
+
+def _write_sorted(rows: list[dict[str, Any]], path: Path) -> Path:
+    rows.sort(key=lambda r: (int(r["seed"]), str(r["method"])))
+    return Path(write_metrics_csv(rows, path))
+
+
+def _run_episodes(
+    tasks: list[_Task],
+    jobs: int,
+    csv: Path,
+    progress: Callable[[int, int], None] | None,
+) -> list[dict[str, Any]]:
+    """Every task's rows, as episodes finish; ``csv`` holds the finished ones as it goes.
+
+    An interruption (Ctrl-C) cancels what has not started, keeps what has finished
+    in ``csv``, and is raised again.
+    """
+    rows: list[dict[str, Any]] = []
+    flushed = time.monotonic()
+    episodes = 0
+
+    def finished(result: list[dict[str, Any]]) -> None:
+        nonlocal flushed, episodes
+        rows.extend(result)
+        episodes += 1
+        if progress is not None:
+            progress(episodes, len(tasks))
+        if time.monotonic() - flushed >= FLUSH_PERIOD:
+            _write_sorted(rows, csv)
+            flushed = time.monotonic()
+
+    try:
+        if jobs == 1:
+            for task in tasks:
+                finished(_montecarlo_episode(task))
+            return rows
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            pending: set[Future[list[dict[str, Any]]]] = {
+                pool.submit(_montecarlo_episode, task) for task in tasks
+            }
+            try:
+                while pending:
+                    done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        finished(future.result())
+            except BaseException:
+                for future in pending:
+                    future.cancel()
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+        return rows
+    except BaseException:
+        if rows:
+            _write_sorted(rows, csv)  # what finished is kept
+        raise
