@@ -75,7 +75,8 @@ def plot_paper_panels(log: EpisodeLog, path: str | Path) -> Path:
     the gripper speed :math:`\lVert \dot x \rVert` (forward differences of
     the logged path) and the method's speed setpoint :math:`V` [m/s]; the
     expression in the paper's coding (0 neutral, 1 surprise, 2 sad, 3 happy),
-    true (scripted) and as the method read it; the head/gaze turning angle
+    true (scripted, or the recording's in ``replay``) and as the method read it; the
+    gripper's speed with the elastic ticks shaded; the head/gaze turning angle
     [deg] with the ±22° head-turn threshold. Orange bands mark when the person
     is, in truth, not neutral-and-attentive (the split of ``mean_speed_normal``
     and ``mean_speed_abnormal``).
@@ -153,10 +154,15 @@ def _draw_yz(yz: Axes, log: EpisodeLog, colour: str) -> None:
             zorder=3,
             label="goals (numbered in order)",
         )
+        # Goals visited more than once (or at the same place) get one label: "1, 3".
+        places: dict[tuple[float, float], list[int]] = {}
         for number, g in enumerate(goals, 1):
+            key = (round(float(g[1]), 2), round(float(g[2]), 2))
+            places.setdefault(key, []).append(number)
+        for (y, z), numbers in places.items():
             yz.annotate(
-                str(number),
-                (g[1], g[2]),
+                ", ".join(str(n) for n in numbers),
+                (y, z),
                 xytext=(8, 8),
                 textcoords="offset points",
                 fontsize=12,
@@ -202,8 +208,16 @@ def _draw_speed(speed: Axes, t: FloatArray, log: EpisodeLog, colour: str) -> Non
         color="black",
         lw=1.2,
         ls="--",
-        label="speed setpoint V",
+        label="speed setpoint V (the QP: its bound)",
     )
+    elastic = np.asarray(log.elastic, dtype=bool)
+    if elastic.any():
+        # The elastic problem: a body inside its bound; the psychological limits may
+        # be lifted then, so the speed may exceed V.
+        speed.fill_between(
+            t, 0.0, 1.0, where=elastic, transform=speed.get_xaxis_transform(),
+            color="tab:red", alpha=0.12, lw=0, label="elastic ticks (limits may be lifted)",
+        )  # fmt: skip
     speed.set_ylabel("speed [m/s]")
     _legend_right(speed)
 
@@ -218,7 +232,9 @@ def _draw_expression(face: Axes, t: FloatArray, log: EpisodeLog, colour: str) ->
         color="0.6",
         lw=4.0,
         alpha=0.6,
-        label="true (scripted)",
+        label="true (the recording's)"
+        if log.meta.get("scenario") == "replay"
+        else "true (scripted)",
     )
     used = np.asarray(log.expression)
     if np.any(used >= 0):
@@ -228,6 +244,11 @@ def _draw_expression(face: Axes, t: FloatArray, log: EpisodeLog, colour: str) ->
     face.set_ylim(-0.4, 3.4)
     face.set_ylabel("expression")
     _legend_right(face)
+
+
+def _truth_label(log: EpisodeLog) -> str:
+    """What the grey expression trace is: the script's, or the recording's in ``replay``."""
+    return "true (the recording's)" if log.meta.get("scenario") == "replay" else "true (scripted)"
 
 
 def _draw_turning_angle(turn: Axes, t: FloatArray, log: EpisodeLog, colour: str) -> None:

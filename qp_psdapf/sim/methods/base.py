@@ -28,7 +28,8 @@ class MethodOutput(NamedTuple):
     Attributes:
         q_target: Joint position targets [m, rad], shape (8,).
         predicted_hand: The predicted hand :math:`P_{pre}` [m], or ``None``.
-        speed: The method's speed setpoint [m/s].
+        speed: The method's speed setpoint [m/s] (the QP: the bound its gripper keeps,
+            from V, S and the distance to the person).
         velocity_scale: Scale of the joint velocity limits [-].
         step_size: The method's step size [m] (NaN when it has none).
         slack: Largest separation slack [m] (0 when it has none).

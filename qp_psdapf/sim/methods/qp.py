@@ -43,7 +43,7 @@ class QpMethod(Method):
         return MethodOutput(
             q_target=command.q_target,
             predicted_hand=command.predicted_hand,
-            speed=command.speed,
+            speed=command.ee_bound,  # the bound the gripper keeps (V, S and the person)
             velocity_scale=command.velocity_scale,
             step_size=command.step_size,
             slack=command.slack,
