@@ -7,7 +7,8 @@ and keeps a hard separation from the hand now and at its predicted position.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from importlib import import_module
+from typing import Any
 
 from .core.exceptions import (
     ConfigError,
@@ -37,17 +38,9 @@ _LAZY = {
     "ControllerConfig": ("qp_psdapf.qp.controller", "ControllerConfig"),
 }
 
-if TYPE_CHECKING:
-    from . import fields, human
-    from .qp.controller import ControllerConfig, PsdapfController
-    from .robot import load_tiago
-    from .robot.scenes import load_scene
-
 
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
-        from importlib import import_module
-
         module_name, attribute = _LAZY[name]
         module = import_module(module_name)
         value = module if attribute is None else getattr(module, attribute)
