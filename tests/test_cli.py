@@ -13,9 +13,9 @@ from qp_psdapf.cli import SUBCOMMANDS, main
 def test_help_lists_every_subcommand(capsys):
     assert main(["--help"]) == 0
     out = capsys.readouterr().out
-    for name in ("compare", "bench", "face", "montecarlo"):
+    for name in ("compare", "bench", "face", "montecarlo", "config", "view"):
         assert name in out
-    assert set(SUBCOMMANDS) == {"compare", "bench", "face", "montecarlo"}
+    assert set(SUBCOMMANDS) == {"compare", "bench", "face", "montecarlo", "config", "view"}
 
 
 def test_console_script_runs():

@@ -7,15 +7,18 @@ an output folder (every file written atomically):
   (:data:`~qp_psdapf.analysis.metrics_csv.METRICS_COLUMNS`);
 * ``logs/<method>.npz``: the episode logs (:class:`~qp_psdapf.sim.log.EpisodeLog`);
 * ``figures/``: 3-D trajectories, the paper's panels per method, separation vs time;
+* ``videos/<method>.mp4``: with ``video``, each episode as a video
+  (:mod:`~qp_psdapf.analysis.video`; needs ``qp-psdapf[video]``);
 * ``run.json``: what was run, the perception faults, the oracle's verdicts, and what
   produced it (the package's version and commit, the libraries' versions, the
-  controller's configuration: :func:`~qp_psdapf.analysis.records.provenance`).
+  controller's configuration: :func:`~qp_psdapf.analysis.records.provenance`);
+* ``config.toml``: a copy of the ``--config`` file the run was given, if any.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -26,8 +29,15 @@ from ..sim.scenarios import ScenarioOptions, build_scenario, scenario_model
 from .methods import DEFAULT_METHODS
 from .metrics_csv import write_metrics_csv
 from .plots import plot_paper_panels, plot_separation, plot_trajectories_3d
-from .records import clear_previous_run, provenance, verdict_record, write_json
+from .records import (
+    clear_previous_run,
+    copy_config_file,
+    provenance,
+    verdict_record,
+    write_json,
+)
 from .scoring import run_and_score
+from .video import imageio_module, write_videos
 
 __all__ = ["ComparisonResult", "comparison_figures", "run_comparison"]
 
@@ -42,6 +52,7 @@ class ComparisonResult:
         logs: The episode logs, by method.
         metrics_csv: Path of ``metrics.csv``.
         figures: Paths of the figures written (empty when matplotlib is missing).
+        videos: Paths of the videos written (empty unless asked for).
     """
 
     out: Path
@@ -49,6 +60,7 @@ class ComparisonResult:
     logs: dict[str, EpisodeLog]
     metrics_csv: Path
     figures: list[Path]
+    videos: list[Path] = field(default_factory=list)
 
 
 def run_comparison(
@@ -63,6 +75,8 @@ def run_comparison(
     progress: Callable[[str], None] | None = None,
     oracle: bool = True,
     config: ControllerConfig | None = None,
+    config_file: str | Path | None = None,
+    video: bool = False,
 ) -> ComparisonResult:
     """Run every method on one scenario and seed; write metrics, logs and figures.
 
@@ -80,12 +94,21 @@ def run_comparison(
             (``avoidable`` column; ``unknown`` without it).
         config: The controller's parameters (default :class:`ControllerConfig`); its
             ``separation`` gives every method, the scores and the figures ``d_min``.
+        config_file: The ``--config`` TOML file the run was given: copied into
+            ``out`` as ``config.toml``, its path recorded in ``run.json``.
+        video: Also write ``videos/<method>.mp4``, after the logs and ``run.json``
+            (imageio is checked before the episodes run).
 
     Returns:
         The rows, the logs and the paths written.
     """
     out = Path(out)
-    clear_previous_run(out, ("metrics.csv", "run.json"), ("logs/*.npz", "figures/*.png"))
+    if video:
+        imageio_module()  # a missing dependency fails now, not after the episodes
+    copy_config_file(out, config_file)
+    clear_previous_run(
+        out, ("metrics.csv", "run.json"), ("logs/*.npz", "figures/*.png", "videos/*.mp4")
+    )
     (out / "logs").mkdir(parents=True, exist_ok=True)
     model = scenario_model()
     logs: dict[str, EpisodeLog] = {}
@@ -114,10 +137,14 @@ def run_comparison(
             "options": None if options is None else options.to_dict(),
             "perception": (sim or SimConfig()).faults(),
             "oracle": verdicts,
-            **provenance(config),
+            **provenance(config, sim, config_file),
         },
     )
-    return ComparisonResult(out, rows, logs, Path(metrics_csv), written)
+    videos: list[Path] = []
+    if video:
+        jobs = [(log, out / "videos" / f"{name}.mp4") for name, log in logs.items()]
+        videos = [result.path for result in write_videos(jobs)]
+    return ComparisonResult(out, rows, logs, Path(metrics_csv), written, videos)
 
 
 def comparison_figures(logs: list[EpisodeLog], folder: Path) -> list[Path]:

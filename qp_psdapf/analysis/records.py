@@ -12,10 +12,15 @@ from typing import Any
 
 from .. import __version__
 from ..core.atomic import write_text
+from ..core.exceptions import InputFileError
 from ..qp import ControllerConfig
 from ..safety.oracle import OracleVerdict
+from ..sim.config import SimConfig
 
-__all__ = ["clear_previous_run", "provenance", "verdict_record", "write_json"]
+__all__ = ["clear_previous_run", "copy_config_file", "provenance", "verdict_record", "write_json"]
+
+#: Where a run keeps a copy of the ``--config`` file it was given, in its output folder.
+CONFIG_COPY = "config.toml"
 
 #: The packages behind the numbers, whose versions ``run.json`` records.
 PACKAGES = ("mujoco", "mink", "numpy", "osqp", "qpsolvers", "daqp", "numba", "pin", "scipy")
@@ -49,17 +54,24 @@ def verdict_record(verdict: OracleVerdict) -> dict[str, Any]:
     }
 
 
-def provenance(config: ControllerConfig | None) -> dict[str, Any]:
+def provenance(
+    config: ControllerConfig | None,
+    sim: SimConfig | None = None,
+    config_file: str | Path | None = None,
+) -> dict[str, Any]:
     """What produced a run: the package version and commit, the libraries, the configuration.
 
     Args:
         config: The controller's parameters of the run (``None``: the defaults).
+        sim: The simulation's settings, perception included (``None``: the defaults).
+        config_file: The ``--config`` TOML file the run was given, if any.
 
     Returns:
         ``qp_psdapf`` (version), ``commit`` (the source checkout's ``HEAD``, with
         ``+dirty`` when it has uncommitted changes; ``None`` outside a git checkout),
-        ``python``, ``packages`` (name: version, ``None`` when not installed) and
-        ``config`` (every :class:`ControllerConfig` field).
+        ``python``, ``packages`` (name: version, ``None`` when not installed),
+        ``config`` (every :class:`ControllerConfig` field), ``sim`` (every
+        :class:`SimConfig` field) and ``config_file`` (its absolute path, or ``None``).
     """
     packages: dict[str, str | None] = {}
     for name in PACKAGES:
@@ -73,7 +85,42 @@ def provenance(config: ControllerConfig | None) -> dict[str, Any]:
         "python": platform.python_version(),
         "packages": packages,
         "config": dataclasses.asdict(config or ControllerConfig()),
+        "sim": dataclasses.asdict(sim or SimConfig()),
+        "config_file": None if config_file is None else str(Path(config_file).resolve()),
     }
+
+
+def copy_config_file(out: Path, config_file: str | Path | None) -> Path | None:
+    """Keep a copy of the run's ``--config`` file in its output folder, as ``config.toml``.
+
+    Without one, the copy an earlier run of ours left there (``out/run.json`` exists)
+    is removed, so the folder never shows a configuration it was not run with. Call
+    it before :func:`clear_previous_run`.
+
+    Args:
+        out: The output folder (created).
+        config_file: The TOML file the run was given, or ``None``.
+
+    Returns:
+        The copy, or ``None`` without a file.
+
+    Raises:
+        InputFileError: The file cannot be read.
+    """
+    target = out / CONFIG_COPY
+    if config_file is None:
+        if (out / "run.json").is_file() and target.is_file():
+            target.unlink()
+        return None
+    source = Path(config_file)
+    if target.exists() and target.resolve() == source.resolve():
+        return target  # the run was given the copy of an earlier one: it stays
+    try:
+        text = source.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise InputFileError(source, f"cannot read it ({error})") from None
+    out.mkdir(parents=True, exist_ok=True)
+    return write_text(target, text)
 
 
 def _commit() -> str | None:

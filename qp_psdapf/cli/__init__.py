@@ -24,6 +24,8 @@ SUBCOMMANDS: dict[str, str] = {
     "bench": "bench",
     "face": "face",
     "montecarlo": "montecarlo",
+    "config": "config",
+    "view": "view",
 }
 
 

@@ -20,13 +20,16 @@ from ..sim.config import SimConfig
 from ..sim.scenarios import ScenarioOptions
 from .progress import progress_bar
 from .sim_args import (
+    add_config_argument,
     add_controller_arguments,
     add_perception_arguments,
+    apply_config_file,
     controller_config,
     duration,
     hand_speed,
     output_folder,
     remove_if_empty,
+    scenario_options,
     seed,
     sim_config,
 )
@@ -41,9 +44,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Register the subcommand and its arguments."""
     parser: argparse.ArgumentParser = subparsers.add_parser("compare", help=HELP, description=HELP)
     parser.add_argument(
-        "--scenario", required=True, choices=SCENARIOS, help="the experiment to run"
+        "--scenario",
+        default=None,
+        choices=SCENARIOS,
+        help="the experiment to run (required, here or as name in --config's [scenario])",
     )
-    parser.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=None, help="random seed (default 0)")
     parser.add_argument(
         "--methods",
         default=None,
@@ -55,6 +61,12 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--face-csv", type=Path, default=None, help="replay this OpenFace CSV as the face"
+    )
+    parser.add_argument(
+        "--follow",
+        action="store_true",
+        help="follow --face-csv while OpenFace writes it (a live face; the file may not exist "
+        "yet): each tick waits for its rows, a writer silent for 1 s counts as a lost face",
     )
     parser.add_argument(
         "--hand-data",
@@ -77,13 +89,13 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     strike.add_argument(
         "--direction",
         choices=DIRECTIONS,
-        default="person",
+        default=None,
         help="where the hand comes from (default person)",
     )
     strike.add_argument(
         "--aim",
         choices=("gripper", "path"),
-        default="gripper",
+        default=None,
         help="through the parked gripper, or through the moving arm's path (default gripper)",
     )
     strike.add_argument(
@@ -96,24 +108,29 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     add_perception_arguments(parser)
     add_controller_arguments(parser)
+    add_config_argument(parser)
     parser.add_argument("--no-figures", action="store_true", help="skip the figures")
+    parser.add_argument(
+        "--video",
+        action="store_true",
+        help="also write each episode as an MP4, <out>/videos/<method>.mp4 (offscreen MuJoCo, "
+        "30 fps; needs pip install 'qp-psdapf[video]')",
+    )
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparison and print the metrics table."""
+    given = apply_config_file(args, SCENARIOS).options  # defaults < --config < the flags
     methods = parse_methods(args.methods)
-    if args.hand_data is not None and args.scenario != "replay":
+    if (args.hand_data or given.hand_data) is not None and args.scenario != "replay":
         raise ConfigError(f"--hand-data is read by --scenario replay only, not {args.scenario}")
-    options = ScenarioOptions(
-        face_csv=args.face_csv,
-        hand_data=args.hand_data,
-        hand_speed=args.hand_speed,
-        duration=args.duration,
-        direction=args.direction,
-        aim=args.aim,
-        second_hand=args.second_hand,
-    )
+    if (args.follow or given.follow) and args.scenario == "replay":
+        raise ConfigError(
+            "--follow: --scenario replay drives the person's head from the whole recording; "
+            "follow a live face with another scenario (head_turn, facial, ...)"
+        )
+    options = scenario_options(args)
     sim = sim_config(args)
     folder = args.out or Path("results") / args.scenario
     existed = folder.exists()
@@ -134,6 +151,8 @@ def run(args: argparse.Namespace) -> int:
             "figures: none (skipped, or matplotlib missing: pip install 'qp-psdapf[experiments]')",
             file=sys.stderr,
         )
+    if result.videos:
+        print(f"videos:  {result.videos[0].parent}")
     return 0
 
 
@@ -165,6 +184,8 @@ def _run(
             progress=progress,
             oracle=not args.no_oracle,
             config=controller_config(args),
+            config_file=args.config,
+            video=args.video,
         )
         bar.update(1)
     return result

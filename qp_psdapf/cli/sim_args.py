@@ -1,15 +1,126 @@
-"""Command-line arguments shared by ``compare`` and ``montecarlo``: faults and the controller."""
+"""Command-line arguments shared by ``compare`` and ``montecarlo``: faults, controller, --config.
+
+What a run is given comes from three places, each overriding the one before: the
+defaults, the ``--config`` TOML file (:mod:`qp_psdapf.cli.config_file`), and the flags
+given on the command line. The flags that a file may also set therefore default to
+``None`` ("not given"): :func:`apply_config_file`, :func:`sim_config`,
+:func:`controller_config` and :func:`scenario_options` fill in the file's values, or
+the defaults, where a flag is ``None``.
+"""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 from ..core.exceptions import ConfigError
 from ..qp import ControllerConfig
 from ..sim.config import SimConfig
+from ..sim.scenarios import ScenarioOptions
+from .config_file import RunFile, load_run_file
+
+
+def add_config_argument(parser: argparse.ArgumentParser) -> None:
+    """``--config FILE``: the run's TOML file (``qp-psdapf config`` prints a ready one)."""
+    parser.add_argument(
+        "--config",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="read the run's configuration from this TOML file (qp-psdapf config prints one "
+        "with every default); flags given on the command line win over it; the file is "
+        "copied into the output folder as config.toml",
+    )
+
+
+def run_file(args: argparse.Namespace) -> RunFile:
+    """The ``--config`` file's configuration (read once), or the defaults without one.
+
+    Raises:
+        InputFileError: The file cannot be read.
+        ConfigError: It is not valid TOML, or a key is unknown or its value refused.
+    """
+    loaded = getattr(args, "run_file", None)
+    if isinstance(loaded, RunFile):
+        return loaded
+    path = getattr(args, "config", None)
+    loaded = RunFile() if path is None else load_run_file(path)
+    args.run_file = loaded
+    return loaded
+
+
+def apply_config_file(
+    args: argparse.Namespace, scenarios: Sequence[str], default_scenario: str | None = None
+) -> RunFile:
+    """Fill the run's own arguments the command line left unset from ``--config``.
+
+    ``args.scenario``, ``args.seed``, ``args.methods`` (a comma-separated string, as
+    ``--methods``) and ``args.no_oracle`` are set from the file where the flag was
+    not given; :func:`sim_config`, :func:`controller_config` and
+    :func:`scenario_options` read the rest.
+
+    Args:
+        args: The parsed arguments (``scenario``, ``seed`` and ``methods`` ``None``
+            when not given).
+        scenarios: The scenarios the command runs.
+        default_scenario: The scenario when neither the flag nor the file names one
+            (``None``: one must be named).
+
+    Returns:
+        The file's configuration (the defaults without ``--config``).
+
+    Raises:
+        ConfigError: No scenario, or the file's is not one of ``scenarios``; or the
+            file is unusable (:func:`run_file`).
+    """
+    loaded = run_file(args)
+    if args.scenario is None:
+        name = loaded.scenario or default_scenario
+        if name is None:
+            raise ConfigError(
+                f"{args.command} needs a scenario: --scenario NAME, or name in the [scenario] "
+                "table of the --config file"
+            )
+        if name not in scenarios:
+            raise ConfigError(
+                f"{loaded.path}: [scenario] name: must be one of {', '.join(scenarios)} for "
+                f"{args.command}, got {name!r}"
+            )
+        args.scenario = name
+    if args.seed is None:
+        args.seed = loaded.seed
+    if args.methods is None and loaded.methods is not None:
+        args.methods = ",".join(loaded.methods)
+    if not loaded.oracle:
+        args.no_oracle = True
+    return loaded
+
+
+def scenario_options(args: argparse.Namespace) -> ScenarioOptions:
+    """The :class:`ScenarioOptions`: the ``--config`` file's, the flags given over them.
+
+    Raises:
+        ConfigError: A value is refused (a missing replay file, a bad direction, ...).
+    """
+    changes = {
+        name: getattr(args, name)
+        for name in (
+            "face_csv",
+            "hand_data",
+            "hand_speed",
+            "duration",
+            "direction",
+            "aim",
+            "second_hand",
+        )
+        if getattr(args, name, None) is not None
+    }
+    if getattr(args, "follow", False):  # --follow (store_true: only True is given)
+        changes["follow"] = True
+    return dataclasses.replace(run_file(args).options, **changes)
 
 
 def add_perception_arguments(parser: argparse.ArgumentParser) -> None:
@@ -60,7 +171,11 @@ def add_perception_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def sim_config(args: argparse.Namespace) -> SimConfig:
-    """The :class:`SimConfig` the fault arguments ask for (checked: ConfigError when bad)."""
+    """The :class:`SimConfig`: the ``--config`` file's, the fault flags given over it.
+
+    Raises:
+        ConfigError: A value is out of range.
+    """
     changes: dict[str, float] = {}
     for flag, field in (
         ("dropout", "dropout"),
@@ -72,24 +187,28 @@ def sim_config(args: argparse.Namespace) -> SimConfig:
         value = getattr(args, flag, None)
         if value is not None:
             changes[field] = float(value)
-    return dataclasses.replace(SimConfig(), **changes)  # type: ignore[arg-type]
+    return dataclasses.replace(run_file(args).sim, **changes)  # type: ignore[arg-type]
 
 
 def add_controller_arguments(parser: argparse.ArgumentParser) -> None:
     """``--psych``: how the psychological limits depend on where the person is."""
+    defaults = ControllerConfig()
     parser.add_argument(
         "--psych",
         choices=("distance", "paper"),
-        default="distance",
-        help="distance: the slow-down for an abnormal or inattentive face applies in full "
-        "within 0.5 m of the person and fades to none at 1 m (default); paper: in full "
-        "wherever the arm is, the paper's rule",
+        default=None,
+        help=f"distance: the slow-down for an abnormal or inattentive face applies in full "
+        f"within {defaults.comfort_near:g} m of the person and fades to none at "
+        f"{defaults.comfort_far:g} m (default); paper: in full wherever the arm is, the "
+        "paper's rule",
     )
 
 
 def controller_config(args: argparse.Namespace) -> ControllerConfig:
-    """The :class:`ControllerConfig` the arguments ask for."""
-    return ControllerConfig(psych=getattr(args, "psych", "distance"))
+    """The :class:`ControllerConfig`: the ``--config`` file's, ``--psych`` over it if given."""
+    config = run_file(args).controller
+    psych = getattr(args, "psych", None)
+    return config if psych is None else dataclasses.replace(config, psych=psych)
 
 
 #: The fastest hand a scenario may be given [m/s] (a strike's limit; ISO 13855 uses 2).

@@ -1,6 +1,7 @@
 """The person's side: OpenFace ingestion, expression, attention and hand-motion prediction.
 
-Data flow: :func:`read_openface` (or live :class:`OpenFaceFrame` values) →
+Data flow: :func:`read_openface` (a file OpenFace is still writing:
+:class:`OpenFaceFollower`; or live :class:`OpenFaceFrame` values) →
 :class:`HumanStateEstimator` (:class:`ExpressionClassifier` +
 :class:`AttentionEstimator`) → :class:`FaceState`; :class:`ArmMotionModel` turns a
 :class:`FaceState` and a :class:`HandState` into the predicted hand
@@ -33,8 +34,10 @@ from .frame import DEFAULT_HUMAN_FRAME, HumanFrame
 from .openface import (
     AU_NAMES,
     DEFAULT_MIN_CONFIDENCE,
+    OpenFaceFollower,
     OpenFaceFrame,
     OpenFaceTrack,
+    WriterStalledError,
     gaze_angle_from_vectors,
     read_openface,
 )
@@ -67,8 +70,10 @@ __all__ = [
     "HandState",
     "HumanFrame",
     "HumanStateEstimator",
+    "OpenFaceFollower",
     "OpenFaceFrame",
     "OpenFaceTrack",
+    "WriterStalledError",
     "attention_events",
     "backward_velocity",
     "calibration_samples",

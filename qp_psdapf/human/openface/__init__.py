@@ -61,15 +61,23 @@ Columns the reader does not use (landmarks, shape parameters, AU presence) are
 not parsed; a damaged cell there goes unnoticed unless it changes the field
 count.
 
+A file OpenFace is *still writing* is read by :class:`OpenFaceFollower`: frames as
+their rows arrive, the same parsing and checks row by row (a row the reader would
+refuse becomes an invalid frame there: a live stream cannot stop), a partial last
+line waited for, a stalled writer (:class:`WriterStalledError`) told from a finished
+one (:mod:`~.follower` has the rules).
+
 Modules: :mod:`~.schema` (column names and groups, which a header has),
 :mod:`~.columns` (a column's cells as numbers, the timestamp and integer checks),
 :mod:`~.validity` (per-frame checks), :mod:`~.gaze` (angles from gaze vectors),
 :mod:`~.frame` (:class:`OpenFaceFrame`), :mod:`~.track` (:class:`OpenFaceTrack`),
-:mod:`~.reader` (:func:`read_openface`).
+:mod:`~.reader` (:func:`read_openface`), :mod:`~.rows` (rows as they arrive),
+:mod:`~.follower` (:class:`OpenFaceFollower`).
 """
 
 from __future__ import annotations
 
+from .follower import OpenFaceFollower, WriterStalledError
 from .frame import OpenFaceFrame
 from .gaze import gaze_angle_from_vectors
 from .reader import read_openface
@@ -96,8 +104,10 @@ __all__ = [
     "HEAD_TRANSLATION_COLUMNS",
     "REQUIRED_COLUMNS",
     "ColumnLayout",
+    "OpenFaceFollower",
     "OpenFaceFrame",
     "OpenFaceTrack",
+    "WriterStalledError",
     "frame_problems",
     "gaze_angle_from_vectors",
     "read_openface",

@@ -20,14 +20,20 @@ replayed face's "true" expression and attention per time, taken from
 :meth:`~qp_psdapf.human.HumanStateEstimator.estimate` — for a real recording the
 estimate is the only truth there is.
 
+:class:`FollowedFace` (``--face-csv FILE --follow``) plays a CSV that OpenFace is
+still writing, through an :class:`~qp_psdapf.human.OpenFaceFollower`: placed on the
+clock as a replay by the frames' timestamps, the episode waiting for rows that have
+not arrived (live, real-time paced), the face lost when the writer stalls or ends.
+
 Modules (under ``qp_psdapf.sim.face``): ``source`` (:class:`FaceSource`, the
 rate, the latency), ``profiles`` (:data:`AU_PROFILES`), ``synthetic``
-(:class:`SyntheticFace`), ``replayed`` (:class:`ReplayedFace`) and ``truth``
-(:class:`FaceTruth`, :func:`face_truth`).
+(:class:`SyntheticFace`), ``replayed`` (:class:`ReplayedFace`), ``followed``
+(:class:`FollowedFace`) and ``truth`` (:class:`FaceTruth`, :func:`face_truth`).
 """
 
 from __future__ import annotations
 
+from .followed import FollowedFace
 from .profiles import AU_PROFILES
 from .replayed import ReplayedFace
 from .source import DEFAULT_LATENCY, DEFAULT_RATE, FaceSource
@@ -42,6 +48,7 @@ __all__ = [
     "LOST_REASON",
     "FaceSource",
     "FaceTruth",
+    "FollowedFace",
     "ReplayedFace",
     "SyntheticFace",
     "TruthSample",

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from ...human import read_openface
+from ...human import OpenFaceFollower, read_openface
 from ...robot import READY_QPOS
-from ..face import ReplayedFace, SyntheticFace
+from ..face import FollowedFace, ReplayedFace, SyntheticFace
 from ..person import MinimumJerkReach, Person
 from ..runner import EpisodeSpec
 from .options import ScenarioOptions
@@ -37,18 +37,23 @@ def reach_at_speed(
 
 def face_stream(
     person: Person, seed: int, options: ScenarioOptions, dropout_rate: float = 0.0
-) -> ReplayedFace | SyntheticFace:
-    """The face the robot sees: ``--face-csv`` replayed, else synthesised from ``person``.
+) -> FollowedFace | ReplayedFace | SyntheticFace:
+    """The face the robot sees: ``--face-csv`` replayed (or followed), else synthesised.
+
+    ``--face-csv`` with ``--follow`` is followed while OpenFace writes it
+    (:class:`FollowedFace`); without, read whole and replayed.
 
     Args:
         person: The person whose face is synthesised.
         seed: The episode's seed (the face's noise is drawn from it).
-        options: The scenario's options (``face_csv``).
+        options: The scenario's options (``face_csv``, ``follow``).
         dropout_rate: Rate of face-lost episodes of a synthetic face [1/s].
 
     Returns:
         The face source.
     """
+    if options.face_csv is not None and options.follow:
+        return FollowedFace(OpenFaceFollower(options.face_csv))
     if options.face_csv is not None:
         return ReplayedFace(read_openface(options.face_csv))
     return SyntheticFace(person, rng=np.random.default_rng([seed, 2]), dropout_rate=dropout_rate)

@@ -24,6 +24,8 @@ class ScenarioOptions:
 
     Attributes:
         face_csv: An OpenFace CSV to replay as the face (``replay``; any scenario).
+        follow: Follow ``face_csv`` while OpenFace writes it (``--follow``: a live
+            face, :class:`~qp_psdapf.sim.face.FollowedFace`; the file need not exist yet).
         hand_data: A real hand trajectory to replay as the hand (``replay``).
         hand_data_index: Which trajectory in a file that holds several.
         hand_speed: Peak speed of the scripted reaches [m/s] (> 0, at most
@@ -37,6 +39,7 @@ class ScenarioOptions:
     """
 
     face_csv: Path | None = None
+    follow: bool = False
     hand_data: Path | None = None
     hand_data_index: int = 0
     hand_speed: float | None = None
@@ -73,7 +76,9 @@ class ScenarioOptions:
             raise ConfigError(f"strike_start must be >= 0 s, got {self.strike_start!r}")
         if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
             raise ConfigError(f"--duration must be > 0 s, got {self.duration!r}")
-        for name in ("face_csv", "hand_data"):
+        if self.follow and self.face_csv is None:
+            raise ConfigError("--follow follows the OpenFace CSV of --face-csv: give one")
+        for name in ("hand_data",) if self.follow else ("face_csv", "hand_data"):
             path = getattr(self, name)
             if path is not None and not Path(path).exists():
                 raise ConfigError(f"--{name.replace('_', '-')} {path}: no such file")
@@ -82,6 +87,7 @@ class ScenarioOptions:
         """JSON-friendly form."""
         return {
             "face_csv": None if self.face_csv is None else str(self.face_csv),
+            "follow": self.follow,
             "hand_data": None if self.hand_data is None else str(self.hand_data),
             "hand_data_index": self.hand_data_index,
             "hand_speed": self.hand_speed,
