@@ -12,13 +12,13 @@ hand moves back and forth beside and in front of the gripper:
   ``CollisionAvoidanceLimit`` between the same robot and human geoms (what a user
   would write today), with OSQP and with DAQP.
 
-They are timed interleaved, tick by tick and in a rotating order, so that load on the
-shared machine and cache traffic affect them alike; compare their ratios, not their
-absolute values.
+They are timed interleaved, tick by tick and in a rotating order, so that load and
+cache traffic affect them alike; compare their ratios, not their absolute values.
 """
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 import warnings
@@ -268,12 +268,16 @@ def run_benchmark(
     hand_at = hand_path(x0)
     first_tick = _first_tick_us(model, q0, x0, hand_at)
     loop = _Loop({"ours": ours, "ours_daqp": ours_daqp, **scaled}, stock, q0, hand_at(-DT))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices for stock mink
-        for k in range(ticks):
-            loop.tick(k, x0, hand_at)
-            if progress is not None:
-                progress(k)
+    gc.freeze()  # as the simulator's loop: no full collection lands in a tick
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices for stock mink
+            for k in range(ticks):
+                loop.tick(k, x0, hand_at)
+                if progress is not None:
+                    progress(k)
+    finally:
+        gc.unfreeze()
     factors = realtime_factors() if realtime else (math.nan, math.nan)
     return _result(ticks, loop, first_tick, factors)
 
@@ -321,12 +325,10 @@ class _Loop:
         self.previous = hand
         goal = _goal(x0, t)
         face = FaceState(t=t)
-        # The scaling runs follow the one-hand run's joints, so that they differ from
-        # it only in the parts they guard, not in where their arm went.
+        # The scaling runs follow the one-hand run's joints: only the parts they guard differ.
         for name in _SCALED:
             self.q[name] = self.q["ours"]
-        # Each tick in a different order, so no controller always runs first (after the
-        # stock ones' cache traffic) and the ratios measured are fair.
+        # A rotating order: no controller always runs first (or after stock mink's caches).
         order = [*self.ours, *self.stock]
         shift = k % len(order)
         for name in order[shift:] + order[:shift]:

@@ -57,10 +57,10 @@ _T = TypeVar("_T", bound=np.generic)
 _TINY = float(np.finfo(float).tiny)
 """Divisor floor for unit vectors: v / max(|v|, _TINY) is 0 for v = 0."""
 
-_SMALL_LENGTH = 2.0**-500
+SMALL_LENGTH = 2.0**-500
 """Below this length (~3e-151) a vector is rescaled before it is normalised."""
 
-_UPSCALE = 2.0**600
+UPSCALE = 2.0**600
 """Exact (power-of-two) rescaling of tiny vectors, so subnormal ones normalise to length 1."""
 
 _vecdot = getattr(np, "vecdot", None)
@@ -105,9 +105,9 @@ def unit(v: FloatArray, length: FloatArray) -> FloatArray:
     Returns:
         Unit vectors [-], shape (..., 3); the zero vector where ``length`` is 0.
     """
-    small = length < _SMALL_LENGTH
+    small = length < SMALL_LENGTH
     if np.any(small):
-        v = np.asarray(np.where(col(small), v * _UPSCALE, v))
+        v = np.asarray(np.where(col(small), v * UPSCALE, v))
         length = norm(v)
     return np.asarray(v / col(np.maximum(length, _TINY)))
 
@@ -143,8 +143,8 @@ def unit3(x: float, y: float, z: float, length: float) -> Point3:
     """:func:`unit` for one vector given as floats with ``length = |(x, y, z)|``."""
     if length == 0.0:
         return 0.0, 0.0, 0.0
-    if length < _SMALL_LENGTH:
-        x, y, z = x * _UPSCALE, y * _UPSCALE, z * _UPSCALE
+    if length < SMALL_LENGTH:
+        x, y, z = x * UPSCALE, y * UPSCALE, z * UPSCALE
         length = norm3(x, y, z)
     return x / length, y / length, z / length
 
@@ -164,6 +164,8 @@ __all__ = [
     "FLOAT_MAX",
     "FLOAT_MIN",
     "HALF_PI",
+    "SMALL_LENGTH",
+    "UPSCALE",
     "ArrayLike",
     "Bound",
     "FloatArray",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
+import numba
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
@@ -130,13 +131,12 @@ class OsqpWorkspace:
 
     def _load(self) -> None:
         """Copy the qp's current values into this workspace's arrays."""
-        qp, n, m = self.qp, self.n, self.m
-        self._q[:n] = qp.q[:n]
-        self._lower[:m] = qp.lower[:m]
-        self._upper[:m] = qp.upper[:m]
-        n_p, n_a = self._stored
-        np.take(qp.P.reshape(-1), self._p_flat, out=self._px[:n_p])
-        np.take(qp.A.reshape(-1), self._a_flat, out=self._ax[:n_a])
+        qp = self.qp
+        gather(
+            qp.P.reshape(-1), qp.A.reshape(-1), qp.q, qp.lower, qp.upper,
+            self._p_flat, self._a_flat, self._px, self._ax, self._q, self._lower, self._upper,
+            self.n, self.m,
+        )  # fmt: skip
 
     def solve(self) -> tuple[FloatArray | None, str, int]:
         """Load this tick's values, solve warm, refine when polishing did not certify.
@@ -187,6 +187,39 @@ class OsqpWorkspace:
         return x, int(info.status_val), str(info.status), int(info.iter), bool(exact)
 
 
+@numba.njit(cache=True)
+def gather(
+    p_dense: FloatArray,
+    a_dense: FloatArray,
+    q: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    p_flat: npt.NDArray[np.intp],
+    a_flat: npt.NDArray[np.intp],
+    px: FloatArray,
+    ax: FloatArray,
+    q_out: FloatArray,
+    lower_out: FloatArray,
+    upper_out: FloatArray,
+    n: int,
+    m: int,
+) -> None:
+    """The stored entries of the dense ``P``, ``A`` (flat) and the first ``n``/``m`` of the vectors.
+
+    ``px[i] = p_dense[p_flat[i]]`` (likewise ``ax``); entries past ``p_flat``'s length
+    (the anchor's) are left as they are.
+    """
+    for i in range(p_flat.shape[0]):
+        px[i] = p_dense[p_flat[i]]
+    for i in range(a_flat.shape[0]):
+        ax[i] = a_dense[a_flat[i]]
+    for i in range(n):
+        q_out[i] = q[i]
+    for i in range(m):
+        lower_out[i] = lower[i]
+        upper_out[i] = upper[i]
+
+
 def csc_index(matrix: sp.csc_matrix) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
     """(row, column) of every stored entry of a CSC matrix, in storage order."""
     rows = matrix.indices.astype(np.intp)
@@ -194,4 +227,4 @@ def csc_index(matrix: sp.csc_matrix) -> tuple[npt.NDArray[np.intp], npt.NDArray[
     return rows, cols
 
 
-__all__ = ["OsqpWorkspace", "QpData", "csc_index"]
+__all__ = ["OsqpWorkspace", "QpData", "csc_index", "gather"]

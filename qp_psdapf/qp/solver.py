@@ -188,9 +188,7 @@ class PsdapfQP:
 
         r = nv
         if self.ee_limit is not None:
-            b = self.ee_limit.bound(dt)
-            self.A[r : r + self.n_ee, :nv] = self.ee_limit.directions @ jac
-            self.upper[r : r + self.n_ee] = b if math.isfinite(b) else _INF
+            self.ee_limit.write_rows(jac, dt, self.A, self.upper, r)
             r += self.n_ee
         if self.separation_limits:
             t_rows = time.perf_counter()

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from qp_psdapf.qp.joint_box import box_bounds
 from qp_psdapf.qp.limits import NO_BOUND, ROW_KINDS
+from qp_psdapf.qp.limits.fused_rows import fastest_speed
 from qp_psdapf.qp.objective import combine_parts
 from qp_psdapf.qp.row_stack import elastic_caps, stack_block
 from qp_psdapf.qp.tasks import ObjectiveParts
@@ -63,3 +65,14 @@ def test_stacked_rows_weights_lowest_bounds_and_caps() -> None:
     stack_block(G, h, np.full(4, ENVIRONMENT), 4, A, upper, penalties, row_kinds, first, 0,
                 weights, lowest)  # fmt: skip
     assert lowest.tolist() == [np.inf, np.inf]
+
+
+def test_fastest_speed_is_the_largest_row_norm() -> None:
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 5, 9):
+        velocity = rng.normal(0.0, 1.0, (n, 3))
+        want = float(np.max(np.linalg.norm(velocity, axis=1)))
+        assert fastest_speed(velocity) == pytest.approx(want, rel=1e-15)
+    assert fastest_speed(np.zeros((0, 3))) == 0.0
+    with_nan = np.array([[1.0, 0.0, 0.0], [np.nan, 0.0, 0.0], [3.0, 0.0, 0.0]])
+    assert np.isnan(fastest_speed(with_nan))

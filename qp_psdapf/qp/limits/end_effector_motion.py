@@ -6,11 +6,13 @@ import math
 
 import mink
 import mujoco
+import numba
 import numpy as np
 import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
 from ...core.names import GRIPPER_SITE
+from .base import NO_BOUND
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -85,6 +87,17 @@ class EndEffectorMotionLimit(mink.Limit):
         """:math:`b`, the per-tick displacement bound [m]."""
         return min(self.speed, self.step_rate) * dt
 
+    def write_rows(
+        self, jacobian: FloatArray, dt: float, A: FloatArray, upper: FloatArray, row: int
+    ) -> None:
+        r"""The rows :math:`U J_p` and their bound :math:`b` into ``A``, ``upper`` from ``row``.
+
+        ``jacobian`` is the site's translational Jacobian (3, nv); an infinite bound
+        is written as :data:`~qp_psdapf.qp.limits.NO_BOUND` (no bound).
+        """
+        b = self.bound(dt)
+        directed_rows(self.directions, jacobian, b if math.isfinite(b) else NO_BOUND, A, upper, row)
+
     @property
     def binding(self) -> str:
         """Which of the two bounds is the smaller: ``"ee_speed"`` or ``"ee_step"``."""
@@ -102,4 +115,22 @@ class EndEffectorMotionLimit(mink.Limit):
         return mink.Constraint(G=self.directions @ jacp, h=np.full(len(self.directions), b))
 
 
-__all__ = ["EndEffectorMotionLimit", "polytope_directions"]
+@numba.njit(cache=True)
+def directed_rows(
+    directions: FloatArray,
+    jacobian: FloatArray,
+    bound: float,
+    A: FloatArray,
+    upper: FloatArray,
+    row: int,
+) -> None:
+    """``A[row + k, :nv] = directions[k] @ jacobian`` and ``upper[row + k] = bound``."""
+    nv = jacobian.shape[1]
+    for k in range(directions.shape[0]):
+        ux, uy, uz = directions[k, 0], directions[k, 1], directions[k, 2]
+        for j in range(nv):
+            A[row + k, j] = ux * jacobian[0, j] + uy * jacobian[1, j] + uz * jacobian[2, j]
+        upper[row + k] = bound
+
+
+__all__ = ["EndEffectorMotionLimit", "directed_rows", "polytope_directions"]

@@ -10,6 +10,8 @@ found on ties, as a stable sort), then
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 import numpy.typing as npt
@@ -33,6 +35,19 @@ def relax(G: FloatArray, h: FloatArray, first: int) -> None:
         h[r] = NO_BOUND
         for dof in range(G.shape[1]):
             G[r, dof] = 0.0
+
+
+@numba.njit(cache=True)
+def fastest_speed(velocity: FloatArray) -> float:
+    """The largest row norm of ``velocity`` (n, 3) [m/s] (0 for none; NaN propagates)."""
+    fastest = 0.0
+    for i in range(velocity.shape[0]):
+        v = velocity[i, 0] * velocity[i, 0] + velocity[i, 1] * velocity[i, 1]
+        v += velocity[i, 2] * velocity[i, 2]
+        if math.isnan(v):  # NaN propagates, as numpy's max does
+            return math.nan
+        fastest = max(fastest, v)
+    return math.sqrt(fastest)
 
 
 @numba.njit(cache=True)
@@ -224,4 +239,4 @@ def environment_rows(
     return k
 
 
-__all__ = ["choose_rows", "environment_rows", "human_rows", "relax"]
+__all__ = ["choose_rows", "environment_rows", "fastest_speed", "human_rows", "relax"]

@@ -27,7 +27,7 @@ from ..gradients import JointChains
 from ..separation import ProtectiveSeparation
 from ..shapes import RobotShapes
 from .base import NO_BOUND, RowBlock
-from .fused_rows import human_rows
+from .fused_rows import fastest_speed, human_rows
 from .geoms import arm_geoms, default_robot_geoms, geom_ids
 from .separation_rows import HumanSeparationRow
 
@@ -262,7 +262,7 @@ class HumanSeparationLimit(RowBlock):
             self._clear(0)
             return 0
         velocity = parts.velocity
-        fastest = math.sqrt(float(np.max(np.einsum("ij,ij->i", velocity, velocity))))
+        fastest = fastest_speed(velocity)
         params, detection = self._tick_constants(fastest, dt)
         if self._reach_override is not None:  # the warm-up: every kernel must run
             detection = self._reach_override
