@@ -19,6 +19,9 @@
 <mujoco model="table">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.005" integrator="implicitfast"/>
+  <!-- The scene's size for viewers: the bodies parked 100 m below the floor would
+       make MuJoCo's computed extent ~200 m and its near clipping plane 2 m away. -->
+  <statistic extent="3" center="0.8 0 0.8"/>
 
   <visual>
     <global offwidth="1280" offheight="960"/>

@@ -37,7 +37,7 @@ from .records import (
     write_json,
 )
 from .scoring import run_and_score
-from .video import imageio_module, write_videos
+from .video import VideoSettings, frame_count, imageio_module, write_videos
 
 __all__ = ["ComparisonResult", "comparison_figures", "run_comparison"]
 
@@ -77,6 +77,7 @@ def run_comparison(
     config: ControllerConfig | None = None,
     config_file: str | Path | None = None,
     video: bool = False,
+    video_progress: Callable[[int, int], None] | None = None,
 ) -> ComparisonResult:
     """Run every method on one scenario and seed; write metrics, logs and figures.
 
@@ -98,6 +99,8 @@ def run_comparison(
             ``out`` as ``config.toml``, its path recorded in ``run.json``.
         video: Also write ``videos/<method>.mp4``, after the logs and ``run.json``
             (imageio is checked before the episodes run).
+        video_progress: Called with ``(frames drawn, frames in all the videos)`` as
+            each video frame is drawn (videos take seconds to minutes).
 
     Returns:
         The rows, the logs and the paths written.
@@ -143,7 +146,15 @@ def run_comparison(
     videos: list[Path] = []
     if video:
         jobs = [(log, out / "videos" / f"{name}.mp4") for name, log in logs.items()]
-        videos = [result.path for result in write_videos(jobs)]
+        total = sum(frame_count(log.t, VideoSettings().fps) for log in logs.values())
+        drawn = [0]
+
+        def frame_drawn(_index: int) -> None:
+            drawn[0] += 1
+            if video_progress is not None:
+                video_progress(drawn[0], total)
+
+        videos = [result.path for result in write_videos(jobs, progress=frame_drawn)]
     return ComparisonResult(out, rows, logs, Path(metrics_csv), written, videos)
 
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import shutil
 import sys
+from contextlib import ExitStack
 from pathlib import Path
 from typing import Any
 
@@ -164,8 +165,14 @@ def _run(
     sim: SimConfig,
 ) -> ComparisonResult:
     """The comparison behind a progress bar."""
-    with progress_bar(len(methods), f"compare {args.scenario}") as bar:
+    with progress_bar(len(methods), f"compare {args.scenario}") as bar, ExitStack() as stack:
         started: list[str] = []
+        video_bar: list[Any] = []
+
+        def video_progress(drawn: int, total: int) -> None:
+            if not video_bar:
+                video_bar.append(stack.enter_context(progress_bar(total, "videos")))
+            video_bar[0].update(1)
 
         def progress(name: str) -> None:
             if started:
@@ -186,6 +193,7 @@ def _run(
             config=controller_config(args),
             config_file=args.config,
             video=args.video,
+            video_progress=video_progress,
         )
         bar.update(1)
     return result

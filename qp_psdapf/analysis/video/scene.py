@@ -65,10 +65,6 @@ _IDENTITY = np.eye(3).reshape(9)
 def _video_model() -> mujoco.MjModel:
     """The table scene with visual meshes, built once per process (copied per use)."""
     model = load_scene("table", TiagoOptions(visual_meshes=True))
-    # The bodies parked 100 m below the floor make MuJoCo's extent ~200 m, and so the
-    # near clipping plane (znear * extent) 2 m away: the scene's own 3 m put it at 3 cm.
-    model.stat.extent = 3.0
-    model.stat.center[:] = (0.8, 0.0, 0.8)
     # Software OpenGL (Mesa's llvmpipe) spends most of a frame on the floor's mirror
     # pass and a 4096 px shadow map: no mirror, a 1024 px shadow map, no multisampling
     # draw a frame in about a quarter of the time (~70 ms at 640 x 480 on two cores).
