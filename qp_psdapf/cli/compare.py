@@ -29,6 +29,7 @@ from .sim_args import (
     duration,
     hand_speed,
     output_folder,
+    process_id,
     remove_if_empty,
     scenario_options,
     seed,
@@ -67,7 +68,24 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         "--follow",
         action="store_true",
         help="follow --face-csv while OpenFace writes it (a live face; the file may not exist "
-        "yet): each tick waits for its rows, a writer silent for 1 s counts as a lost face",
+        "yet): each tick waits for its rows, a writer silent for --follow-stall counts as a "
+        "lost face",
+    )
+    parser.add_argument(
+        "--follow-pid",
+        type=process_id,
+        default=None,
+        metavar="PID",
+        help="the process writing --face-csv (OpenFace's FeatureExtraction): its exit ends the "
+        "recording (without it, every silence is a stall)",
+    )
+    parser.add_argument(
+        "--follow-stall",
+        type=duration,
+        default=None,
+        metavar="S",
+        help="silence after which the followed writer counts as stalled, the face as lost "
+        "[s] (default 1)",
     )
     parser.add_argument(
         "--hand-data",
@@ -131,6 +149,10 @@ def run(args: argparse.Namespace) -> int:
             "--follow: --scenario replay drives the person's head from the whole recording; "
             "follow a live face with another scenario (head_turn, facial, ...)"
         )
+    if (args.follow_pid is not None or args.follow_stall is not None) and not (
+        args.follow or given.follow
+    ):
+        raise ConfigError("--follow-pid and --follow-stall are read with --follow only")
     options = scenario_options(args)
     sim = sim_config(args)
     folder = args.out or Path("results") / args.scenario

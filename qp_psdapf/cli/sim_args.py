@@ -115,6 +115,8 @@ def scenario_options(args: argparse.Namespace) -> ScenarioOptions:
             "direction",
             "aim",
             "second_hand",
+            "follow_pid",
+            "follow_stall",
         )
         if getattr(args, name, None) is not None
     }
@@ -223,6 +225,11 @@ def seed(text: str) -> int:
 def jobs(text: str) -> int:
     """A number of worker processes: an integer >= 1."""
     return _integer(text, 1, "")
+
+
+def process_id(text: str) -> int:
+    """A process id: an integer >= 1."""
+    return _integer(text, 1, " (a process id)")
 
 
 def _integer(text: str, low: int, why: str) -> int:

@@ -53,7 +53,13 @@ def face_stream(
         The face source.
     """
     if options.face_csv is not None and options.follow:
-        return FollowedFace(OpenFaceFollower(options.face_csv))
+        return FollowedFace(
+            OpenFaceFollower(
+                options.face_csv,
+                writer_pid=options.follow_pid,
+                stall_timeout=options.follow_stall,
+            )
+        )
     if options.face_csv is not None:
         return ReplayedFace(read_openface(options.face_csv))
     return SyntheticFace(person, rng=np.random.default_rng([seed, 2]), dropout_rate=dropout_rate)

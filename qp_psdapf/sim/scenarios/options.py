@@ -26,6 +26,11 @@ class ScenarioOptions:
         face_csv: An OpenFace CSV to replay as the face (``replay``; any scenario).
         follow: Follow ``face_csv`` while OpenFace writes it (``--follow``: a live
             face, :class:`~qp_psdapf.sim.face.FollowedFace`; the file need not exist yet).
+        follow_pid: The process writing ``face_csv`` (OpenFace's ``FeatureExtraction``),
+            whose exit ends the recording (unset, every silence of ``follow_stall`` is
+            a stall, a lost face).
+        follow_stall: Silence after which a followed writer that has not finished
+            counts as stalled and the face as lost [s] (> 0).
         hand_data: A real hand trajectory to replay as the hand (``replay``).
         hand_data_index: Which trajectory in a file that holds several.
         hand_speed: Peak speed of the scripted reaches [m/s] (> 0, at most
@@ -40,6 +45,8 @@ class ScenarioOptions:
 
     face_csv: Path | None = None
     follow: bool = False
+    follow_pid: int | None = None
+    follow_stall: float = 1.0
     hand_data: Path | None = None
     hand_data_index: int = 0
     hand_speed: float | None = None
@@ -76,6 +83,10 @@ class ScenarioOptions:
             raise ConfigError(f"strike_start must be >= 0 s, got {self.strike_start!r}")
         if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
             raise ConfigError(f"--duration must be > 0 s, got {self.duration!r}")
+        if self.follow_pid is not None and not self.follow_pid > 0:
+            raise ConfigError(f"--follow-pid must be a process id (> 0), got {self.follow_pid!r}")
+        if not (math.isfinite(self.follow_stall) and self.follow_stall > 0.0):
+            raise ConfigError(f"--follow-stall must be > 0 s, got {self.follow_stall!r}")
         if self.follow and self.face_csv is None:
             raise ConfigError("--follow follows the OpenFace CSV of --face-csv: give one")
         for name in ("hand_data",) if self.follow else ("face_csv", "hand_data"):
@@ -88,6 +99,8 @@ class ScenarioOptions:
         return {
             "face_csv": None if self.face_csv is None else str(self.face_csv),
             "follow": self.follow,
+            "follow_pid": self.follow_pid,
+            "follow_stall": self.follow_stall,
             "hand_data": None if self.hand_data is None else str(self.hand_data),
             "hand_data_index": self.hand_data_index,
             "hand_speed": self.hand_speed,
