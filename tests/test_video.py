@@ -173,6 +173,38 @@ def test_frame_needs_png_and_cameras_are_the_scenes(run, capsys):
     assert "--png" in err and "overview" in err
 
 
+def _pickled(tmp_path: Path) -> Path:
+    path = tmp_path / "objects.npz"
+    np.savez(path, q=np.array([{"not": "a log"}], dtype=object))
+    return path
+
+
+def test_a_npz_of_objects_is_not_an_episode_log(tmp_path, capsys):
+    path = _pickled(tmp_path)
+    assert main(["view", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "not an episode log" in err and "pickle" not in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--frame", "1000", "--png", "{tmp}/x.png"], "outside the episode"),
+        (["--frame", "-1", "--png", "{tmp}/x.png"], "outside the episode"),
+        (["--png", "/proc/still.png"], "--png /proc/still.png: cannot write in /proc"),
+        (["--video", "/proc/v.mp4"], "--video /proc/v.mp4: cannot write in /proc"),
+        (["--png", "{tmp}"], "is a folder, not a file"),
+    ],
+)
+def test_view_outputs_are_checked_before_drawing(run, tmp_path, capsys, argv, message):
+    log = str(run / "logs" / "qp_psdapf.npz")
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    assert main(["view", log, *argv]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not list(tmp_path.glob("*.png"))
+
+
 def test_missing_imageio_names_the_extra(run, tmp_path, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "imageio", None)
     monkeypatch.setitem(sys.modules, "imageio.v2", None)

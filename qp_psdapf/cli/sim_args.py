@@ -278,14 +278,36 @@ def output_folder(path: Path) -> Path:
     """
     if path.exists() and not path.is_dir():
         raise ConfigError(f"--out {path}: is a file, not a folder")
+    problem = _unwritable(path)
+    if problem is not None:
+        raise ConfigError(f"--out {path}: cannot write there ({problem})")
+    return path
+
+
+def output_file(path: Path, flag: str) -> Path:
+    """A file to be written (``--png``, ``--video``): its folder created and checked writable.
+
+    Raises:
+        ConfigError: It names a folder, or its folder cannot be created or written.
+    """
+    if path.is_dir():
+        raise ConfigError(f"{flag} {path}: is a folder, not a file")
+    problem = _unwritable(path.parent)
+    if problem is not None:
+        raise ConfigError(f"{flag} {path}: cannot write in {path.parent} ({problem})")
+    return path
+
+
+def _unwritable(folder: Path) -> str | None:
+    """Why ``folder`` cannot be created (with its parents) or written in; ``None``: it can."""
     try:
-        path.mkdir(parents=True, exist_ok=True)
-        probe = path / ".qp_psdapf_write_test"
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".qp_psdapf_write_test"
         probe.write_text("")
         probe.unlink()
     except OSError as error:
-        raise ConfigError(f"--out {path}: cannot write there ({error.strerror or error})") from None
-    return path
+        return str(error.strerror or error)
+    return None
 
 
 def remove_if_empty(path: Path, existed: bool) -> None:

@@ -30,6 +30,7 @@ from ..analysis.video import (
 from ..core.exceptions import ConfigError, InputFileError
 from ..sim.log import EpisodeLog
 from .progress import progress_bar
+from .sim_args import output_file
 
 HELP = "Replay a saved episode log: interactive viewer, MP4 video or a PNG still."
 
@@ -123,6 +124,10 @@ def load_log(path: Path) -> EpisodeLog:
         log = EpisodeLog.load(path)
     except (zipfile.BadZipFile, EOFError, KeyError) as error:
         raise InputFileError(path, f"not an episode log: {error}") from error
+    except ValueError as error:  # not a .npz of arrays at all (numpy's pickle refusal)
+        raise InputFileError(
+            path, "not an episode log (a .npz that EpisodeLog.save writes, under <out>/logs/)"
+        ) from error
     if len(log) == 0:
         raise InputFileError(path, "the episode log has no ticks")
     return log
@@ -138,11 +143,16 @@ def run(args: argparse.Namespace) -> int:
     )
     if args.png is not None:
         at = float(log.t[int(np.argmin(log.separation))]) if args.frame is None else args.frame
-        path = write_still(log, at, args.png, settings)
+        first, last = float(log.t[0]), float(log.t[-1])
+        if not first <= at <= last:
+            raise ConfigError(f"--frame {at:g} s is outside the episode ({first:g} to {last:g} s)")
+        path = write_still(log, at, output_file(args.png, "--png"), settings)
         print(f"still:  {path} (t = {at:.2f} s)")
         return 0
     if args.video is not None or not has_display():
-        path = Path(args.video) if args.video else default_video_path(args.log)
+        path = output_file(
+            Path(args.video) if args.video else default_video_path(args.log), "--video"
+        )
         frames = frame_count(log.t, settings.fps)
         with progress_bar(frames, "video") as bar:
             result = write_video(log, path, settings, progress=lambda _j: bar.update(1))
