@@ -164,6 +164,24 @@ def test_address_without_ray_is_a_usage_error(tmp_path, capsys) -> None:
         run_montecarlo(1, out, address="auto")
 
 
+@pytest.mark.parametrize(
+    ("address", "message"),
+    [
+        ("127.0.0.1:1", "cannot reach the Ray cluster at 127.0.0.1:1"),
+        ("ray://127.0.0.1:1", "cannot reach the Ray cluster at ray://127.0.0.1:1"),
+        ("nowhere", "expected auto, HOST:PORT or ray://HOST:PORT"),
+    ],
+)
+def test_an_address_where_no_cluster_answers_fails_fast(tmp_path, capsys, address, message) -> None:
+    pytest.importorskip("ray", reason="the ray backend needs Ray (the cluster extra)")
+    out = tmp_path / "mc"
+    argv = ["montecarlo", "--episodes", "1", "--backend", "ray", "--address", address]
+    assert main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+    assert not out.exists()  # refused before anything is written
+
+
 def test_a_missing_ray_says_how_to_install_it(tmp_path, capsys, monkeypatch) -> None:
     monkeypatch.setitem(sys.modules, "ray", None)  # import ray: ImportError
     out = tmp_path / "mc"

@@ -27,7 +27,7 @@ from .episodes import EpisodeTask
 from .methods import MONTECARLO_METHODS
 from .metrics_csv import write_metrics_csv
 from .process_backend import ProcessBackend
-from .ray_backend import RayBackend, import_ray
+from .ray_backend import RayBackend, check_reachable, import_ray
 from .records import clear_previous_run, copy_config_file, provenance, write_json
 from .resume import resumed_rows
 from .summary import summarise
@@ -166,6 +166,8 @@ def _check(
         raise ConfigError("--address is a Ray cluster's: it needs --backend ray")
     if backend == "ray":
         import_ray()  # MissingDependencyError, with the command that installs it
+        if address is not None:
+            check_reachable(address)  # nobody there: said now, not after a minute
 
 
 def _open_backend(backend: str, jobs: int, address: str | None) -> EpisodeBackend:

@@ -15,6 +15,7 @@ kills the workers running them), so a Ctrl-C stops the run within a second or tw
 from __future__ import annotations
 
 import logging
+import socket
 import subprocess
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -23,7 +24,7 @@ from ..core.exceptions import ConfigError, MissingDependencyError
 from .backend import EpisodeBackend, EpisodeRows
 from .episodes import EpisodeTask, run_episode_task
 
-__all__ = ["RayBackend", "import_ray"]
+__all__ = ["RayBackend", "check_reachable", "import_ray"]
 
 #: How long :meth:`RayBackend.completed` waits between checks [s]: ``ray.wait`` sees
 #: a Ctrl-C only when it returns, and shutting the local Ray down takes ~1.4 s more.
@@ -33,8 +34,41 @@ POLL_PERIOD = 0.1
 #: small store needs no large ``/dev/shm`` (containers, CI).
 OBJECT_STORE_BYTES = 128 * 1024**2
 
+#: How long to try to reach a cluster's address before calling it unreachable [s] (Ray's
+#: own client waits a minute or more on an address where nothing answers).
+CONNECT_TIMEOUT = 5.0
+
 #: What a missing Ray says.
 INSTALL_HINT = "the ray backend needs Ray: pip install 'qp-psdapf[cluster]'"
+
+
+def check_reachable(address: str, timeout: float = CONNECT_TIMEOUT) -> None:
+    """Fail fast on a cluster address where nothing listens (``auto`` is Ray's to find).
+
+    Args:
+        address: ``auto``, ``HOST:PORT`` or ``ray://HOST:PORT``.
+        timeout: How long to wait for the connection [s].
+
+    Raises:
+        ConfigError: ``address`` is not of those forms, or no one answers there.
+    """
+    if address == "auto":
+        return
+    where = address.removeprefix("ray://")
+    host, _, port = where.rpartition(":")
+    if not host or not port.isdigit():
+        raise ConfigError(
+            f"--address {address}: expected auto, HOST:PORT or ray://HOST:PORT (a Ray cluster's)"
+        )
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as error:
+        reason = error.strerror or type(error).__name__
+        raise ConfigError(
+            f"cannot reach the Ray cluster at {address} ({reason}): is it running? "
+            "(`ray start --head` prints its address)"
+        ) from None
 
 
 def import_ray() -> Any:
@@ -73,6 +107,8 @@ class RayBackend(EpisodeBackend):
         self._local = address is None
         self._pending: list[Any] = []
         if not self._ray.is_initialized():
+            if address is not None:
+                check_reachable(address)
             self._init(jobs, address)
         self._remote = self._ray.remote(num_cpus=1, max_retries=0)(run_episode_task)
 
