@@ -7,7 +7,7 @@ as three floats. The controller evaluates the equations once per tick on single
 arithmetic, so the equations take a float fast path for finite single points
 and the batch path for anything else. Both forms use the same floors and
 hypot-based norms, so they agree to rounding: :func:`math.hypot` and
-:func:`numpy.hypot` may differ in the last bit (``tests/test_fields.py`` compares
+:func:`numpy.hypot` may differ in the last bit (``tests/test_fields_vectorised.py`` compares
 every fast path with its batch path).
 
 Where the two paths share a formula, it is written once over a :data:`Real`

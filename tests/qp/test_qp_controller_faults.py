@@ -1,0 +1,90 @@
+"""PsdapfController's faults: malformed observations, bad hands, solver failure."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _qp_helpers import GOAL, gripper, observation
+
+from qp_psdapf import ConfigError, ObservationError
+from qp_psdapf.qp import ControllerConfig, Observation, PsdapfController, TrackedPoint
+
+
+def test_malformed_observations_are_rejected(scene, ready):
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    hand = GOAL + np.array([0.3, 0, 0])
+    with pytest.raises(ObservationError, match="q"):
+        controller.step(observation(0.0, np.full(8, np.nan), hand))
+    with pytest.raises(ObservationError, match="values"):
+        controller.step(observation(0.0, ready[:5], hand))
+    controller.step(observation(0.1, ready, hand))
+    with pytest.raises(ObservationError, match="not after"):
+        controller.step(observation(0.1, ready, hand))
+    with pytest.raises(ConfigError):
+        ControllerConfig(method="magic")  # type: ignore[arg-type]
+
+
+def test_bad_hand_measurements_never_raise_and_unknown_means_dangerous(scene, ready):
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    command = controller.step(observation(0.0, ready, [np.nan, 0.0, 1.0]))
+    # Never seen a hand: hold still.
+    assert command.fallback is not None and "no hand" in command.fallback
+    assert command.hand_state == "none" and np.all(command.dq == 0.0)
+    hand = gripper(scene, ready) + np.array([0.25, 0.0, 0.0])
+    command = controller.step(observation(0.01, ready, hand))
+    assert command.hand_state == "tracking" and command.fallback is None
+    # The same measurement 0.99 s later: the track is lost, the hand could be anywhere
+    # within 2 m/s of where it was; the arm keeps away from all of it, no fallback.
+    stale = Observation(t=1.0, q=ready, goal=GOAL, hand=TrackedPoint(0.01, hand))
+    command = controller.step(stale)
+    assert command.hand_state == "lost"
+    tracker = controller.config.tracker
+    assert tracker is not None
+    seen = tracker.lost_after  # lost after 0.1 s without a new measurement
+    unseen = 0.5 * tracker.max_acceleration * (seen**2 - tracker.nominal_age**2)
+    assert command.hand_uncertainty == pytest.approx(unseen + 2.0 * (0.99 - seen))
+    assert command.fallback is None and np.all(np.isfinite(command.dq))
+    limit = controller.separation_limit
+    assert limit.n_active > 0
+    closing = limit.G[: limit.n_active] @ command.dq
+    assert np.all(closing <= np.maximum(limit.h[: limit.n_active], 0.0) + 1e-9)
+    # A non-finite measurement later is not believed either, and does not raise.
+    command = controller.step(observation(1.01, command.q_target, [np.nan, 0.0, 1.0]))
+    assert command.hand_state == "lost" and np.all(np.isfinite(command.dq))
+
+
+def test_solver_failure_returns_a_retreat_and_counts_it(scene, ready, monkeypatch):
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    x = gripper(scene, ready)
+    hand = x + np.array([0.0, 0.0, 0.12])
+    controller.step(observation(0.0, ready, hand))
+    monkeypatch.setattr(controller.qp, "_solve_osqp", lambda: (None, "forced failure", 0))
+    command = controller.step(observation(0.01, ready, hand))
+    assert command.fallback == "solver: forced failure"
+    assert controller.fallbacks == 1
+    assert np.all(np.isfinite(command.dq)) and np.any(command.dq != 0.0)
+    # The retreat opens every active row's gap, within the box.
+    limit = controller.separation_limit
+    assert np.all(limit.G[: limit.n_active] @ command.dq <= 1e-12)
+    assert np.all(command.dq <= controller.qp.upper[:8] + 1e-12)
+    assert np.all(command.dq >= controller.qp.lower[:8] - 1e-12)
+
+
+def test_malformed_other_parts_are_refused_and_nothing_is_lost(scene, ready):
+    from qp_psdapf.human.bodies import HumanBodies
+
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    controller.step(observation(0.0, ready, GOAL + np.array([0.4, 0.0, 0.0])))
+    bad = HumanBodies.hand(GOAL)._replace(radius=np.array([np.nan]))
+    with pytest.raises(ObservationError, match="others"):
+        controller.step(observation(0.01, ready, GOAL)._replace(others=bad))
+    with pytest.raises(ObservationError, match="others"):
+        controller.step(observation(0.01, ready, GOAL)._replace(others="hand"))
+    # The refused ticks changed nothing: the next one at 0.01 s is accepted.
+    assert (
+        controller.step(observation(0.01, ready, GOAL + np.array([0.4, 0.0, 0.0]))).fallback is None
+    )
