@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import subprocess
 import sys
 
@@ -24,6 +25,44 @@ def test_console_script_runs():
     )
     assert result.returncode == 0
     assert "montecarlo" in result.stdout
+
+
+def test_help_lists_the_subcommands_without_loading_the_simulator():
+    """``qp-psdapf --help`` and ``--version`` import no MuJoCo; a subcommand loads its own."""
+    code = (
+        "import sys\n"
+        "from qp_psdapf.cli import main\n"
+        "for argv in (['--help'], ['--version'], ['nonsense']):\n"
+        "    try:\n"
+        "        main(argv)\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "print('mujoco' in sys.modules)\n"
+        "main(['compare', '--help'])\n"
+        "print('mujoco' in sys.modules)\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], check=False, capture_output=True, text=True
+    )
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert "False" in lines and lines[-1] == "True"
+    assert lines.index("False") < len(lines) - 1
+    assert "--scenario" in result.stdout  # compare's own arguments were registered
+
+
+def test_every_subcommand_says_the_same_in_the_list_and_its_own_help():
+    from qp_psdapf.cli import build_parser
+    from qp_psdapf.cli.summaries import SUMMARIES
+
+    full = build_parser()
+    light = build_parser(only="")
+    for parser in (full, light):
+        actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        (subcommands,) = actions
+        assert set(subcommands.choices) == set(SUBCOMMANDS)
+        for name, sub in subcommands.choices.items():
+            assert sub.description.startswith(SUMMARIES[name])
 
 
 def test_bench_reports_the_contract_keys_from_a_real_run():

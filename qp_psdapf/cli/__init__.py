@@ -15,6 +15,7 @@ from importlib import import_module
 from .. import __version__
 from ..core.exceptions import QpPsdapfError
 from .progress import progress_bar
+from .summaries import SUMMARIES
 
 __all__ = ["SUBCOMMANDS", "build_parser", "main", "progress_bar"]
 
@@ -29,8 +30,14 @@ SUBCOMMANDS: dict[str, str] = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """Build the argument parser with every subcommand registered."""
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """Build the argument parser.
+
+    Args:
+        only: Register this subcommand's arguments alone (the others as their one-line
+            help, so that ``qp-psdapf --help`` imports no simulator); ``""``: none of
+            them; ``None``: every subcommand in full.
+    """
     parser = argparse.ArgumentParser(
         prog="qp-psdapf",
         description=(
@@ -42,11 +49,19 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
     for name, module_name in SUBCOMMANDS.items():
+        if only is not None and name != only:
+            subparsers.add_parser(name, help=SUMMARIES[name], description=SUMMARIES[name])
+            continue
         module = import_module(f".{module_name}", __name__)
         sub = module.add_parser(subparsers)
         sub.set_defaults(_run=module.run)
-        del name
     return parser
+
+
+def _subcommand(argv: Sequence[str]) -> str:
+    """The subcommand ``argv`` names (its first word), or ``""`` when it names none."""
+    first = next((word for word in argv if not word.startswith("-")), "")
+    return first if first in SUBCOMMANDS else ""
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -59,9 +74,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         The process exit status: 0 on success, 1 on a failed run, 2 on bad usage
         or bad input.
     """
-    parser = build_parser()
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(only=_subcommand(words))
     try:
-        args = parser.parse_args(argv)
+        args = parser.parse_args(words)
     except SystemExit as exit_:  # argparse's --help (0) and its usage errors (2)
         return int(exit_.code or 0) if not isinstance(exit_.code, str) else 2
     try:

@@ -12,8 +12,9 @@ from typing import Any
 
 from ..benchmark import run_benchmark
 from .progress import progress_bar
+from .summaries import SUMMARIES
 
-HELP = "Time the QP-P-SDAPF tick against stock mink.solve_ik (OSQP, DAQP) in one run."
+HELP = SUMMARIES["bench"]
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

@@ -35,8 +35,9 @@ from .sim_args import (
     seed,
     sim_config,
 )
+from .summaries import SUMMARIES
 
-HELP = "Run every method on one scenario and seed; write metrics.csv, logs and figures."
+HELP = SUMMARIES["compare"]
 
 SCENARIOS = ("facial", "head_turn", "pick_place", "replay", "random", "strike")
 DIRECTIONS = ("person", "above", "below", "left", "right", "behind_above", "headon", "chase")

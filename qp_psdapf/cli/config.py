@@ -18,8 +18,9 @@ from ..core.atomic import write_text
 from ..core.exceptions import ConfigError
 from .config_file import load_run_file
 from .config_render import render_markdown, render_toml
+from .summaries import SUMMARIES
 
-HELP = "Print the run configuration (every default, with units) as a ready TOML file."
+HELP = SUMMARIES["config"]
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:

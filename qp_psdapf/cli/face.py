@@ -18,8 +18,9 @@ from ..human import (
     summarise,
 )
 from ..human.summary import EXPRESSION_KEYS, FaceSummary
+from .summaries import SUMMARIES
 
-HELP = "Summarise one OpenFace CSV: frames, face lost, expressions, attention events."
+HELP = SUMMARIES["face"]
 
 
 def _au_scale(text: str) -> float | str:

@@ -36,8 +36,9 @@ from .sim_args import (
     seed,
     sim_config,
 )
+from .summaries import SUMMARIES
 
-HELP = "Randomised episodes across processes; one metrics row each and a summary."
+HELP = SUMMARIES["montecarlo"]
 
 SCENARIOS = ("random", "strike")
 

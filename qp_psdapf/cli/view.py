@@ -31,8 +31,9 @@ from ..core.exceptions import ConfigError, InputFileError
 from ..sim.log import EpisodeLog
 from .progress import progress_bar
 from .sim_args import output_file
+from .summaries import SUMMARIES
 
-HELP = "Replay a saved episode log: interactive viewer, MP4 video or a PNG still."
+HELP = SUMMARIES["view"]
 
 
 def _positive(text: str) -> float:
