@@ -11,6 +11,10 @@ from qp_psdapf.qp.limits.fused_rows import fastest_speed
 from qp_psdapf.qp.objective import combine_parts
 from qp_psdapf.qp.row_stack import elastic_caps, stack_block
 from qp_psdapf.qp.tasks import ObjectiveParts
+from qp_psdapf.qp.tasks.cartesian_force import site_force_parts
+from qp_psdapf.qp.tasks.goal_attraction import attraction_parts
+from qp_psdapf.qp.tasks.regularisation import damping_parts, posture_parts
+from qp_psdapf.qp.tasks.smoothing import smoothing_parts
 
 MEASURED, PREDICTED, PATH, ENVIRONMENT = (ROW_KINDS.index(k) for k in ROW_KINDS)
 
@@ -76,3 +80,52 @@ def test_fastest_speed_is_the_largest_row_norm() -> None:
     assert fastest_speed(np.zeros((0, 3))) == 0.0
     with_nan = np.array([[1.0, 0.0, 0.0], [np.nan, 0.0, 0.0], [3.0, 0.0, 0.0]])
     assert np.isnan(fastest_speed(with_nan))
+
+
+def test_the_terms_kernels_are_their_numpy_forms() -> None:
+    """Each task's parts kernel against the formula it compiles, mink's LM term included."""
+    rng = np.random.default_rng(11)
+    nv = 8
+    for lm in (0.0, 0.3):
+        buffer = rng.normal(size=6 + 2 * nv)
+        cost3, x, goal, gain = rng.uniform(0.5, 2.0, 3), rng.normal(size=3), rng.normal(size=3), 0.7
+        want = buffer.copy()
+        e = cost3 * (gain * (x - goal))
+        want[:3] += cost3 * cost3
+        want[3:6] += cost3 * e
+        want[6 : 6 + nv] += lm * float(e @ e)
+        attraction_parts(buffer, cost3, gain, x, goal, lm)
+        np.testing.assert_allclose(buffer, want, rtol=1e-14, atol=1e-15)
+
+        cost, mask = rng.uniform(0.0, 2.0, nv), (rng.uniform(size=nv) > 0.3).astype(float)
+        q, target = rng.normal(size=nv), rng.normal(size=nv)
+        w = cost * mask
+        e = w * (gain * (q - target))
+        want = buffer.copy()
+        want[6 : 6 + nv] += w * w + lm * float(e @ e)
+        want[6 + nv :] += w * e
+        posture_parts(buffer, cost, mask, gain, q, target, lm)
+        np.testing.assert_allclose(buffer, want, rtol=1e-14, atol=1e-15)
+
+    buffer = np.zeros(6 + 2 * nv)
+    posture_parts(buffer, cost, mask, 0.0, q, target, 0.3)  # no gain: weights only
+    np.testing.assert_array_equal(buffer[6 : 6 + nv], w * w)
+    assert not buffer[6 + nv :].any()
+
+    want = buffer.copy()
+    damping_parts(buffer, cost, mask)
+    want[6 : 6 + nv] += cost * cost * mask
+    np.testing.assert_array_equal(buffer, want)
+
+    previous = rng.normal(size=nv)
+    want = buffer.copy()
+    smoothing_parts(buffer, cost, previous)
+    want[6 : 6 + nv] += cost * cost
+    want[6 + nv :] -= cost * cost * previous
+    np.testing.assert_array_equal(buffer, want)
+
+    force = rng.normal(size=3)
+    want = buffer.copy()
+    site_force_parts(buffer, -0.4, force)
+    want[3:6] += -0.4 * force
+    np.testing.assert_array_equal(buffer, want)

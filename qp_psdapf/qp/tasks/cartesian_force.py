@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mink
 import mujoco
+import numba
 import numpy as np
 import numpy.typing as npt
 from mink.tasks import BaseTask
@@ -75,8 +76,8 @@ class CartesianForceTask(BaseTask, ObjectiveTerm):
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`f_s \mathrel{+}= -\lambda w \sigma \Delta t F` (no quadratic part)."""
-        site_force = parts.site_force
-        site_force += (-self.weight * self.reference * self.sigma * self.dt) * self.force
+        scale = -self.weight * self.reference * self.sigma * self.dt
+        site_force_parts(parts.buffer, scale, self.force)
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
         r""":math:`(H, c) = (0, -\lambda w \sigma \Delta t J_p^T F)`."""
@@ -104,4 +105,16 @@ class VelocityRepulsionTask(CartesianForceTask):
     """
 
 
-__all__ = ["CartesianForceTask", "DistanceRepulsionTask", "VelocityRepulsionTask"]
+@numba.njit(cache=True)
+def site_force_parts(buffer: FloatArray, scale: float, force: FloatArray) -> None:
+    r""":math:`f_s \mathrel{+}= s F` in an :class:`ObjectiveParts` buffer."""
+    for k in range(3):
+        buffer[3 + k] += scale * force[k]
+
+
+__all__ = [
+    "CartesianForceTask",
+    "DistanceRepulsionTask",
+    "VelocityRepulsionTask",
+    "site_force_parts",
+]

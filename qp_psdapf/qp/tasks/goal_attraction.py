@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mink
 import mujoco
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -83,15 +84,41 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_s \mathrel{+}= W^2`, :math:`f_s \mathrel{+}= \alpha W^2 e`."""
-        cost = self.cost
-        site_weight = parts.site_weight
-        site_weight += cost * cost
-        weighted_error = cost * (self.gain * self.compute_error(configuration))
-        site_force = parts.site_force
-        site_force += cost * weighted_error
-        if self.lm_damping > 0.0:  # mink's Levenberg-Marquardt term
-            joint_weight = parts.joint_weight
-            joint_weight += self.lm_damping * float(weighted_error @ weighted_error)
+        attraction_parts(
+            parts.buffer,
+            self.cost,
+            self.gain,
+            configuration.data.site_xpos[self.site_id],
+            self.goal,
+            self.lm_damping,
+        )
 
 
-__all__ = ["GoalAttractionTask"]
+@numba.njit(cache=True)
+def attraction_parts(
+    buffer: FloatArray,
+    cost: FloatArray,
+    gain: float,
+    x: FloatArray,
+    goal: FloatArray,
+    lm_damping: float,
+) -> None:
+    r"""The attraction's parts added to an :class:`ObjectiveParts` buffer.
+
+    :math:`w_s \mathrel{+}= W^2`, :math:`f_s \mathrel{+}= W (\alpha W (x - x_g))`, and
+    mink's Levenberg-Marquardt term :math:`\mu |\alpha W (x - x_g)|^2` on every joint
+    weight when ``lm_damping`` :math:`\mu > 0`.
+    """
+    nv = (buffer.shape[0] - 6) // 2
+    squared = 0.0
+    for k in range(3):
+        buffer[k] += cost[k] * cost[k]
+        weighted_error = cost[k] * (gain * (x[k] - goal[k]))
+        buffer[3 + k] += cost[k] * weighted_error
+        squared += weighted_error * weighted_error
+    if lm_damping > 0.0:
+        for j in range(nv):
+            buffer[6 + j] += lm_damping * squared
+
+
+__all__ = ["GoalAttractionTask", "attraction_parts"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import mink
 import mujoco
+import numba
 import numpy as np
 import numpy.typing as npt
 from mink.tasks import BaseTask
@@ -56,11 +57,7 @@ class SmoothingTask(BaseTask, ObjectiveTerm):
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{-}= W^2 \Delta q_{prev}`."""
-        w2 = self.cost * self.cost
-        joint_weight = parts.joint_weight
-        joint_weight += w2
-        joint_linear = parts.joint_linear
-        joint_linear -= w2 * self.previous
+        smoothing_parts(parts.buffer, self.cost, self.previous)
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
         r""":math:`(H, c) = (W^2, -W^2 \Delta q_{prev})`."""
@@ -68,4 +65,14 @@ class SmoothingTask(BaseTask, ObjectiveTerm):
         return mink.Objective(np.diag(w2), -w2 * self.previous)
 
 
-__all__ = ["SmoothingTask"]
+@numba.njit(cache=True)
+def smoothing_parts(buffer: FloatArray, cost: FloatArray, previous: FloatArray) -> None:
+    r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{-}= W^2 \Delta q_{prev}` (a buffer)."""
+    nv = cost.shape[0]
+    for j in range(nv):
+        w2 = cost[j] * cost[j]
+        buffer[6 + j] += w2
+        buffer[6 + nv + j] -= w2 * previous[j]
+
+
+__all__ = ["SmoothingTask", "smoothing_parts"]
