@@ -8,6 +8,7 @@ common case, takes Python's ``float`` directly). Each problem is an
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,15 @@ import numpy.typing as npt
 
 from ...core.exceptions import InputFileError
 from ...core.text import parse_cell
+from .schema import (
+    AU_NAMES,
+    GAZE_ANGLE_COLUMNS,
+    GAZE_VECTOR_COLUMNS,
+    HEAD_ROTATION_COLUMNS,
+    HEAD_TRANSLATION_COLUMNS,
+    ColumnLayout,
+    column_label,
+)
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -133,6 +143,69 @@ def check_timestamps(
             line=int(lines[k]),
             column=label,
         )
+
+
+def measurement_columns(
+    column: Callable[[str], tuple[npt.NDArray[np.float64], npt.NDArray[np.bool_]]],
+    lines: npt.NDArray[np.int64],
+    path: Path,
+    index: Mapping[str, int],
+    names: Sequence[str],
+    layout: ColumnLayout,
+) -> tuple[
+    dict[str, npt.NDArray[np.float64]],
+    dict[str, npt.NDArray[np.bool_]],
+    dict[str, tuple[str, ...]],
+]:
+    """``success``, ``confidence`` and the column groups ``layout`` names, parsed.
+
+    Args:
+        column: A column's values and empty cells, by name (:func:`parse_column`'s).
+        lines: The rows' line numbers in the file.
+        path: The file (for errors).
+        index: Column name -> its index.
+        names: The header's column names.
+        layout: Which groups the file has.
+
+    Returns:
+        Per group (``success``, ``confidence``, ``au_intensity``, ``gaze_angle`` or
+        ``gaze_vectors``, ``head_rotation``, ``head_translation``): its values (rows,
+        columns), its empty cells, its column names.
+
+    Raises:
+        InputFileError: A ``success`` cell that is neither 0 nor 1 (line and column).
+    """
+    success, success_missing = column("success")
+    bad = ~success_missing & np.isfinite(success) & (success != 0.0) & (success != 1.0)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise InputFileError(
+            path,
+            f"success must be 0 or 1, got {success[k]:g}",
+            line=int(lines[k]),
+            column=column_label(index["success"] + 1, names),
+        )
+    confidence, confidence_missing = column("confidence")
+    values = {"success": success[:, None], "confidence": confidence[:, None]}
+    missing = {"success": success_missing[:, None], "confidence": confidence_missing[:, None]}
+    columns: dict[str, tuple[str, ...]] = {"success": ("success",), "confidence": ("confidence",)}
+    groups: list[tuple[str, tuple[str, ...]]] = []
+    if layout.has_au:
+        groups.append(("au_intensity", AU_NAMES))
+    if layout.gaze == "angles":
+        groups.append(("gaze_angle", GAZE_ANGLE_COLUMNS))
+    elif layout.gaze == "vectors":
+        groups.append(("gaze_vectors", GAZE_VECTOR_COLUMNS))
+    if layout.has_rotation:
+        groups.append(("head_rotation", HEAD_ROTATION_COLUMNS))
+    if layout.has_translation:
+        groups.append(("head_translation", HEAD_TRANSLATION_COLUMNS))
+    for key, cols in groups:
+        parsed = [column(c) for c in cols]
+        values[key] = np.stack([p[0] for p in parsed], axis=1)
+        missing[key] = np.stack([p[1] for p in parsed], axis=1)
+        columns[key] = cols
+    return values, missing, columns
 
 
 def _reject_first(

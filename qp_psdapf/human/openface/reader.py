@@ -15,14 +15,9 @@ import numpy.typing as npt
 
 from ...core.exceptions import ConfigError, InputFileError
 from ...core.text import read_text
-from .columns import check_timestamps, parse_column, require_integers
+from .columns import check_timestamps, measurement_columns, parse_column, require_integers
 from .gaze import gaze_angle_from_vectors
 from .schema import (
-    AU_NAMES,
-    GAZE_ANGLE_COLUMNS,
-    GAZE_VECTOR_COLUMNS,
-    HEAD_ROTATION_COLUMNS,
-    HEAD_TRANSLATION_COLUMNS,
     ColumnLayout,
     column_label,
     parse_header,
@@ -234,41 +229,10 @@ def _select_face(table: _Table, face_id: int | None) -> int | None:
 
 def _measure(table: _Table, layout: ColumnLayout) -> _Measured:
     """Parse ``success``, ``confidence`` and the column groups ``layout`` names."""
-    success, success_missing = table.column("success")
-    bad = ~success_missing & np.isfinite(success) & (success != 0.0) & (success != 1.0)
-    if np.any(bad):
-        k = int(np.argmax(bad))
-        raise InputFileError(
-            table.path,
-            f"success must be 0 or 1, got {success[k]:g}",
-            line=int(table.lines[k]),
-            column=column_label(table.index["success"] + 1, table.names),
-        )
-    confidence, confidence_missing = table.column("confidence")
-    m = _Measured(
-        success=success,
-        confidence=confidence,
-        values={"success": success[:, None], "confidence": confidence[:, None]},
-        missing={"success": success_missing[:, None], "confidence": confidence_missing[:, None]},
-        columns={"success": ("success",), "confidence": ("confidence",)},
+    values, missing, columns = measurement_columns(
+        table.column, table.lines, table.path, table.index, table.names, layout
     )
-    groups: list[tuple[str, tuple[str, ...]]] = []
-    if layout.has_au:
-        groups.append(("au_intensity", AU_NAMES))
-    if layout.gaze == "angles":
-        groups.append(("gaze_angle", GAZE_ANGLE_COLUMNS))
-    elif layout.gaze == "vectors":
-        groups.append(("gaze_vectors", GAZE_VECTOR_COLUMNS))
-    if layout.has_rotation:
-        groups.append(("head_rotation", HEAD_ROTATION_COLUMNS))
-    if layout.has_translation:
-        groups.append(("head_translation", HEAD_TRANSLATION_COLUMNS))
-    for key, cols in groups:
-        parsed = [table.column(c) for c in cols]
-        m.values[key] = np.stack([p[0] for p in parsed], axis=1)
-        m.missing[key] = np.stack([p[1] for p in parsed], axis=1)
-        m.columns[key] = cols
-    return m
+    return _Measured(values["success"][:, 0], values["confidence"][:, 0], values, missing, columns)
 
 
 def _frozen(a: _A) -> _A:

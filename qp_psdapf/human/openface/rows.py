@@ -38,15 +38,10 @@ import numpy.typing as npt
 
 from ...core.exceptions import InputFileError
 from ...core.text import parse_cell
-from .columns import check_timestamps, parse_column, require_integers
+from .columns import check_timestamps, measurement_columns, parse_column, require_integers
 from .frame import OpenFaceFrame
 from .gaze import gaze_angle_from_vectors
 from .schema import (
-    AU_NAMES,
-    GAZE_ANGLE_COLUMNS,
-    GAZE_VECTOR_COLUMNS,
-    HEAD_ROTATION_COLUMNS,
-    HEAD_TRANSLATION_COLUMNS,
     ColumnLayout,
     column_label,
     parse_header,
@@ -173,7 +168,10 @@ class RowParser:
             number = self._integers(fields, lines, "frame").astype(np.int64)
         else:
             number = np.arange(self.rows + 1, self.rows + len(fields) + 1, dtype=np.int64)
-        values, missing, columns = self._measure(fields, lines)
+        values, missing, columns = measurement_columns(
+            lambda name: self._column(fields, lines, name),
+            lines, self.path, self.index, self.names, self.layout,
+        )  # fmt: skip
         reasons = frame_problems(values, columns, self.min_confidence, missing=missing)
         gaze = values.get("gaze_angle")
         if self.layout.gaze == "vectors":
@@ -238,46 +236,6 @@ class RowParser:
                 line=int(lines[0]),
                 column=f"{j + 1} (timestamp)",
             )
-
-    def _measure(
-        self, fields: list[list[str]], lines: IntArray
-    ) -> tuple[dict[str, FloatArray], dict[str, BoolArray], dict[str, tuple[str, ...]]]:
-        """``success``, ``confidence`` and the layout's groups: values, empty cells, names."""
-        success, success_missing = self._column(fields, lines, "success")
-        bad = ~success_missing & np.isfinite(success) & (success != 0.0) & (success != 1.0)
-        if np.any(bad):
-            k = int(np.argmax(bad))
-            raise InputFileError(
-                self.path,
-                f"success must be 0 or 1, got {success[k]:g}",
-                line=int(lines[k]),
-                column=column_label(self.index["success"] + 1, self.names),
-            )
-        confidence, confidence_missing = self._column(fields, lines, "confidence")
-        values = {"success": success[:, None], "confidence": confidence[:, None]}
-        missing = {"success": success_missing[:, None], "confidence": confidence_missing[:, None]}
-        columns: dict[str, tuple[str, ...]] = {
-            "success": ("success",),
-            "confidence": ("confidence",),
-        }
-        layout = self.layout
-        groups: list[tuple[str, tuple[str, ...]]] = []
-        if layout.has_au:
-            groups.append(("au_intensity", AU_NAMES))
-        if layout.gaze == "angles":
-            groups.append(("gaze_angle", GAZE_ANGLE_COLUMNS))
-        elif layout.gaze == "vectors":
-            groups.append(("gaze_vectors", GAZE_VECTOR_COLUMNS))
-        if layout.has_rotation:
-            groups.append(("head_rotation", HEAD_ROTATION_COLUMNS))
-        if layout.has_translation:
-            groups.append(("head_translation", HEAD_TRANSLATION_COLUMNS))
-        for key, cols in groups:
-            parsed = [self._column(fields, lines, c) for c in cols]
-            values[key] = np.stack([p[0] for p in parsed], axis=1)
-            missing[key] = np.stack([p[1] for p in parsed], axis=1)
-            columns[key] = cols
-        return values, missing, columns
 
     def _unreadable(self, row: Line, error: InputFileError) -> OpenFaceFrame | None:
         """The invalid frame of a row the reader would refuse (``None``: another face's row)."""
