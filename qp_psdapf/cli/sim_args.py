@@ -260,6 +260,22 @@ def duration(text: str) -> float:
     return value
 
 
+def positive_number(text: str) -> float:
+    """A finite number > 0 (a frame rate, a replay speed)."""
+    value = _number(text)
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def pixels(text: str) -> int:
+    """An image size [px]: an integer from 16 to 4096."""
+    value = _integer(text, 16, " pixels")
+    if value > 4096:
+        raise argparse.ArgumentTypeError(f"must be at most 4096 pixels, got {value}")
+    return value
+
+
 def _number(text: str) -> float:
     try:
         value = float(text)

@@ -8,7 +8,6 @@ or as one PNG still (``--png``).
 from __future__ import annotations
 
 import argparse
-import math
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -30,32 +29,10 @@ from ..analysis.video import (
 from ..core.exceptions import ConfigError, InputFileError
 from ..sim.log import EpisodeLog
 from .progress import progress_bar
-from .sim_args import output_file
+from .sim_args import output_file, pixels, positive_number
 from .summaries import SUMMARIES
 
 HELP = SUMMARIES["view"]
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
-    return value
-
-
-def _pixels(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected a whole number of pixels, got {text!r}"
-        ) from None
-    if not 16 <= value <= 4096:
-        raise argparse.ArgumentTypeError(f"expected 16 to 4096 pixels, got {text!r}")
-    return value
 
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -89,14 +66,17 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         help="time of the still [s] (default: the tick of the smallest separation)",
     )
     parser.add_argument(
-        "--fps", type=_positive, default=VIDEO_FPS, help=f"video frame rate (default {VIDEO_FPS:g})"
+        "--fps",
+        type=positive_number,
+        default=VIDEO_FPS,
+        help=f"video frame rate (default {VIDEO_FPS:g})",
     )
     parser.add_argument(
-        "--width", type=_pixels, default=VIDEO_WIDTH, help=f"image width (default {VIDEO_WIDTH})"
+        "--width", type=pixels, default=VIDEO_WIDTH, help=f"image width (default {VIDEO_WIDTH})"
     )
     parser.add_argument(
         "--height",
-        type=_pixels,
+        type=pixels,
         default=VIDEO_HEIGHT,
         help=f"image height (default {VIDEO_HEIGHT})",
     )
@@ -107,7 +87,10 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     )
     parser.add_argument("--no-shadows", action="store_true", help="draw no shadows (faster frames)")
     parser.add_argument(
-        "--speed", type=_positive, default=1.0, help="viewer replay speed (default 1: real time)"
+        "--speed",
+        type=positive_number,
+        default=1.0,
+        help="viewer replay speed (default 1: real time)",
     )
     parser.add_argument("--loop", action="store_true", help="viewer: start over at the end")
     return parser
