@@ -48,7 +48,10 @@ def x_axis_turn(dx: float, dy: float, dz: float) -> tuple[float, float, float, f
 
 def x_axis_matrix(direction: npt.ArrayLike) -> FloatArray:
     """The rotation matrix of :func:`x_axis_quaternion`."""
-    w, x, y, z = x_axis_quaternion(direction).tolist()
+    if type(direction) is tuple and len(direction) == 3:
+        w, x, y, z = x_axis_turn(float(direction[0]), float(direction[1]), float(direction[2]))
+    else:
+        w, x, y, z = x_axis_quaternion(direction).tolist()
     return np.array(
         (
             (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),

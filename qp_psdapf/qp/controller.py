@@ -40,7 +40,6 @@ import numpy as np
 import numpy.typing as npt
 from mink.tasks import BaseTask
 
-from .. import fields as eq
 from ..core.exceptions import ObservationError
 from ..core.names import GRIPPER_SITE
 from ..human import FaceState
@@ -196,7 +195,7 @@ class PsdapfController:
         """Forget the past: nominal speed and maximum step, no hand or face history."""
         self.psychology.reset()
         self._t_prev: float | None = None
-        self._x_prev: FloatArray | None = None
+        self._x_prev: list[float] | None = None
         self.person.reset()
         if self.smoothing is not None:
             self.smoothing.set_previous(None)
@@ -207,7 +206,7 @@ class PsdapfController:
             self.configuration.update(qv)
             if self.posture is not None:
                 self.posture.set_target(qv)
-            self._x_prev = self.configuration.data.site_xpos[self._site].copy()
+            self._x_prev = self.configuration.data.site_xpos[self._site].tolist()
 
     @property
     def face(self) -> FaceState:
@@ -243,13 +242,21 @@ class PsdapfController:
         hand, predicted = self._perceive(observation, face, obs_t, others)
         self.configuration.update(q)
         x = self.configuration.data.site_xpos[self._site].copy()
-        v_ee = _ZERO3 if self._x_prev is None else (x - self._x_prev) * (1.0 / dt)
-        self._x_prev = x
+        # Three-vector arithmetic in floats: a numpy call per operation costs more.
+        x_list = x.tolist()
+        previous = self._x_prev
+        v_ee: tuple[float, ...] | FloatArray = _ZERO3
+        if previous is not None:
+            rate = 1.0 / dt
+            x0, x1, x2 = x_list
+            p0, p1, p2 = previous
+            v_ee = ((x0 - p0) * rate, (x1 - p1) * rate, (x2 - p2) * rate)
+        self._x_prev = x_list
         bounds = self.psychology.bounds(x, self.separation_limit.bodies, dt)
         t2 = time.perf_counter()
 
         # 4. Forces -> task parameters; limits. 5. Solve, or fall back.
-        f_net = self._set_costs_and_bounds(x, v_ee, goal, q, hand, predicted, bounds)
+        f_net = self._set_costs_and_bounds(x, x_list, v_ee, goal, q, hand, predicted, bounds)
         result = self.qp.solve(self.configuration, dt)
         dq, fallback = self._displacement(result, hand_problem)
         if fallback is not None:
@@ -266,7 +273,9 @@ class PsdapfController:
             (t3 - t0) * 1e6,
             result.distances_us,
         )
-        reached = math.sqrt(float((x - goal) @ (x - goal))) <= self.config.goal_tolerance
+        gx, gy, gz = goal.tolist()
+        ex, ey, ez = x_list[0] - gx, x_list[1] - gy, x_list[2] - gz
+        reached = math.sqrt(ex * ex + ey * ey + ez * ez) <= self.config.goal_tolerance
         rules = self.psychology.speed_step
         return Command(
             t=obs_t,
@@ -282,7 +291,7 @@ class PsdapfController:
                 if fallback is None
                 else ()
             ),
-            slack=float(result.slack.max()) if result.slack.size else 0.0,
+            slack=max(result.slack.tolist(), default=0.0),
             min_separation=self.separation_limit.min_measured_distance(),
             predicted_hand=None if predicted is None else predicted[0],
             net_force=np.array(f_net),
@@ -350,7 +359,8 @@ class PsdapfController:
     def _set_costs_and_bounds(
         self,
         x: FloatArray,
-        v_ee: FloatArray,
+        x_list: list[float],
+        v_ee: tuple[float, ...] | FloatArray,
         goal: FloatArray,
         q: FloatArray,
         hand: FloatArray,
@@ -359,15 +369,22 @@ class PsdapfController:
     ) -> list[float]:
         r"""The forces into the tasks, the bounds into the limits; the net force [m/s].
 
+        ``x_list`` is the gripper position ``x`` [m] as floats, ``v_ee`` its velocity [m/s].
+
         The forces are scaled by :math:`\sigma = \min(1, b_{ee} / |F|)`.
         """
         cfg = self.config
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
         f_rep, f_rev = repulsive_forces(cfg.psdapf, x, v_ee, goal, points)
-        f_att = eq.attractive_force(x, goal, cfg.k_att)
-        f_net = (
-            f_att + cfg.repulsion_weight * f_rep + cfg.velocity_repulsion_weight * f_rev
-        ).tolist()
+        # F_att = k_att (X_g - X) (fields.attractive_force), and the net force, in floats.
+        k_att, w_rep, w_rev = cfg.k_att, cfg.repulsion_weight, cfg.velocity_repulsion_weight
+        (g0, g1, g2), (x0, x1, x2) = goal.tolist(), x_list
+        (r0, r1, r2), (v0, v1, v2) = f_rep.tolist(), f_rev.tolist()
+        f_net = [
+            k_att * (g0 - x0) + w_rep * r0 + w_rev * v0,
+            k_att * (g1 - x1) + w_rep * r1 + w_rev * v1,
+            k_att * (g2 - x2) + w_rep * r2 + w_rev * v2,
+        ]
         net = math.sqrt(f_net[0] * f_net[0] + f_net[1] * f_net[1] + f_net[2] * f_net[2])
         ee_bound = bounds.ee_bound
         sigma = 1.0 if net <= ee_bound else ee_bound / net

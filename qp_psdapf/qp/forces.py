@@ -30,7 +30,7 @@ _ZERO3.setflags(write=False)
 def repulsive_forces(
     config: PsdapfConfig,
     x: FloatArray,
-    v_ee: FloatArray,
+    v_ee: npt.ArrayLike,
     goal: FloatArray,
     points: Sequence[tuple[FloatArray, FloatArray]],
 ) -> tuple[FloatArray, FloatArray]:

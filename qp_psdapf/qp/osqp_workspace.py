@@ -149,8 +149,8 @@ class OsqpWorkspace:
             self._load()
             q, lower, upper, px, ax = self._q, self._lower, self._upper, self._px, self._ax
             if raw is not None:
-                raw.update_data_vec(q=q, l=lower, u=upper)
-                raw.update_data_mat(P_x=px, P_i=None, A_x=ax, A_i=None)
+                raw.update_data_vec(q, lower, upper)
+                raw.update_data_mat(px, None, ax, None)
             else:
                 self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
         self._fresh = False
@@ -169,8 +169,9 @@ class OsqpWorkspace:
             return None, str(status), int(iterations)
         raw = self._raw
         y = raw.solution.y if raw is not None else self.solver.solve(raise_error=False).y
-        self.dual = np.array(y[: self.m], dtype=float)
-        return np.array(x[: self.n], dtype=float), str(status), int(iterations)
+        # OSQP hands out fresh arrays of its solution: views of them are not shared.
+        self.dual = np.asarray(y, dtype=float)[: self.m]
+        return np.asarray(x, dtype=float)[: self.n], str(status), int(iterations)
 
     def _run(self) -> tuple[FloatArray, int, str, int, bool]:
         """One OSQP solve; ``exact`` when polishing produced a KKT point."""

@@ -111,7 +111,9 @@ class PsdapfQP:
         self.objective = Objective(
             tasks, self._ee_site, self._simple_joints, self.settings.damping, nv
         )
-        self.last_x = np.zeros(self.nx)
+        self._solution = np.zeros(self.nx)
+        self._no_slack = np.zeros(k)
+        self._no_slack.setflags(write=False)
         s = self.settings
         self._kind_weight = np.array(
             [
@@ -256,26 +258,24 @@ class PsdapfQP:
         if x is not None and not math.isfinite(sum(x.tolist())):
             x, status = None, "non-finite solution"
         self.solves += 1
+        assembly_us, solve_us = (t1 - t0) * 1e6, (t2 - t1) * 1e6
         if x is None:
-            return SolveResult(
-                None,
-                np.zeros(self.n_sep),
-                status,
-                iterations,
-                (t1 - t0) * 1e6,
-                (t2 - t1) * 1e6,
-                self.distances_us,
-            )
-        self.last_x = x
+            slack = np.zeros(self.n_sep)
+            return SolveResult(None, slack, status, iterations, assembly_us, solve_us,
+                               self.distances_us)  # fmt: skip
+        # The back ends hand out fresh arrays: the solution is not copied again. The
+        # hard problem's solution has no slacks (``nv`` long).
+        self._solution = x
+        slack = np.maximum(x[nv:], 0.0) if x.shape[0] > nv else self._no_slack
         return SolveResult(
-            x[:nv].copy(),
-            np.maximum(x[nv:], 0.0),
-            status,
-            iterations,
-            (t1 - t0) * 1e6,
-            (t2 - t1) * 1e6,
-            self.distances_us,
+            x[:nv], slack, status, iterations, assembly_us, solve_us, self.distances_us
         )
+
+    @property
+    def last_x(self) -> FloatArray:
+        r"""The last solution :math:`(\Delta q, s)` (zero slacks for the hard problem)."""
+        x = self._solution
+        return x if x.shape[0] == self.nx else np.concatenate([x, np.zeros(self.n_sep)])
 
     def _solve_osqp(self) -> tuple[FloatArray | None, str, int]:
         """The hard QP when standing still keeps every bound, else the elastic QP.
@@ -296,7 +296,7 @@ class PsdapfQP:
             if x is not None:
                 self.elastic_used = False
                 self.last_dual = self._hard.dual
-                return np.concatenate([x, np.zeros(k)]), status, iterations
+                return x, status, iterations
         # The elastic problem comes with emergencies (a hand inside its bound, a lost
         # track), where an exact answer matters most and its exact-penalty slacks make
         # ADMM crawl: DAQP's active-set method solves it exactly in microseconds. The
@@ -356,8 +356,6 @@ class PsdapfQP:
         if exitflag < 1:
             return None, f"daqp exit flag {exitflag}", iterations
         x = np.asarray(x, dtype=float)
-        if not elastic:
-            x = np.concatenate([x, np.zeros(k)])
         self.elastic_used = elastic
         return x, "solved", iterations
 
@@ -367,8 +365,6 @@ class PsdapfQP:
         if not solution.found or solution.x is None:
             return None, "not found", 0
         x = np.asarray(solution.x, dtype=float)
-        if not self.elastic:
-            x = np.concatenate([x, np.zeros(self.n_sep)])
         self.elastic_used = self.elastic
         return x, "solved", 0
 
