@@ -42,6 +42,7 @@ so the controller keeps away from every place the hand may have reached.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -192,6 +193,7 @@ class HandTracker:
         self._doubt = 0.0
         self._rejected_frame: tuple[float, float, float, float] | None = None
         self._innovations: deque[float] = deque(maxlen=self.config.noise_window)
+        self._ordered: list[float] = []  # the same innovations, sorted (for the median)
         self._measured_r = self.config.measurement_noise**2
 
     @property
@@ -259,9 +261,12 @@ class HandTracker:
         self._p00, self._p01, self._p11 = p00 - k0 * p00, p01 - k0 * p01, p11 - k1 * p01
         # The innovation's variance per axis is P + R: what exceeds P is the noise.
         # Its squared norm is (P + R) chi2_3, whose median is 2.366 (P + R).
-        innovations = self._innovations
-        innovations.append(squared / _CHI2_3_MEDIAN - prior_p00)
-        ordered = sorted(innovations)
+        innovations, ordered = self._innovations, self._ordered
+        if len(innovations) == innovations.maxlen:
+            del ordered[bisect.bisect_left(ordered, innovations[0])]
+        innovation = squared / _CHI2_3_MEDIAN - prior_p00
+        innovations.append(innovation)
+        bisect.insort(ordered, innovation)
         self._measured_r = max(ordered[len(ordered) // 2], 0.0)
         self._t = t
         self._arrival = arrival

@@ -30,7 +30,7 @@ def active_constraints(
     """
     dual = qp.last_dual
     if dual is not None:
-        active = [row for row, y in enumerate(dual.tolist()) if abs(y) > 1e-9]
+        active = [row for row, y in enumerate(dual.tolist()) if y > 1e-9 or y < -1e-9]
     else:
         active = _tight_rows(qp, dq, slack, dt)
     return _names(qp, active, dof_names) if active else ()

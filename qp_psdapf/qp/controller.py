@@ -403,14 +403,13 @@ class PsdapfController:
         self, result: SolveResult, hand_problem: str | None
     ) -> tuple[FloatArray, str | None]:
         r"""The tick's :math:`\Delta q` and, when it is not the QP's answer, why."""
-        nv = self.model.nv
         if hand_problem is not None:
-            return np.zeros(nv), hand_problem
+            return np.zeros(self.model.nv), hand_problem
         if result.dq is None:
             return retreat(self.separation_limit, self.qp), f"solver: {result.status}"
         # The solver's tolerance may leave a joint a hair past the box it solved in.
-        dq = np.maximum(result.dq, self.qp.lower[:nv])
-        np.minimum(dq, self.qp.upper[:nv], out=dq)
+        dq = np.maximum(result.dq, self.qp.box_lower)
+        np.minimum(dq, self.qp.box_upper, out=dq)
         return dq, None
 
 

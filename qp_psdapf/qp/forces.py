@@ -56,7 +56,7 @@ def repulsive_forces(
         except (TypeError, ValueError):  # not 3-vectors of numbers: the fields say why
             pass
         else:
-            params = np.array((f.k_rep, f.p0, f.n, f.k_ro, f.p_min, f.p_max, f.gamma, DISTANCE_EPS))
+            params = _kernel_parameters(f)
             out = np.empty((2, 3))
             if point_forces(vectors, count, params, out):
                 return out[0], out[1]
@@ -70,6 +70,22 @@ def repulsive_forces(
                 x, v_ee, x_o, v_o, f.k_ro, f.p_min, f.p_max, f.gamma
             )
     return f_rep, f_rev
+
+
+#: The kernel's parameter vector of the last configurations seen, by identity.
+_PARAMETERS: dict[int, tuple[PsdapfConfig, FloatArray]] = {}
+
+
+def _kernel_parameters(f: PsdapfConfig) -> FloatArray:
+    """The gains and radii of ``f`` in :func:`point_forces`' order, built once per config."""
+    cached = _PARAMETERS.get(id(f))
+    if cached is not None and cached[0] is f:
+        return cached[1]
+    params = np.array((f.k_rep, f.p0, f.n, f.k_ro, f.p_min, f.p_max, f.gamma, DISTANCE_EPS))
+    if len(_PARAMETERS) >= 16:
+        _PARAMETERS.clear()
+    _PARAMETERS[id(f)] = (f, params)
+    return params
 
 
 @numba.njit(cache=True)

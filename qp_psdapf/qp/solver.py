@@ -149,6 +149,14 @@ class PsdapfQP:
             self.lower[r0 + k :] = 0.0
             self.P[nv:, nv:] = self.settings.slack_quadratic * np.eye(k)
 
+        # Views of the images, taken once: the objective, the joint box, the penalties.
+        self._H = self.P[:nv, :nv]
+        self._c = self.q[:nv]
+        self._penalties = self.q[nv:]
+        #: The joint box of this tick :math:`[\underline{b}, \overline{b}]` (views).
+        self.box_lower = self.lower[:nv]
+        self.box_upper = self.upper[:nv]
+
         p_mask = np.zeros((self.nx, self.nx), dtype=bool)
         p_mask[:nv, :nv] = np.triu(np.ones((nv, nv), dtype=bool))
         p_mask[nv:, nv:] = np.eye(k, dtype=bool)
@@ -171,8 +179,7 @@ class PsdapfQP:
         """
         nv = self.nv
         model, data = self.model, configuration.data
-        H = self.P[:nv, :nv]
-        c = self.q[:nv]
+        H, c = self._H, self._c
         jac = self._jac_ee
         if self._ee_site >= 0:
             mujoco.mj_jacSite(model, data, jac, None, self._ee_site)
@@ -183,8 +190,7 @@ class PsdapfQP:
         # Box: joint positions (mink's ConfigurationLimit) and scaled velocities.
         q = data.qpos
         velocity = self.velocity_limit.bound(dt)
-        lo = self.lower[:nv]
-        hi = self.upper[:nv]
+        lo, hi = self.box_lower, self.box_upper
         self.joint_box.write(q, velocity, lo, hi)
         self.joint_box.add_recovery(q, velocity, scale, self.P, self.q)
 
@@ -194,7 +200,7 @@ class PsdapfQP:
             r += self.n_ee
         if self.separation_limits:
             t_rows = time.perf_counter()
-            penalties = self.q[nv:]
+            penalties = self._penalties
             offset = 0
             for limit in self.separation_limits:
                 count = limit.compute_rows(configuration, dt)

@@ -133,6 +133,9 @@ class Command(NamedTuple):
     hand_uncertainty: float = 0.0
 
 
+_FLOAT64 = np.dtype(np.float64)  # native float64 arrays share this dtype object
+
+
 def all_finite(array: FloatArray) -> bool:
     """Whether every entry is finite (a list sum: cheaper than numpy on a few values)."""
     return math.isfinite(sum(array.tolist()))
@@ -140,7 +143,7 @@ def all_finite(array: FloatArray) -> bool:
 
 def checked_vector(name: str, value: npt.ArrayLike, size: int) -> FloatArray:
     """``value`` as ``size`` floats; :class:`~qp_psdapf.core.exceptions.ObservationError` if not."""
-    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (size,):
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (size,):
         return value
     try:
         array = np.asarray(value, dtype=float).reshape(-1)

@@ -65,7 +65,7 @@ class CartesianForceTask(BaseTask, ObjectiveTerm):
             sigma: Speed scale [-].
             dt: Control period [s].
         """
-        self.force = np.asarray(force, dtype=float).copy()
+        self.force = np.array(force, dtype=float)
         self.sigma = float(sigma)
         self.dt = float(dt)
 
