@@ -40,7 +40,6 @@ import numpy as np
 import numpy.typing as npt
 from mink.tasks import BaseTask
 
-from ..core.exceptions import ObservationError
 from ..core.names import GRIPPER_SITE
 from ..human import FaceState
 from ..human.bodies import HumanBodies
@@ -68,7 +67,14 @@ from .tasks import (
     SmoothingTask,
     VelocityRepulsionTask,
 )
-from .values import Command, Observation, TickTiming, TrackedPoint, all_finite, checked_vector
+from .values import (
+    Command,
+    Observation,
+    TickTiming,
+    TrackedPoint,
+    checked_observation,
+    checked_vector,
+)
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -229,7 +235,8 @@ class PsdapfController:
         """
         t0 = time.perf_counter()
         dt = self.config.dt
-        obs_t, q, goal, others = self._checked(observation)
+        obs_t, q, goal, others = checked_observation(observation, self._t_prev, self.model.nq)
+        self._t_prev = obs_t
         # 1. The person; 2. the psychological limits.
         face = self.psychology.read_face(observation.face, obs_t)
         hand_problem = self.person.update_hand(
@@ -306,30 +313,6 @@ class PsdapfController:
         )
 
     # -- pieces of the tick --------------------------------------------------------
-
-    def _checked(
-        self, observation: Observation
-    ) -> tuple[float, FloatArray, FloatArray, HumanBodies | None]:
-        """``(t, q, goal, others)`` of a well-formed observation; its time becomes the last."""
-        obs_t = float(observation.t)
-        if not math.isfinite(obs_t):
-            raise ObservationError(f"observation time must be finite, got {observation.t!r}")
-        if self._t_prev is not None and not obs_t > self._t_prev:
-            raise ObservationError(
-                f"observation time {obs_t:.6f} s is not after "
-                f"the previous tick's {self._t_prev:.6f} s"
-            )
-        q = checked_vector("q", observation.q, self.model.nq)
-        goal = checked_vector("goal", observation.goal, 3)
-        if not (all_finite(q) and all_finite(goal)):
-            raise ObservationError("q and goal must be finite")
-        others = observation.others
-        if others is not None:
-            problem = others.check() if isinstance(others, HumanBodies) else "not HumanBodies"
-            if problem is not None:
-                raise ObservationError(f"observation.others: {problem}")
-        self._t_prev = obs_t
-        return obs_t, q, goal, others
 
     def _perceive(
         self, observation: Observation, face: FaceState, now: float, others: HumanBodies | None

@@ -154,4 +154,46 @@ def checked_vector(name: str, value: npt.ArrayLike, size: int) -> FloatArray:
     return array
 
 
-__all__ = ["Command", "Observation", "TickTiming", "TrackedPoint", "all_finite", "checked_vector"]
+def checked_observation(
+    observation: Observation, previous_t: float | None, nq: int
+) -> tuple[float, FloatArray, FloatArray, HumanBodies | None]:
+    """``(t, q, goal, others)`` of a well-formed observation.
+
+    Args:
+        observation: This tick's observation.
+        previous_t: The previous tick's time [s] (``None``: the first tick).
+        nq: Number of joint positions.
+
+    Raises:
+        ObservationError: A non-finite time or one not after ``previous_t``; ``q`` or
+            ``goal`` of the wrong size or not finite; ``others`` not a valid
+            :class:`~qp_psdapf.human.bodies.HumanBodies`.
+    """
+    obs_t = float(observation.t)
+    if not math.isfinite(obs_t):
+        raise ObservationError(f"observation time must be finite, got {observation.t!r}")
+    if previous_t is not None and not obs_t > previous_t:
+        raise ObservationError(
+            f"observation time {obs_t:.6f} s is not after the previous tick's {previous_t:.6f} s"
+        )
+    q = checked_vector("q", observation.q, nq)
+    goal = checked_vector("goal", observation.goal, 3)
+    if not (all_finite(q) and all_finite(goal)):
+        raise ObservationError("q and goal must be finite")
+    others = observation.others
+    if others is not None:
+        problem = others.check() if isinstance(others, HumanBodies) else "not HumanBodies"
+        if problem is not None:
+            raise ObservationError(f"observation.others: {problem}")
+    return obs_t, q, goal, others
+
+
+__all__ = [
+    "Command",
+    "Observation",
+    "TickTiming",
+    "TrackedPoint",
+    "all_finite",
+    "checked_observation",
+    "checked_vector",
+]
