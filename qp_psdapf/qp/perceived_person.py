@@ -62,7 +62,7 @@ def _vector3(value: npt.ArrayLike) -> FloatArray | None:
         array = np.asarray(value, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         return None
-    if array.shape != (3,) or not math.isfinite(float(array.sum())):
+    if array.shape != (3,) or not math.isfinite(sum(array.tolist())):
         return None
     return array
 
@@ -167,7 +167,7 @@ class PerceivedPerson:
                 self.hand_state = "none"
                 return "no hand measurement yet: holding still"
             return None
-        if not (math.isfinite(float(position.sum())) and math.isfinite(t)):
+        if not (math.isfinite(sum(position.tolist())) and math.isfinite(t)):
             return "hand measurement is not finite: holding still"
         if now - t > self.config.max_hand_age:
             return f"hand measurement is {now - t:.3f} s old: holding still"
