@@ -172,3 +172,30 @@ def test_the_delay_is_the_largest_age_over_the_window():
         history.append((now, max(now - accepted, 0.0)))
         window = [age for when, age in history if when >= now - 0.3]
         assert delay == pytest.approx(max(window))
+
+
+@pytest.mark.parametrize("window", [1, 2, 7, 30])
+def test_the_noise_is_the_median_of_the_last_window_of_innovations(window):
+    """The measured noise variance is the median of the last ``noise_window`` accepted
+    innovations (kept sorted as they come and go): it equals the median of the window
+    sorted afresh at every frame, a camera that turns noisier is measured as noisier,
+    and once it quietens down the noise returns to the configured one."""
+    config = TrackerConfig(noise_window=window)
+    tracker = HandTracker(config)
+    rng = np.random.default_rng(window)
+    p = np.array([0.6, 0.0, 0.8])
+    noisy = 0.0
+    for k in range(240):
+        sigma = 0.012 if 60 <= k < 150 else 0.002
+        tracker.update(k / RATE, p + rng.normal(0.0, sigma, 3))
+        window_now = list(tracker._innovations)
+        assert len(window_now) <= window
+        assert tracker._ordered == sorted(window_now)
+        if window_now:
+            median = sorted(window_now)[len(window_now) // 2]
+            assert tracker._measured_r == max(median, 0.0)
+        if 100 <= k < 150:
+            noisy = max(noisy, tracker.noise)
+    if window >= 7:
+        assert noisy > 0.008
+    assert tracker.noise < 0.006

@@ -106,3 +106,25 @@ def test_the_away_direction_is_kept() -> None:
         x, v_ee, goal, points = random_case(rng, 1)
         _, f_rev = repulsive_forces(CONFIG, x, v_ee, goal, points)
         assert float(f_rev @ (points[0][0] - x)) <= 1e-12
+
+
+def test_each_configuration_gets_its_own_gains() -> None:
+    """The kernel's parameters are built once per configuration: alternating between
+    two configurations (and a third equal to the first but another object) gives each
+    its own forces, those of the fields."""
+    rng = np.random.default_rng(7)
+    stiff = PsdapfConfig(k_rep=3.0 * CONFIG.k_rep, k_ro=2.0 * CONFIG.k_ro)
+    again = PsdapfConfig()
+    for _ in range(20):
+        x, v_ee, goal, points = random_case(rng, 2)
+        points = [(x + 0.15 * (p - x) / max(np.linalg.norm(p - x), 1e-9), v) for p, v in points]
+        results = {}
+        for name, config in (("default", CONFIG), ("stiff", stiff), ("again", again)):
+            f_rep, f_rev = repulsive_forces(config, x, v_ee, goal, points)
+            ref_rep, ref_rev = reference(config, x, v_ee, goal, points)
+            np.testing.assert_allclose(f_rep, ref_rep, rtol=1e-12, atol=1e-15)
+            np.testing.assert_allclose(f_rev, ref_rev, rtol=1e-12, atol=1e-15)
+            results[name] = f_rep
+        np.testing.assert_array_equal(results["default"], results["again"])
+        assert np.any(results["default"] != 0.0)  # inside p0: the gains matter
+        assert not np.allclose(results["default"], results["stiff"])
