@@ -93,19 +93,23 @@ class SeparationMeter:
         data.mocap_quat[:] = mocap_quat
         mujoco.mj_kinematics(self.model, data)
         mujoco.mj_collision(self.model, data)
-        if data.ncon == 0:
+        count = data.ncon
+        if count == 0:
             return None
-        distances = data.contact.dist[: data.ncon]
-        i = int(np.argmin(distances))
-        distance = float(distances[i])
-        contact = data.contact[i]
-        g1, g2 = int(contact.geom[0]), int(contact.geom[1])
-        normal = np.array(contact.frame[:3])  # from geom1 to geom2
+        # Read through the contact arrays, in plain floats: the first closest contact.
+        contacts = data.contact
+        distances = contacts.dist[:count].tolist()
+        distance = min(distances)
+        i = distances.index(distance)
+        g1, g2 = contacts.geom[i].tolist()
+        nx, ny, nz = contacts.frame[i, :3].tolist()  # from geom1 to geom2
         robot = g1 if self._is_robot[g1] else g2
         if robot == g2:
-            normal = -normal
-        point = np.array(contact.pos) - normal * (0.5 * distance)
-        return distance, normal, point, robot
+            nx, ny, nz = -nx, -ny, -nz
+        half = 0.5 * distance
+        px, py, pz = contacts.pos[i].tolist()
+        point = np.array((px - nx * half, py - ny * half, pz - nz * half))
+        return distance, np.array((nx, ny, nz)), point, robot
 
 
 __all__ = ["SEPARATION_CAP", "ClosestPair", "SeparationMeter"]
