@@ -26,19 +26,26 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.names import HAND_BODY, HEAD_BODY, HUMAN_PREFIX
-from ..core.rotations import x_axis_matrix
 from ..human import FaceState, HandState
-from ..human.bodies import HAND_RADIUS, MEASURED, PATH, PREDICTED, BodyPart, HumanBodies
+from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
 from ..human.tracking import HandTracker
 from .config import ControllerConfig
 from .limits import human_geoms
+from .person_parts import FOREARM, HAND, HAND_PATH, HEAD, PREDICTED_HAND, person_parts
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
 
 _ZERO3 = np.zeros(3)
-#: A part as the tick assembles it: start, end, radius, velocity, uncertainty, kind, name.
-_Row = tuple[FloatArray, FloatArray, float, FloatArray, float, int, str]
+_ZERO3.setflags(write=False)
+#: The names of the parts :func:`person_parts` adds, by its ``present`` bit.
+_PART_NAMES = (
+    (HEAD, "head"),
+    (HAND, "hand"),
+    (FOREARM, "forearm"),
+    (HAND_PATH, "path"),
+    (PREDICTED_HAND, "predicted"),
+)
 
 #: Forearm of a scene without one: from 6 to 28 cm behind the hand, 3.5 cm thick [m].
 _FOREARM = (0.06, 0.28, 0.035)
@@ -120,10 +127,19 @@ class PerceivedPerson:
                 else:
                     fixed.append(BodyPart.sphere(centre, radius, name=name))
         self.fixed_parts = tuple(fixed)
-        self._fixed: tuple[_Row, ...] = tuple(
-            (p.start, p.end, p.radius, p.velocity, p.uncertainty, MEASURED, p.name) for p in fixed
+        # The fixed parts' rows and the forearm's segment as the compiled rows take them.
+        self._fixed = (
+            np.array([p.start for p in fixed], dtype=float).reshape(-1, 3),
+            np.array([p.end for p in fixed], dtype=float).reshape(-1, 3),
+            np.array([p.radius for p in fixed], dtype=float),
+            np.array([p.velocity for p in fixed], dtype=float).reshape(-1, 3),
+            np.array([p.uncertainty for p in fixed], dtype=float),
         )
+        self._names: dict[int, tuple[str, ...]] = {}
         self._forearm = forearm
+        self._forearm_local = (
+            np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
+        )
         self.reset()
 
     def reset(self) -> None:
@@ -138,7 +154,6 @@ class PerceivedPerson:
         self._heading = np.zeros(3)
         self._lost_for = 0.0
         self._forearm_direction = (1.0, 0.0, 0.0)
-        self._forearm_turned: tuple[tuple[float, ...], FloatArray, FloatArray, float] | None = None
         self._head = self._default_head
         self.extra_delay = 0.0
         self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
@@ -287,52 +302,51 @@ class PerceivedPerson:
         predicted_radius: float,
     ) -> HumanBodies:
         """The parts for this tick's rows (see the module docstring)."""
-        # One row per part: start, end, radius, velocity, uncertainty, kind, name.
-        rows: list[_Row] = list(self._fixed)
-        if self._head is not None:
-            head = self._head
-            rows.append((head, head, self.head_radius, head_velocity, 0.0, MEASURED, "head"))
+        present = 0
+        head = self._head
+        if head is not None:
+            present |= HEAD
+        path = None
         if hand is not None:
-            v, u = self.hand_velocity, self.hand_uncertainty
-            rows.append((hand, hand, self.hand_radius, v, u, MEASURED, "hand"))
-            if self._forearm is not None:
-                start, end, radius = self._forearm_offsets()
-                rows.append((hand + start, hand + end, radius, v, u, MEASURED, "forearm"))
+            present |= HAND | (FOREARM if self._forearm is not None else 0)
             path = self._path(hand)
             if path is not None:
-                room = max(self._path_uncertainty, 0.0)
-                rows.append((hand, path, self.config.hand_radius, v, room, PATH, "path"))
+                present |= HAND_PATH
         if predicted is not None:
-            rows.append(
-                (predicted, predicted, predicted_radius, _ZERO3, 0.0, PREDICTED, "predicted")
-            )
-        if not rows:
+            present |= PREDICTED_HAND
+        start, end, radius, velocity, uncertainty = self._fixed
+        if present == 0 and start.shape[0] == 0:
             return HumanBodies(extra_delay=self.extra_delay)
-        starts, ends, radii, velocities, uncertainties, kinds, names = zip(*rows, strict=True)
-        return HumanBodies(
-            np.array(starts, dtype=float),
-            np.array(ends, dtype=float),
-            np.array(radii, dtype=float),
-            np.array(velocities, dtype=float),
-            np.array(uncertainties, dtype=float),
-            np.array(kinds, dtype=np.intp),
-            np.zeros(len(names), dtype=np.intp),
-            names,
-            self.extra_delay,
+        z = _ZERO3
+        vectors = np.array(
+            (
+                z if head is None else head,
+                z if hand is None else hand,
+                z if path is None else path,
+                z if predicted is None else predicted,
+                head_velocity,
+                self.hand_velocity,
+                self._forearm_direction,
+            ),
+            dtype=float,
         )
+        parts = person_parts(
+            start, end, radius, velocity, uncertainty, self._forearm_local, vectors,
+            self.head_radius, self.hand_radius,
+            0.0 if self._forearm is None else self._forearm[2],
+            self.config.hand_radius, predicted_radius,
+            self.hand_uncertainty, max(self._path_uncertainty, 0.0), present,
+        )  # fmt: skip
+        return HumanBodies(*parts, self._part_names(present), self.extra_delay)
 
-    def _forearm_offsets(self) -> tuple[FloatArray, FloatArray, float]:
-        """The forearm's ends from the hand [m] and its radius, turned as last seen."""
-        direction = self._forearm_direction
-        cached = self._forearm_turned
-        if cached is None or cached[0] != direction:
-            assert self._forearm is not None
-            start, end, radius = self._forearm
-            # The forearm's local x runs along the hand-to-elbow direction.
-            rot = x_axis_matrix(direction)
-            cached = (direction, rot @ start, rot @ end, radius)
-            self._forearm_turned = cached
-        return cached[1], cached[2], cached[3]
+    def _part_names(self, present: int) -> tuple[str, ...]:
+        """The rows' names: the fixed parts', then those ``present`` (bits of person_parts)."""
+        names = self._names.get(present)
+        if names is None:
+            fixed = tuple(p.name for p in self.fixed_parts)
+            names = fixed + tuple(name for bit, name in _PART_NAMES if present & bit)
+            self._names[present] = names
+        return names
 
     def _path(self, hand: FloatArray) -> FloatArray | None:
         """The far end of the hand's path capsule, ``path_horizon`` ahead, or ``None``."""
