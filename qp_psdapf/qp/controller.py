@@ -298,7 +298,7 @@ class PsdapfController:
                 if fallback is None
                 else ()
             ),
-            slack=max(result.slack.tolist(), default=0.0),
+            slack=max(result.slack.tolist(), default=0.0) if self.qp.elastic_used else 0.0,
             min_separation=self.separation_limit.min_measured_distance(),
             predicted_hand=None if predicted is None else predicted[0],
             net_force=np.array(f_net),

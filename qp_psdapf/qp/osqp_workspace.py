@@ -126,6 +126,7 @@ class OsqpWorkspace:
         needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
         self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
         self._fresh = True
+        self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
         self.refinements = 0
         self.dual: FloatArray | None = None
 
@@ -154,38 +155,42 @@ class OsqpWorkspace:
             else:
                 self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
         self._fresh = False
-        x, status_val, status, iterations, exact = self._run()
-        if not exact and status_val in self._SOLVED and self.qp.settings.polish:
+        x, y, status_val, status, iterations, exact = self._run()
+        if not exact and status_val in self._SOLVED and self._polish:
             # Polishing did not certify this answer: tighten the tolerances, finish
             # the ADMM iterations from where they stopped, and restore them.
             s = self.qp.settings
             self.solver.update_settings(eps_abs=s.refine_eps, eps_rel=s.refine_eps)
-            x, status_val, status, more, exact = self._run()
+            x, y, status_val, status, more, exact = self._run()
             iterations += more
             self.solver.update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel)
             self.refinements += 1
         if status_val not in self._SOLVED:
             self.dual = None
-            return None, str(status), int(iterations)
-        raw = self._raw
-        y = raw.solution.y if raw is not None else self.solver.solve(raise_error=False).y
+            return None, status, iterations
         # OSQP hands out fresh arrays of its solution: views of them are not shared.
         self.dual = np.asarray(y, dtype=float)[: self.m]
-        return np.asarray(x, dtype=float)[: self.n], str(status), int(iterations)
+        return np.asarray(x, dtype=float)[: self.n], status, iterations
 
-    def _run(self) -> tuple[FloatArray, int, str, int, bool]:
-        """One OSQP solve; ``exact`` when polishing produced a KKT point."""
+    def _run(self) -> tuple[FloatArray, FloatArray, int, str, int, bool]:
+        """One OSQP solve: ``(x, y, status value, status, iterations, exact)``.
+
+        ``exact`` when polishing produced a KKT point.
+        """
         raw = self._raw
         if raw is not None:
             raw.solve()
             info = raw.info
-            x = raw.solution.x
+            solution = raw.solution
         else:
-            result = self.solver.solve(raise_error=False)
-            info, x = result.info, result.x
-        tol = self.qp.settings.kkt_tolerance
+            solution = self.solver.solve(raise_error=False)
+            info = solution.info
+        tol = self._kkt_tolerance
         exact = info.status_polish == 1 and info.prim_res <= tol and info.dual_res <= tol
-        return x, int(info.status_val), str(info.status), int(info.iter), bool(exact)
+        return (
+            solution.x, solution.y, int(info.status_val), str(info.status), int(info.iter),
+            bool(exact),
+        )  # fmt: skip
 
 
 @numba.njit(cache=True)

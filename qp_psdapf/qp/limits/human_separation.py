@@ -273,7 +273,7 @@ class HumanSeparationLimit(RowBlock):
             self._allowed, detection, MAX_UNCERTAINTY,
             *kinematics, params, *outputs,
         )  # fmt: skip
-        self._chosen = self._chosen_buffer[:k].copy()
+        self._chosen = self._chosen_buffer[:k]  # this tick's rows (the next overwrite them)
         self.n_active = k
         return k
 
