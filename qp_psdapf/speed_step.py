@@ -12,7 +12,8 @@ from __future__ import annotations
 import math
 from typing import Protocol
 
-from . import fields as eq
+from .core.exceptions import ConfigError
+from .fields.rules import speed_update, step_update
 
 
 class SpeedStepRates(Protocol):
@@ -82,31 +83,19 @@ class SpeedAndStep:
             dt: The period [s].
         """
         c = self.config
+        if not dt >= 0.0:
+            raise ConfigError(f"SpeedAndStep.advance: dt must be >= 0, got {dt!r}")
         if not math.isfinite(a_h):
             a_h = math.pi / 2.0  # an unknown turn counts as the largest one
-        self.speed = float(
-            eq.psdapf_speed(
-                self.speed,
-                c.v_max * dt,
-                a_h,
-                e_x,
-                c.v_b * dt,
-                attention,
-                speed_min=c.speed_min,
-                speed_max=c.speed,
-                v_up=c.v_up * dt,
-            )
-        )
-        self.step = float(
-            eq.psdapf_step_size(
-                self.step,
-                abnormal,
-                c.step_min,
-                c.step_max,
-                c.step_decrement * dt,
-                c.step_increment * dt,
-            )
-        )
+        # The rules' float paths (the rates were checked with the configuration).
+        self.speed = speed_update(
+            float(self.speed), c.v_max * dt, float(a_h), float(e_x), c.v_b * dt,
+            float(attention), c.speed_min, c.speed, c.v_up * dt,
+        )  # fmt: skip
+        self.step = step_update(
+            float(self.step), bool(abnormal), c.step_min, c.step_max,
+            c.step_decrement * dt, c.step_increment * dt,
+        )  # fmt: skip
 
 
 __all__ = ["SpeedAndStep", "SpeedStepRates"]

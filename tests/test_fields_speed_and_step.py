@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
 from qp_psdapf import fields
+from qp_psdapf.core.exceptions import ConfigError
 
 # --- step size of SDAPF ------------------------------------------------------------------
 
@@ -100,3 +101,42 @@ def test_psdapf_step_size_stays_in_bounds(start, flags, dec, inc) -> None:
     for abnormal in flags:
         step = float(fields.psdapf_step_size(step, abnormal, 0.02, 0.05, dec, inc))
         assert 0.02 <= step <= 0.05
+
+
+@FEW
+@given(
+    st.floats(0.0, 0.5),
+    st.floats(-3.2, 3.2),
+    st.integers(0, 1),
+    st.integers(0, 1),
+    st.floats(0.0, 0.05),
+    st.floats(0.005, 0.1),
+)
+def test_the_rules_stepped_each_tick_equal_the_public_rules(speed, a_h, e_x, h, rate, step) -> None:
+    """SpeedAndStep takes the rules' float paths: the same numbers as psdapf_speed and
+    psdapf_step_size, and a negative period is refused as they refuse negative rates."""
+    from qp_psdapf.planners import PsdapfConfig
+    from qp_psdapf.speed_step import SpeedAndStep
+
+    config = PsdapfConfig()
+    rules = SpeedAndStep(config)
+    rules.speed, rules.step = speed, step
+    dt = 0.01 + rate
+    expected_speed = float(
+        fields.psdapf_speed(
+            speed, config.v_max * dt, a_h, e_x, config.v_b * dt, h,
+            speed_min=config.speed_min, speed_max=config.speed, v_up=config.v_up * dt,
+        )
+    )  # fmt: skip
+    abnormal = bool(e_x or h)
+    expected_step = float(
+        fields.psdapf_step_size(
+            step, abnormal, config.step_min, config.step_max,
+            config.step_decrement * dt, config.step_increment * dt,
+        )
+    )  # fmt: skip
+    rules.advance(e_x, h, a_h, abnormal, dt)
+    assert rules.speed == expected_speed and type(rules.speed) is float
+    assert rules.step == expected_step and type(rules.step) is float
+    with pytest.raises(ConfigError):
+        rules.advance(e_x, h, a_h, abnormal, -dt)

@@ -150,6 +150,27 @@ def _speed_rule(
     return minimum(maximum(speed - slow + recover, bounds[0]), bounds[1])
 
 
+def speed_update(
+    speed: float,
+    v_max: float,
+    a_h: float,
+    e_x: float,
+    v_b: float,
+    h: float,
+    speed_min: float,
+    speed_max: float,
+    v_up: float,
+) -> float:
+    """:func:`psdapf_speed` for finite floats, without its argument checks (its float path).
+
+    For a caller that checked the rates once (a rule stepped every tick); the arguments
+    are those of :func:`psdapf_speed` [m/s, rad, -].
+    """
+    recover = v_up if (e_x == 0.0 and h == 0.0) else 0.0
+    rates = (e_x, h, a_h, v_max, v_b)
+    return _speed_rule(speed, recover, rates, (speed_min, speed_max), FLOAT_MAX, FLOAT_MIN)
+
+
 def psdapf_speed(
     speed: ArrayLike,
     v_max: float,
@@ -202,11 +223,9 @@ def psdapf_speed(
         )
     bounds = (speed_min, speed_max)
     if finite_scalars(speed, a_h, e_x, h):
-        ex_f, h_f = float(e_x), float(h)  # type: ignore[arg-type]
-        recover_f = v_up if (ex_f == 0.0 and h_f == 0.0) else 0.0
-        rates_f = (ex_f, h_f, float(a_h), v_max, v_b)  # type: ignore[arg-type]
-        speed_f = float(speed)  # type: ignore[arg-type]
-        return np.asarray(_speed_rule(speed_f, recover_f, rates_f, bounds, FLOAT_MAX, FLOAT_MIN))
+        floats = float(speed), float(a_h), float(e_x), float(h)  # type: ignore[arg-type]
+        s, a, ex_f, h_f = floats
+        return np.asarray(speed_update(s, v_max, a, ex_f, v_b, h_f, speed_min, speed_max, v_up))
     ex, hh = as_floats(e_x), as_floats(h)
     recover = v_up * ((ex == 0.0) & (hh == 0.0))
     rates = (ex, hh, as_floats(a_h), v_max, v_b)
@@ -225,6 +244,23 @@ def _step_rule(
     decrement, increment = changes
     s = step + increment - (increment + decrement) * shrink
     return minimum(maximum(s, bounds[0]), bounds[1])
+
+
+def step_update(
+    step: float,
+    abnormal: bool,
+    step_min: float,
+    step_max: float,
+    decrement: float,
+    increment: float,
+) -> float:
+    """:func:`psdapf_step_size` for a finite float and a flag, without its checks (its float path).
+
+    The arguments are those of :func:`psdapf_step_size` [m].
+    """
+    shrink = 1.0 if abnormal else 0.0
+    bounds, changes = (step_min, step_max), (decrement, increment)
+    return _step_rule(step, shrink, bounds, changes, FLOAT_MAX, FLOAT_MIN)
 
 
 def psdapf_step_size(
@@ -270,11 +306,12 @@ def psdapf_step_size(
             "psdapf_step_size: need 0 < step_min <= step_max and decrement, increment >= 0, "
             f"got {step_min!r}, {step_max!r}, {decrement!r}, {increment!r}"
         )
-    bounds, changes = (step_min, step_max), (decrement, increment)
     if isinstance(abnormal, (bool, int)) and finite_scalars(step):
-        shrink_f = float(bool(abnormal))
         step_f = float(step)
-        return np.asarray(_step_rule(step_f, shrink_f, bounds, changes, FLOAT_MAX, FLOAT_MIN))
+        return np.asarray(
+            step_update(step_f, bool(abnormal), step_min, step_max, decrement, increment)
+        )
+    bounds, changes = (step_min, step_max), (decrement, increment)
     shrink = as_floats(np.asarray(abnormal, dtype=bool))
     return np.asarray(_step_rule(as_floats(step), shrink, bounds, changes, ARRAY_MAX, ARRAY_MIN))
 
@@ -284,4 +321,6 @@ __all__ = [
     "psdapf_step_size",
     "psdapf_velocity",
     "sdapf_step_size",
+    "speed_update",
+    "step_update",
 ]
