@@ -56,6 +56,7 @@ from ..core.exceptions import ConfigError
 FloatArray = npt.NDArray[np.float64]
 
 _CHI2_3_MEDIAN = 2.366
+_F64 = np.dtype(np.float64)
 
 #: Track states reported by :class:`TrackedHand`.
 TRACK_STATES = ("none", "tracking", "lost")
@@ -164,6 +165,18 @@ class TrackedHand(NamedTuple):
     noise: float = 0.0
 
 
+def _three_floats(position: npt.ArrayLike) -> tuple[float, float, float] | None:
+    """``position`` as three plain floats, or ``None`` when it is not three numbers."""
+    if type(position) is np.ndarray and position.shape == (3,) and position.dtype == _F64:
+        x, y, z = position.tolist()  # the controller's checked measurement: no copy
+        return x, y, z
+    array = np.asarray(position, dtype=float).reshape(-1)
+    if array.shape != (3,):
+        return None
+    x, y, z = array.tolist()
+    return x, y, z
+
+
 class HandTracker:
     """The Kalman filter of the module docstring.
 
@@ -217,10 +230,10 @@ class HandTracker:
             Whether the measurement was accepted (``False``: ignored or gated out).
         """
         arrival = t if now is None else float(now)
-        z = np.asarray(position, dtype=float).reshape(-1)
-        if z.shape != (3,):
+        z = _three_floats(position)
+        if z is None:
             return False
-        zx, zy, zz = z.tolist()
+        zx, zy, zz = z
         if not (math.isfinite(zx + zy + zz) and math.isfinite(t)):
             return False
         cfg = self.config
