@@ -60,9 +60,20 @@ class JointBox:
         #: Whether a joint was out of its range at the last :meth:`write`.
         self.out_of_range = False
 
-    def write(self, q: FloatArray, velocity: FloatArray, lo: FloatArray, hi: FloatArray) -> None:
-        """The box for joints at ``q`` and per-tick speeds ``velocity`` into ``lo``, ``hi``."""
-        self.out_of_range = box_bounds(self.lower, self.upper, self.gain, q, velocity, lo, hi)
+    def write(
+        self, q: FloatArray, speed: FloatArray, factor: float, lo: FloatArray, hi: FloatArray
+    ) -> None:
+        r"""The box for joints at ``q`` into ``lo``, ``hi``.
+
+        Args:
+            q: The joints [rad, m].
+            speed: The joints' speed limits :math:`\bar v` [rad/s, m/s].
+            factor: What makes them per-tick displacements: the period times the
+                speed scale [s].
+            lo: Written, the lower bounds.
+            hi: Written, the upper bounds.
+        """
+        self.out_of_range = box_bounds(self.lower, self.upper, self.gain, q, speed, factor, lo, hi)
 
     def add_recovery(
         self, q: FloatArray, velocity: FloatArray, scale: float, P: FloatArray, c: FloatArray
@@ -91,18 +102,20 @@ def box_bounds(
     upper: FloatArray,
     gain: float,
     q: FloatArray,
-    velocity: FloatArray,
+    speed: FloatArray,
+    factor: float,
     lo: FloatArray,
     hi: FloatArray,
 ) -> bool:
-    r"""The box of the module docstring into ``lo`` and ``hi``.
+    r"""The box of the module docstring into ``lo`` and ``hi``, :math:`\bar v \Delta t = f \bar v`.
 
     Args:
         lower: :math:`q_{min}` per dof [rad, m].
         upper: :math:`q_{max}` per dof [rad, m].
         gain: :math:`k`, mink's configuration-limit gain.
         q: The joints [rad, m].
-        velocity: :math:`\bar v \Delta t` per dof [rad, m].
+        speed: :math:`\bar v` per dof [rad/s, m/s].
+        factor: :math:`f`, the period times the speed scale [s].
         lo: Written, the lower bounds.
         hi: Written, the upper bounds.
 
@@ -111,8 +124,9 @@ def box_bounds(
     """
     outside = False
     for j in range(q.shape[0]):
-        lo[j] = min(max((lower[j] - q[j]) * gain, -velocity[j]), 0.0)
-        hi[j] = min(max((upper[j] - q[j]) * gain, 0.0), velocity[j])
+        velocity = factor * speed[j]
+        lo[j] = min(max((lower[j] - q[j]) * gain, -velocity), 0.0)
+        hi[j] = min(max((upper[j] - q[j]) * gain, 0.0), velocity)
         outside = outside or q[j] < lower[j] or q[j] > upper[j]
     return outside
 

@@ -189,10 +189,11 @@ class PsdapfQP:
 
         # Box: joint positions (mink's ConfigurationLimit) and scaled velocities.
         q = data.qpos
-        velocity = self.velocity_limit.bound(dt)
+        speeds = self.velocity_limit
         lo, hi = self.box_lower, self.box_upper
-        self.joint_box.write(q, velocity, lo, hi)
-        self.joint_box.add_recovery(q, velocity, scale, self.P, self.q)
+        self.joint_box.write(q, speeds.velocity, speeds.scale * dt, lo, hi)
+        if self.joint_box.out_of_range:
+            self.joint_box.add_recovery(q, speeds.bound(dt), scale, self.P, self.q)
 
         r = nv
         if self.ee_limit is not None:
@@ -223,7 +224,7 @@ class PsdapfQP:
             self.elastic = lowest < 0.0
             self.limits_lifted = lowest_measured < 0.0
             if self.limits_lifted:
-                self.joint_box.write(q, self.velocity_limit.velocity * dt, lo, hi)
+                self.joint_box.write(q, speeds.velocity, dt, lo, hi)
                 self.upper[nv : nv + self.n_ee] = _INF
             elastic_caps(self.upper, r, self._row_kinds)
 

@@ -22,10 +22,11 @@ MEASURED, PREDICTED, PATH, ENVIRONMENT = (ROW_KINDS.index(k) for k in ROW_KINDS)
 def test_box_bounds_is_the_clipped_box_and_flags_a_joint_out_of_range() -> None:
     rng = np.random.default_rng(0)
     lower, upper = -np.ones(8), np.ones(8)
-    velocity = np.full(8, 0.02)
+    speed, factor = rng.uniform(1.0, 3.0, 8), 0.01  # the speed limits and dt times the scale
+    velocity = factor * speed
     for q in (rng.uniform(-0.9, 0.9, 8), np.r_[1.3, rng.uniform(-0.9, 0.9, 7)]):
         lo, hi = np.empty(8), np.empty(8)
-        outside = box_bounds(lower, upper, 0.5, q, velocity, lo, hi)
+        outside = box_bounds(lower, upper, 0.5, q, speed, factor, lo, hi)
         np.testing.assert_array_equal(lo, np.clip(0.5 * (lower - q), -velocity, 0.0))
         np.testing.assert_array_equal(hi, np.clip(0.5 * (upper - q), 0.0, velocity))
         assert outside == bool(np.any(np.abs(q) > 1.0))
