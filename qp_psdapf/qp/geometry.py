@@ -38,10 +38,13 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from .shapes import CAPSULE, PLANE
+from .shapes import CAPSULE, PLANE, ShapeArrays
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
+#: What :func:`pair_distances` writes for each pair found, in :func:`pair_buffers`:
+#: ``(distance, robot point, normal, shape index, part index)``.
+PairBuffers = tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray]
 
 
 _GOLDEN = 0.5 * (math.sqrt(5.0) - 1.0)
@@ -249,13 +252,17 @@ def _plane_pair(
     return z - radius
 
 
+def pair_buffers(size: int) -> PairBuffers:
+    """Zeroed :data:`PairBuffers` for up to ``size`` pairs."""
+    return (
+        np.zeros(size), np.zeros((size, 3)), np.zeros((size, 3)),
+        np.zeros(size, dtype=np.intp), np.zeros(size, dtype=np.intp),
+    )  # fmt: skip
+
+
 @numba.njit(cache=True)
 def pair_distances(
-    geoms: IntArray,
-    kind: IntArray,
-    size: FloatArray,
-    offset: FloatArray,
-    rbound: FloatArray,
+    shapes: ShapeArrays,
     geom_pos: FloatArray,
     geom_mat: FloatArray,
     part_start: FloatArray,
@@ -263,20 +270,13 @@ def pair_distances(
     part_radius: FloatArray,
     allowed: npt.NDArray[np.bool_],
     reach: FloatArray,
-    out_distance: FloatArray,
-    out_point: FloatArray,
-    out_normal: FloatArray,
-    out_shape: IntArray,
-    out_part: IntArray,
+    out: PairBuffers,
 ) -> int:
     r"""Every allowed (robot shape, body part) pair closer than the part's ``reach``.
 
     Args:
-        geoms: :attr:`~qp_psdapf.qp.shapes.RobotShapes.geoms`, (R,).
-        kind: :attr:`~qp_psdapf.qp.shapes.RobotShapes.kind`, (R,).
-        size: :attr:`~qp_psdapf.qp.shapes.RobotShapes.size`, (R, 3).
-        offset: :attr:`~qp_psdapf.qp.shapes.RobotShapes.offset`, (R, 3).
-        rbound: :attr:`~qp_psdapf.qp.shapes.RobotShapes.rbound`, (R,).
+        shapes: The robot's shapes, R of them
+            (:attr:`~qp_psdapf.qp.shapes.RobotShapes.geometry`).
         geom_pos: ``data.geom_xpos``, every geom's world position [m], (ngeom, 3).
         geom_mat: ``data.geom_xmat``, every geom's world orientation, (ngeom, 9).
         part_start: One end of each part's core segment [m], (P, 3).
@@ -284,15 +284,15 @@ def pair_distances(
         part_radius: Each part's radius [m], (P,).
         allowed: Which pairs may make rows, (R, P).
         reach: Distance beyond which a part's pairs are skipped [m], (P,).
-        out_distance: Surface distance of each pair found [m], length >= R P.
-        out_point: Its robot witness point [m], (>= R P, 3).
-        out_normal: Its unit normal from the robot towards the part, (>= R P, 3).
-        out_shape: Its robot shape index, length >= R P.
-        out_part: Its part index, length >= R P.
+        out: Written, each at least R P long (:func:`pair_buffers`): each pair's surface
+            distance [m], its robot witness point [m], its unit normal from the robot
+            towards the part, its robot shape index and its part index.
 
     Returns:
         The number of pairs found.
     """
+    geoms, kind, size, offset, rbound = shapes
+    out_distance, out_point, out_normal, out_shape, out_part = out
     count = 0
     n_parts = part_start.shape[0]
     centre = np.empty(3)
@@ -344,4 +344,4 @@ def pair_distances(
     return count
 
 
-__all__ = ["pair_distances"]
+__all__ = ["PairBuffers", "pair_buffers", "pair_distances"]

@@ -19,6 +19,9 @@ import numpy.typing as npt
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
+#: The joints as the gradient kernels take them (:meth:`JointChains.joints`):
+#: ``(dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat)``.
+Joints = tuple[IntArray, IntArray, IntArray, IntArray, FloatArray, FloatArray, FloatArray]
 
 
 @numba.njit(cache=True)
@@ -59,13 +62,7 @@ def distance_gradients(
     normals: FloatArray,
     bodies: IntArray,
     chain: npt.NDArray[np.bool_],
-    dof_kind: IntArray,
-    dof_joint: IntArray,
-    dof_axis: IntArray,
-    joint_body: IntArray,
-    xanchor: FloatArray,
-    xaxis: FloatArray,
-    xmat: FloatArray,
+    joints: Joints,
     out: FloatArray,
 ) -> None:
     r"""Gradients :math:`\partial d / \partial q = -n^\top J_{p_r}` of pair distances, (k, nv).
@@ -75,15 +72,14 @@ def distance_gradients(
         normals: Unit normals from the robot towards the other body, (k, 3).
         bodies: Robot body of each point, (k,).
         chain: Whether each degree of freedom moves each body, (nbody, nv).
-        dof_kind: Joint type of each degree of freedom (MuJoCo's ``mjtJoint``), (nv,).
-        dof_joint: Joint of each degree of freedom, (nv,).
-        dof_axis: Index of the degree of freedom within its joint, (nv,).
-        joint_body: Body of each joint, (njnt,).
-        xanchor: ``data.xanchor``, the joints' anchors [m], (njnt, 3).
-        xaxis: ``data.xaxis``, the joints' axes, (njnt, 3).
-        xmat: ``data.xmat``, (nbody, 9).
+        joints: ``(dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat)``:
+            each degree of freedom's joint type (MuJoCo's ``mjtJoint``), joint and index
+            within its joint, (nv,); each joint's body, (njnt,); ``data.xanchor``, the
+            joints' anchors [m], and ``data.xaxis``, their axes, (njnt, 3);
+            ``data.xmat``, (nbody, 9). See :meth:`JointChains.joints`.
         out: Written, (k, nv).
     """
+    dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat = joints
     for i in range(points.shape[0]):
         px, py, pz = points[i, 0], points[i, 1], points[i, 2]
         nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
@@ -128,5 +124,12 @@ class JointChains(NamedTuple):
         joint_body = np.asarray(model.jnt_bodyid, dtype=np.intp).copy()
         return cls(chain, dof_kind, dof_joint, dof_axis, joint_body)
 
+    def joints(self, data: mujoco.MjData) -> Joints:
+        """The joints of ``data``'s kinematics as :func:`distance_gradients` takes them (views)."""
+        return (
+            self.dof_kind, self.dof_joint, self.dof_axis, self.joint_body,
+            data.xanchor, data.xaxis, data.xmat,
+        )  # fmt: skip
 
-__all__ = ["JointChains", "distance_gradients"]
+
+__all__ = ["JointChains", "Joints", "distance_gradients"]

@@ -61,25 +61,15 @@ class Objective:
         H: FloatArray,
         c: FloatArray,
     ) -> None:
-        """``H`` and ``c`` times ``scale``, given this tick's site Jacobian ``jac``."""
-        if self.fast:
-            self._fast(configuration, jac, scale, H, c)
-        else:
-            self._generic(configuration, scale, H, c)
+        """``H`` and ``c`` times ``scale``, given this tick's site Jacobian ``jac``.
 
-    def _fast(
-        self,
-        configuration: mink.Configuration,
-        jac: FloatArray,
-        scale: float,
-        H: FloatArray,
-        c: FloatArray,
-    ) -> None:
-        """Every task adds its parts (:class:`~qp_psdapf.qp.tasks.ObjectiveTerm`).
-
-        The same numbers as :meth:`_generic` (tested), formed once by
-        :func:`combine_parts`.
+        When :attr:`fast`, every task adds its parts
+        (:class:`~qp_psdapf.qp.tasks.ObjectiveTerm`) and :func:`combine_parts` forms the
+        objective once: the same numbers as mink's contract task by task (tested).
         """
+        if not self.fast:
+            self._generic(configuration, scale, H, c)
+            return
         parts = self._parts
         parts.buffer[:] = 0.0
         for term in self._terms:

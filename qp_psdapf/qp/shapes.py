@@ -17,6 +17,8 @@ from ..core.exceptions import ConfigError
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
+#: The shapes as the distance kernels take them: ``(geoms, kind, size, offset, rbound)``.
+ShapeArrays = tuple[IntArray, IntArray, FloatArray, FloatArray, FloatArray]
 
 #: Shape kinds in :class:`RobotShapes` (planes only for the environment).
 CAPSULE, BOX, PLANE = 0, 1, 2
@@ -42,7 +44,7 @@ class RobotShapes(NamedTuple):
     rbound: FloatArray
 
     @property
-    def geometry(self) -> tuple[IntArray, IntArray, FloatArray, FloatArray, FloatArray]:
+    def geometry(self) -> ShapeArrays:
         """``(geoms, kind, size, offset, rbound)``: the shapes as the distance kernels take them."""
         return self.geoms, self.kind, self.size, self.offset, self.rbound
 
@@ -108,4 +110,4 @@ class RobotShapes(NamedTuple):
         )
 
 
-__all__ = ["BOX", "CAPSULE", "PLANE", "RobotShapes"]
+__all__ = ["BOX", "CAPSULE", "PLANE", "RobotShapes", "ShapeArrays"]

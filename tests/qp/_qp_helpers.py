@@ -82,10 +82,9 @@ def one_part_pairs(model, data, geoms, start, end, radius, reach=10.0, allowed=T
     r = len(shapes.geoms)
     distance, point, normal = np.zeros(r), np.zeros((r, 3)), np.zeros((r, 3))
     count = pair_distances(
-        shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
-        data.geom_xpos, data.geom_xmat,
+        shapes.geometry, data.geom_xpos, data.geom_xmat,
         np.asarray(start, dtype=float)[None], np.asarray(end, dtype=float)[None],
         np.array([float(radius)]), np.full((r, 1), allowed), np.array([float(reach)]),
-        distance, point, normal, np.zeros(r, np.intp), np.zeros(r, np.intp),
+        (distance, point, normal, np.zeros(r, np.intp), np.zeros(r, np.intp)),
     )  # fmt: skip
     return count, distance[:count], point[:count], normal[:count]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from _qp_helpers import one_part_pairs
 
-from qp_psdapf.qp.geometry import pair_distances
+from qp_psdapf.qp.geometry import pair_buffers, pair_distances
 from qp_psdapf.qp.gradients import JointChains, distance_gradients
 from qp_psdapf.qp.shapes import RobotShapes
 
@@ -143,7 +143,7 @@ def test_point_jacobians_match_mj_jac_for_free_ball_hinge_and_slide_joints():
         mujoco.mj_comPos(model, data)
         points = np.repeat(rng.normal(size=(3, 3)), 3, axis=0)
         out = np.zeros((9, model.nv))
-        distance_gradients(points, axes, bodies, *chains, data.xanchor, data.xaxis, data.xmat, out)
+        distance_gradients(points, axes, bodies, chains.chain, chains.joints(data), out)
         for i in range(3):
             mujoco.mj_jac(model, data, expected, None, points[3 * i], int(bodies[3 * i]))
             assert np.allclose(-out[3 * i : 3 * i + 3], expected, atol=1e-12)
@@ -180,9 +180,8 @@ def test_the_distance_gradient_matches_finite_differences_on_tiago(table_model):
         _, point, normal = distances(q)
         gradient = np.zeros((r, model.nv))
         distance_gradients(
-            point[:r], normal[:r], shapes.bodies, *chains, data.xanchor, data.xaxis, data.xmat,
-            gradient,
-        )  # fmt: skip
+            point[:r], normal[:r], shapes.bodies, chains.chain, chains.joints(data), gradient
+        )
         eps = 1e-6
         for dof in range(model.nv):
             plus, minus = q.copy(), q.copy()
@@ -230,16 +229,11 @@ def test_planes_and_bounding_capsules_for_the_environment():
         start, end = np.zeros((2, 3)), np.zeros((2, 3))
         capsule_segments(capsules.geoms, capsules.local_start, capsules.local_end,
                          data.geom_xpos, data.geom_xmat, start, end)  # fmt: skip
-        out = (
-            np.zeros(4),
-            np.zeros((4, 3)),
-            np.zeros((4, 3)),
-            np.zeros(4, np.intp),
-            np.zeros(4, np.intp),
-        )
-        found = pair_distances(shapes.geoms, shapes.kind, shapes.size, shapes.offset, shapes.rbound,
-                               data.geom_xpos, data.geom_xmat, start, end, capsules.radius,
-                               np.ones((2, 2), bool), np.full(2, 10.0), *out)  # fmt: skip
+        out = pair_buffers(4)
+        found = pair_distances(
+            shapes.geometry, data.geom_xpos, data.geom_xmat, start, end, capsules.radius,
+            np.ones((2, 2), bool), np.full(2, 10.0), out,
+        )  # fmt: skip
         assert found == 4
         for distance, shape, part in zip(out[0], out[3], out[4], strict=True):
             expected = mujoco.mj_geomDistance(model, data, robot[part], env[shape], 10.0, fromto)

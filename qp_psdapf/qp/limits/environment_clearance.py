@@ -30,6 +30,7 @@ import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
 from ..bounding_capsules import BoundingCapsules
+from ..geometry import pair_buffers
 from ..gradients import JointChains
 from ..shapes import RobotShapes
 from .base import ENVIRONMENT, NO_BOUND, RowBlock
@@ -101,12 +102,8 @@ class EnvironmentClearanceLimit(RowBlock):
         self._reach = np.full(r, self.reach)
         self._allowed = np.ones((e, r), dtype=bool)
         size = max(r * e, 1)
-        self._distance = np.zeros(size)
-        self._point = np.zeros((size, 3))
-        self._normal = np.zeros((size, 3))
-        self._shape = np.zeros(size, dtype=np.intp)
-        self._part = np.zeros(size, dtype=np.intp)
-        self._buffers = (self._distance, self._point, self._normal, self._shape, self._part)
+        self._buffers = pair_buffers(size)
+        self._distance, self._point, self._normal, self._shape, self._part = self._buffers
         self._segments = (self._start, self._end)
         self._chosen = np.zeros(self.max_rows, dtype=np.intp)
 
@@ -134,10 +131,10 @@ class EnvironmentClearanceLimit(RowBlock):
         if self._arguments_data is not data:
             capsules, shapes, chains = self.capsules, self.shapes, self.chains
             self._arguments = (
-                *shapes.geometry,
+                shapes.geometry,
                 capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
                 capsules.radius, data.geom_xpos, data.geom_xmat, self._allowed, self._reach,
-                *chains, data.xanchor, data.xaxis, data.xmat, self.clearance,
+                chains.chain, chains.joints(data), self.clearance,
                 self.gain, self._segments, self._buffers, self._chosen, self.G, self.h,
                 self.distance,
             )  # fmt: skip

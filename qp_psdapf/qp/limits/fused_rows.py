@@ -18,8 +18,9 @@ import numpy.typing as npt
 
 from ...human.bodies import MEASURED
 from ..bounding_capsules import capsule_segments
-from ..geometry import pair_distances
-from ..gradients import distance_gradients
+from ..geometry import PairBuffers, pair_distances
+from ..gradients import Joints, distance_gradients
+from ..shapes import ShapeArrays
 from .base import NO_BOUND
 from .separation_rows import separation_rows
 
@@ -73,11 +74,7 @@ def choose_rows(key: FloatArray, count: int, chosen: IntArray) -> int:
 
 @numba.njit(cache=True)
 def human_rows(
-    shape_geoms: IntArray,
-    shape_kind: IntArray,
-    shape_size: FloatArray,
-    shape_offset: FloatArray,
-    shape_rbound: FloatArray,
+    shapes: ShapeArrays,
     shape_bodies: IntArray,
     geom_pos: FloatArray,
     geom_mat: FloatArray,
@@ -91,16 +88,10 @@ def human_rows(
     detection: float,
     max_uncertainty: float,
     chain: BoolArray,
-    dof_kind: IntArray,
-    dof_joint: IntArray,
-    dof_axis: IntArray,
-    joint_body: IntArray,
-    xanchor: FloatArray,
-    xaxis: FloatArray,
-    xmat: FloatArray,
+    joints: Joints,
     acceleration: FloatArray,
     params: FloatArray,
-    buffers: tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray],
+    buffers: PairBuffers,
     chosen: IntArray,
     G: FloatArray,
     h: FloatArray,
@@ -131,10 +122,8 @@ def human_rows(
     uncertainty = np.minimum(part_uncertainty, max_uncertainty)
     reach = detection + uncertainty
     found = pair_distances(
-        shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound, geom_pos, geom_mat,
-        part_start, part_end, part_radius, allowed, reach,
-        distance, point, normal, shape, part,
-    )  # fmt: skip
+        shapes, geom_pos, geom_mat, part_start, part_end, part_radius, allowed, reach, buffers
+    )
     if found == 0:
         return 0
     key = np.empty(found)
@@ -143,10 +132,8 @@ def human_rows(
     k = choose_rows(key, found, chosen)
     rows = chosen[:k]
     gradient = np.empty((k, G.shape[1]))
-    distance_gradients(
-        point[rows], normal[rows], shape_bodies[shape[rows]],
-        chain, dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat, gradient,
-    )  # fmt: skip
+    bodies = shape_bodies[shape[rows]]
+    distance_gradients(point[rows], normal[rows], bodies, chain, joints, gradient)
     separation_rows(
         distance[rows], normal[rows], part[rows], gradient, part_velocity, part_kind,
         uncertainty, acceleration, params, G[:k], h[:k], bound[:k],
@@ -162,11 +149,7 @@ def human_rows(
 
 @numba.njit(cache=True)
 def environment_rows(
-    shape_geoms: IntArray,
-    shape_kind: IntArray,
-    shape_size: FloatArray,
-    shape_offset: FloatArray,
-    shape_rbound: FloatArray,
+    shapes: ShapeArrays,
     capsule_geoms: IntArray,
     capsule_bodies: IntArray,
     local_start: FloatArray,
@@ -177,17 +160,11 @@ def environment_rows(
     allowed: BoolArray,
     reach: FloatArray,
     chain: BoolArray,
-    dof_kind: IntArray,
-    dof_joint: IntArray,
-    dof_axis: IntArray,
-    joint_body: IntArray,
-    xanchor: FloatArray,
-    xaxis: FloatArray,
-    xmat: FloatArray,
+    joints: Joints,
     clearance: float,
     gain: float,
     segments: tuple[FloatArray, FloatArray],
-    buffers: tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray],
+    buffers: PairBuffers,
     chosen: IntArray,
     G: FloatArray,
     h: FloatArray,
@@ -205,12 +182,10 @@ def environment_rows(
     relax(G, h, 0)
     start, end = segments
     capsule_segments(capsule_geoms, local_start, local_end, geom_pos, geom_mat, start, end)
-    distance, point, normal, shape, part = buffers
+    distance, point, normal, _, part = buffers
     found = pair_distances(
-        shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound, geom_pos, geom_mat,
-        start, end, capsule_radius, allowed, reach,
-        distance, point, normal, shape, part,
-    )  # fmt: skip
+        shapes, geom_pos, geom_mat, start, end, capsule_radius, allowed, reach, buffers
+    )
     if found == 0:
         return 0
     k = choose_rows(distance, found, chosen)
@@ -225,10 +200,7 @@ def environment_rows(
             witness[r, c] = point[i, c] + normal[i, c] * distance[i]
             away[r, c] = -normal[i, c]
     gradient = np.empty((k, G.shape[1]))
-    distance_gradients(
-        witness, away, capsule_bodies[part[rows]],
-        chain, dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat, gradient,
-    )  # fmt: skip
+    distance_gradients(witness, away, capsule_bodies[part[rows]], chain, joints, gradient)
     relax(G, h, k)
     for r in range(k):
         d = distance[rows[r]]

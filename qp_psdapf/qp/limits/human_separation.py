@@ -23,6 +23,7 @@ import numpy.typing as npt
 from ...core.exceptions import ConfigError
 from ...human.bodies import PART_KINDS, HumanBodies
 from ...robot.arm_limits import ArmLimits
+from ..geometry import pair_buffers
 from ..gradients import JointChains
 from ..separation import ProtectiveSeparation
 from ..shapes import RobotShapes
@@ -206,12 +207,8 @@ class HumanSeparationLimit(RowBlock):
         size = max(len(self.shapes.geoms) * parts, 1)
         if getattr(self, "_distance", np.zeros(0)).shape[0] >= size:
             return
-        self._distance = np.zeros(size)
-        self._point = np.zeros((size, 3))
-        self._normal = np.zeros((size, 3))
-        self._shape = np.zeros(size, dtype=np.intp)
-        self._part = np.zeros(size, dtype=np.intp)
-        self._buffers = (self._distance, self._point, self._normal, self._shape, self._part)
+        self._buffers = pair_buffers(size)
+        self._distance, self._point, self._normal, self._shape, self._part = self._buffers
         self._arguments_data = None  # the kernel's buffers changed
 
     # -- rows ----------------------------------------------------------------------
@@ -282,8 +279,8 @@ class HumanSeparationLimit(RowBlock):
         if self._arguments_data is not data:
             shapes, chains = self.shapes, self.chains
             self._arguments = (
-                (*shapes.geometry, shapes.bodies, data.geom_xpos, data.geom_xmat),
-                (*chains, data.xanchor, data.xaxis, data.xmat, self.acceleration),
+                (shapes.geometry, shapes.bodies, data.geom_xpos, data.geom_xmat),
+                (chains.chain, chains.joints(data), self.acceleration),
                 (
                     self._buffers, self._chosen_buffer, self.G, self.h, self.bound, self.kinds,
                     self._closest_measured,
