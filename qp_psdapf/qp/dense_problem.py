@@ -2,7 +2,7 @@
 
 Box rows become bounds, relaxed rows (bound ``NO_BOUND``) are dropped, ``l <= A x``
 rows are flipped into ``G x <= h``; the elastic problem keeps its slack variables
-(after ``dq``, bounded below by 0).
+(after ``dq``, between 0 and their caps, as bounds).
 """
 
 from __future__ import annotations
@@ -50,17 +50,22 @@ def as_qpsolvers_problem(
         return qpsolvers.Problem(
             H, q[:nv].copy(), G, h, None, None, lower[:nv].copy(), upper[:nv].copy()
         )
+    # The slack rows (after the separation rows) are bounds on the slacks: 0 below,
+    # the cap above (none for a predicted hand's row). Kept as bounds, not rows, so
+    # that no back end meets the same bound twice.
     full = np.triu(P) + np.triu(P, 1).T
+    first_slack = nv + n_ee + n_sep
     rows_G, rows_h = [], []
-    for i in range(nv, A.shape[0]):
+    for i in range(nv, first_slack):
         if upper[i] < NO_BOUND / 2:
             rows_G.append(A[i])
             rows_h.append(upper[i])
         if lower[i] > -NO_BOUND / 2:
             rows_G.append(-A[i])
             rows_h.append(-lower[i])
-    lb = np.concatenate([lower[:nv], np.zeros(n_sep)])
-    ub = np.concatenate([upper[:nv], np.full(n_sep, np.inf)])
+    caps = upper[first_slack : first_slack + n_sep]
+    lb = np.concatenate([lower[:nv], lower[first_slack : first_slack + n_sep]])
+    ub = np.concatenate([upper[:nv], np.where(caps < NO_BOUND / 2, caps, np.inf)])
     G_all = np.array(rows_G) if rows_G else None
     h_all = np.array(rows_h) if rows_h else None
     return qpsolvers.Problem(full, q.copy(), G_all, h_all, None, None, lb, ub)

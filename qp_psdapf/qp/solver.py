@@ -28,7 +28,9 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Sequence
+from typing import Any
 
 import mink
 import mujoco
@@ -126,7 +128,8 @@ class PsdapfQP:
         self._row_kinds = np.full(k, -1, dtype=np.intp)
         self._lowest = np.full(2, math.inf)
         self.solves = 0
-        #: Elastic ticks whose DAQP answer failed and the OSQP workspace solved instead.
+        #: Ticks the chosen back end did not solve and another did: elastic ticks whose
+        #: DAQP answer failed (the OSQP workspace then), or a qpsolvers back end's (DAQP).
         self.retries = 0
 
     def _allocate_images(self) -> None:
@@ -367,13 +370,28 @@ class PsdapfQP:
         return x, "solved", iterations
 
     def _solve_qpsolvers(self) -> tuple[FloatArray | None, str, int]:
-        problem = self.problem()
-        solution = qpsolvers.solve_problem(problem, solver=self.settings.solver)
-        if not solution.found or solution.x is None:
-            return None, "not found", 0
-        x = np.asarray(solution.x, dtype=float)
-        self.elastic_used = self.elastic
-        return x, "solved", 0
+        """Another qpsolvers back end, from scratch; DAQP's answer when it finds none.
+
+        A back end may fail where DAQP does not (quadprog's dual method on the elastic
+        problem, whose bounds are degenerate when a slack is capped at zero): the tick
+        then takes DAQP's exact answer to the same problem, not the retreat.
+        """
+        name = self.settings.solver
+        options: dict[str, Any] = self.settings.backend_options
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices
+                solution = qpsolvers.solve_problem(self.problem(), solver=name, **options)
+            found = bool(solution.found) and solution.x is not None
+            status = "not found"
+        except Exception as error:  # a back end may raise on a degenerate problem
+            found, status = False, f"{type(error).__name__}: {error}"
+        if found:
+            self.elastic_used = self.elastic
+            return np.asarray(solution.x, dtype=float), "solved", 0
+        self.retries += 1
+        x, daqp_status, iterations = self._solve_daqp()
+        return x, f"{daqp_status} (daqp; {name}: {status})", iterations
 
 
 __all__ = ["PsdapfQP", "SolveResult", "SolverSettings"]

@@ -16,6 +16,13 @@ from ..core.exceptions import ConfigError, SolverError
 FloatArray = npt.NDArray[np.float64]
 
 
+#: Tolerances asked of the qpsolvers back ends known here [-] (their option names).
+_TIGHT_TOLERANCES: dict[str, dict[str, float | int | bool]] = {
+    "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0},
+    "clarabel": {"tol_feas": 1e-9, "tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9},
+}
+
+
 @dataclass(frozen=True)
 class SolverSettings:
     r"""How the QP is solved.
@@ -58,6 +65,8 @@ class SolverSettings:
         damping: Levenberg-Marquardt damping on the diagonal of :math:`H`, as
             ``mink.build_ik``'s ``damping``.
         osqp_options: Further OSQP settings passed to its ``setup`` (e.g. ``rho``).
+        qpsolvers_options: Settings passed to another qpsolvers back end's solve, over
+            the tight tolerances asked of those known (:attr:`backend_options`).
     """
 
     solver: str = "osqp"
@@ -75,6 +84,17 @@ class SolverSettings:
     slack_linear_path: float = 1e5
     damping: float = 1e-12
     osqp_options: dict[str, float | int | bool] = dataclasses.field(default_factory=dict)
+    qpsolvers_options: dict[str, float | int | bool] = dataclasses.field(default_factory=dict)
+
+    @property
+    def backend_options(self) -> dict[str, float | int | bool]:
+        """The settings of a back end other than OSQP and DAQP: tolerances, ``qpsolvers_options``.
+
+        A separation row must hold to the solver's tolerance: the back ends' defaults
+        (1e-5 for ProxQP) would let it slip by micrometres, so the ones known here are
+        asked for 1e-9.
+        """
+        return {**_TIGHT_TOLERANCES.get(self.solver, {}), **self.qpsolvers_options}
 
     def __post_init__(self) -> None:
         if self.solver != "osqp" and self.solver not in qpsolvers.available_solvers:

@@ -8,7 +8,7 @@ import mink
 import numpy as np
 import pytest
 import qpsolvers
-from _qp_helpers import GOAL, gripper, run
+from _qp_helpers import GOAL, gripper, observation, run
 
 from qp_psdapf import SolverError
 from qp_psdapf.qp import ControllerConfig, PsdapfController, SolverSettings
@@ -109,6 +109,60 @@ def test_other_back_ends_are_selectable(scene, ready):
         assert last is not None and last.fallback is None
     with pytest.raises(SolverError, match="not available"):
         SolverSettings(solver="no_such_solver")
+
+
+#: The back ends with a path of their own in the solver; the rest go through qpsolvers.
+_DIRECT = ("osqp", "daqp")
+_GENERIC = [name for name in qpsolvers.available_solvers if name not in _DIRECT]
+
+
+@pytest.mark.parametrize("name", _GENERIC or ["(none installed)"])
+def test_every_qpsolvers_back_end_solves_the_same_problem(scene, ready, name):
+    """Through qpsolvers, from scratch each tick: the persistent OSQP's answers, hard and elastic.
+
+    Both controllers see the same joints each tick (the OSQP one's), so they solve the
+    same problem; the dev extra installs clarabel, proxqp and quadprog for this. Where a
+    back end finds no answer (quadprog on the elastic problem) DAQP's stands in, never
+    the retreat.
+    """
+    if not _GENERIC:
+        pytest.skip("no qpsolvers back end besides osqp and daqp: pip install '.[dev]'")
+    reference = PsdapfController(scene)
+    other = PsdapfController(scene, ControllerConfig(solver=SolverSettings(solver=name)))
+    reference.reset(ready)
+    other.reset(ready)
+    hand_at = _hand_path(gripper(scene, ready))
+    dt = reference.config.dt
+    q, previous = ready, hand_at(-dt)
+    elastic = constrained = 0
+    for k in range(200):
+        t = k * dt
+        hand = hand_at(t)
+        velocity = (hand - previous) / dt
+        previous = hand
+        ours = reference.step(observation(t, q, hand, velocity))
+        theirs = other.step(observation(t, q, hand, velocity))
+        assert ours.fallback is None and theirs.fallback is None, (k, theirs.status)
+        assert np.abs(theirs.dq - ours.dq).max() < 1e-6, (k, np.abs(theirs.dq - ours.dq).max())
+        problem = other.qp.problem()
+        x = other.qp.last_x if other.qp.elastic else other.qp.last_x[: scene.nv]
+        if problem.G is not None:
+            assert np.max(problem.G @ x - problem.h) <= 1e-7
+        assert np.all(x >= problem.lb - 1e-7) and np.all(x <= problem.ub + 1e-7)
+        elastic += other.qp.elastic
+        constrained += bool(ours.active_constraints)
+        q = ours.q_target
+    assert elastic >= 1 and constrained >= 2  # both problems, with binding rows
+
+
+def test_back_end_options_are_the_tight_tolerances_then_the_users():
+    assert SolverSettings().backend_options == {}
+    if "proxqp" not in qpsolvers.available_solvers:
+        pytest.skip("proxqp not installed: pip install '.[dev]'")
+    tight = SolverSettings(solver="proxqp").backend_options
+    assert tight == {"eps_abs": 1e-9, "eps_rel": 0.0}
+    mine = SolverSettings(solver="proxqp", qpsolvers_options={"eps_abs": 1e-6, "max_iter": 50})
+    assert mine.backend_options == {"eps_abs": 1e-6, "eps_rel": 0.0, "max_iter": 50}
 
 
 def test_slack_is_used_only_when_no_motion_keeps_the_bound(scene, ready):
