@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -66,7 +67,8 @@ class SolverSettings:
             ``mink.build_ik``'s ``damping``.
         osqp_options: Further OSQP settings passed to its ``setup`` (e.g. ``rho``).
         qpsolvers_options: Settings passed to another qpsolvers back end's solve, over
-            the tight tolerances asked of those known (:attr:`backend_options`).
+            the tight tolerances asked of those known (:attr:`backend_options`); tried
+            on a one-variable QP here, so that settings it rejects raise ConfigError.
     """
 
     solver: str = "osqp"
@@ -121,6 +123,22 @@ class SolverSettings:
             raise ConfigError("SolverSettings.check_termination and max_iter must be >= 1")
         if self.damping < 0.0:
             raise ConfigError("SolverSettings.damping must be >= 0")
+        if self.solver not in ("osqp", "daqp"):
+            self._check_backend_options()
+
+    def _check_backend_options(self) -> None:
+        """A one-variable QP through the back end: settings it rejects fail here, not each tick."""
+        problem = qpsolvers.Problem(np.eye(1), np.zeros(1), lb=-np.ones(1), ub=np.ones(1))
+        options: dict[str, Any] = self.backend_options
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices
+                qpsolvers.solve_problem(problem, solver=self.solver, **options)
+        except Exception as error:  # each back end rejects settings its own way
+            raise ConfigError(
+                f"SolverSettings.qpsolvers_options {self.qpsolvers_options!r}: {self.solver} "
+                f"rejects them ({type(error).__name__}: {error})"
+            ) from error
 
 
 class SolveResult(NamedTuple):

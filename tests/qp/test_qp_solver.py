@@ -10,7 +10,7 @@ import pytest
 import qpsolvers
 from _qp_helpers import GOAL, gripper, observation, run
 
-from qp_psdapf import SolverError
+from qp_psdapf import ConfigError, SolverError
 from qp_psdapf.qp import ControllerConfig, PsdapfController, SolverSettings
 
 TOL = 1e-5
@@ -163,6 +163,14 @@ def test_back_end_options_are_the_tight_tolerances_then_the_users():
     assert tight == {"eps_abs": 1e-9, "eps_rel": 0.0}
     mine = SolverSettings(solver="proxqp", qpsolvers_options={"eps_abs": 1e-6, "max_iter": 50})
     assert mine.backend_options == {"eps_abs": 1e-6, "eps_rel": 0.0, "max_iter": 50}
+
+
+@pytest.mark.parametrize("name", _GENERIC or ["(none installed)"])
+def test_settings_a_back_end_rejects_fail_at_construction(name):
+    if not _GENERIC:
+        pytest.skip("no qpsolvers back end besides osqp and daqp: pip install '.[dev]'")
+    with pytest.raises(ConfigError, match=f"qpsolvers_options .*{name} rejects them"):
+        SolverSettings(solver=name, qpsolvers_options={"no_such_setting": 1})
 
 
 def test_slack_is_used_only_when_no_motion_keeps_the_bound(scene, ready):
