@@ -25,4 +25,27 @@ def vec3(name: str, value: Vec3Like) -> tuple[float, float, float]:
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
-__all__ = ["Vec3Like", "vec3"]
+_FLOAT64 = np.dtype(np.float64)  # native float64 arrays share this dtype object
+
+
+def three_floats(value: object) -> tuple[float, float, float] | None:
+    """``value`` as three plain floats (finite or not), or ``None`` when it is not three numbers.
+
+    For measurements read every tick: a shape-(3,) float64 array is read without a
+    copy; anything else is converted, and what does not convert is ``None``, not an
+    exception.
+    """
+    if type(value) is np.ndarray and value.shape == (3,) and value.dtype is _FLOAT64:
+        x, y, z = value.tolist()
+        return x, y, z
+    try:
+        array = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return None
+    if array.shape != (3,):
+        return None
+    x, y, z = array.tolist()
+    return x, y, z
+
+
+__all__ = ["Vec3Like", "three_floats", "vec3"]

@@ -52,11 +52,11 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
+from ..core.vectors import three_floats
 
 FloatArray = npt.NDArray[np.float64]
 
 _CHI2_3_MEDIAN = 2.366
-_F64 = np.dtype(np.float64)
 
 #: Track states reported by :class:`TrackedHand`.
 TRACK_STATES = ("none", "tracking", "lost")
@@ -165,18 +165,6 @@ class TrackedHand(NamedTuple):
     noise: float = 0.0
 
 
-def _three_floats(position: npt.ArrayLike) -> tuple[float, float, float] | None:
-    """``position`` as three plain floats, or ``None`` when it is not three numbers."""
-    if type(position) is np.ndarray and position.shape == (3,) and position.dtype == _F64:
-        x, y, z = position.tolist()  # the controller's checked measurement: no copy
-        return x, y, z
-    array = np.asarray(position, dtype=float).reshape(-1)
-    if array.shape != (3,):
-        return None
-    x, y, z = array.tolist()
-    return x, y, z
-
-
 class HandTracker:
     """The Kalman filter of the module docstring.
 
@@ -230,7 +218,7 @@ class HandTracker:
             Whether the measurement was accepted (``False``: ignored or gated out).
         """
         arrival = t if now is None else float(now)
-        z = _three_floats(position)
+        z = three_floats(position)
         if z is None:
             return False
         zx, zy, zz = z

@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.names import HAND_BODY, HEAD_BODY, HUMAN_PREFIX
+from ..core.vectors import three_floats
 from ..human import FaceState, HandState
 from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
 from ..human.tracking import HandTracker
@@ -53,14 +54,10 @@ _FOREARM = (0.06, 0.28, 0.035)
 
 def _floats3(value: object) -> tuple[float, float, float] | None:
     """``value`` as 3 finite plain floats, or ``None``."""
-    if type(value) is np.ndarray and value.shape == (3,) and value.dtype == np.float64:
-        x, y, z = value.tolist()
-    else:
-        array = _vector3(value)  # type: ignore[arg-type]
-        if array is None:
-            return None
-        x, y, z = array.tolist()
-    return (x, y, z) if math.isfinite(x + y + z) else None
+    floats = three_floats(value)
+    if floats is None or not math.isfinite(floats[0] + floats[1] + floats[2]):
+        return None
+    return floats
 
 
 def _vector3(value: npt.ArrayLike) -> FloatArray | None:
