@@ -42,7 +42,6 @@ so the controller keeps away from every place the hand may have reached.
 
 from __future__ import annotations
 
-import bisect
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -53,10 +52,9 @@ import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
 from ..core.vectors import three_floats
+from . import hand_filter
 
 FloatArray = npt.NDArray[np.float64]
-
-_CHI2_3_MEDIAN = 2.366
 
 #: Track states reported by :class:`TrackedHand`.
 TRACK_STATES = ("none", "tracking", "lost")
@@ -168,39 +166,71 @@ class TrackedHand(NamedTuple):
 class HandTracker:
     """The Kalman filter of the module docstring.
 
+    The filter's state is kept in arrays and stepped by the compiled kernels of
+    :mod:`~qp_psdapf.human.hand_filter` (one call per measurement, one per estimate).
+
     Args:
         config: Noise, gate and loss parameters.
     """
 
     def __init__(self, config: TrackerConfig | None = None) -> None:
-        self.config = config or TrackerConfig()
+        self.config = cfg = config or TrackerConfig()
+        params = np.zeros(hand_filter.PARAMS_SIZE)
+        params[hand_filter.MEASUREMENT_VARIANCE] = cfg.measurement_noise**2
+        params[hand_filter.ACCELERATION_VARIANCE] = cfg.acceleration_noise**2
+        params[hand_filter.GATE] = cfg.gate
+        params[hand_filter.MAX_REJECTIONS] = cfg.max_rejections
+        params[hand_filter.VELOCITY_VARIANCE] = cfg.initial_velocity_std**2
+        params[hand_filter.LOST_AFTER] = cfg.lost_after
+        params[hand_filter.MAX_SPEED] = cfg.max_speed
+        params[hand_filter.MAX_ACCELERATION] = cfg.max_acceleration
+        params[hand_filter.MANEUVER_GATE] = cfg.maneuver_gate
+        params[hand_filter.MAX_INFLATION] = cfg.max_inflation
+        params[hand_filter.NOMINAL_AGE_SQUARED] = cfg.nominal_age**2
+        params[hand_filter.POW] = 2.0
+        self._params = params
+        self._state = np.zeros(hand_filter.STATE_SIZE)
+        self._ring = np.zeros(cfg.noise_window)
+        self._ordered = np.zeros(cfg.noise_window)
+        self._out = np.zeros(hand_filter.OUT_SIZE)
         self.reset()
 
     def reset(self) -> None:
         """Forget the track."""
-        # State in plain floats (a few dozen operations per frame: numpy's per-call
-        # cost would dominate): position and velocity per axis, one shared covariance.
-        self._pos = [0.0, 0.0, 0.0]
-        self._vel = [0.0, 0.0, 0.0]
-        self._p00 = self._p01 = self._p11 = 0.0
-        self._t = -math.inf
-        self._seen = -math.inf
-        self._arrival = -math.inf
-        self._started = False
-        self._rejections = 0
-        self.accepted = 0
-        self.rejected = 0
+        state = self._state
+        state[:] = 0.0
+        state[hand_filter.T_ACCEPTED] = -math.inf
+        state[hand_filter.T_SEEN] = -math.inf
+        state[hand_filter.T_ARRIVAL] = -math.inf
         self._ages: deque[tuple[float, float]] = deque()
-        self._doubt = 0.0
-        self._rejected_frame: tuple[float, float, float, float] | None = None
-        self._innovations: deque[float] = deque(maxlen=self.config.noise_window)
-        self._ordered: list[float] = []  # the same innovations, sorted (for the median)
-        self._measured_r = self.config.measurement_noise**2
 
     @property
     def started(self) -> bool:
         """Whether any measurement was ever accepted."""
-        return self._started
+        return bool(self._state[hand_filter.STARTED])
+
+    @property
+    def accepted(self) -> int:
+        """Measurements accepted (restarts included) since the last reset."""
+        return int(self._state[hand_filter.ACCEPTED])
+
+    @property
+    def rejected(self) -> int:
+        """Measurements gated out since the last reset."""
+        return int(self._state[hand_filter.REJECTED])
+
+    @property
+    def innovations(self) -> list[float]:
+        """The noise window's accepted innovations [m²], oldest first (the noise's sample)."""
+        state = self._state
+        count, head = int(state[hand_filter.WINDOW_COUNT]), int(state[hand_filter.WINDOW_HEAD])
+        size = self._ring.shape[0]
+        return [float(self._ring[(head + i) % size]) for i in range(count)]
+
+    @property
+    def measured_variance(self) -> float:
+        """The measured noise variance [m²]: the median of :attr:`innovations`, at least 0."""
+        return float(self._state[hand_filter.MEASURED_R])
 
     def update(self, t: float, position: npt.ArrayLike, now: float | None = None) -> bool:
         """Take a measurement captured at ``t`` [s] of the hand at ``position`` [m].
@@ -224,84 +254,11 @@ class HandTracker:
         zx, zy, zz = z
         if not (math.isfinite(zx + zy + zz) and math.isfinite(t)):
             return False
-        cfg = self.config
-        if not self._started:
-            self._start(t, (zx, zy, zz))
-            self._arrival = arrival
-            return True
-        if not t > self._seen:
-            return False  # a frame already seen (accepted or gated), or an older one
-        self._seen = t
-        # Predict (constant velocity, white acceleration) to the capture time.
-        tau = t - self._t
-        q = cfg.acceleration_noise**2
-        t2 = tau * tau
-        p00 = self._p00 + 2.0 * tau * self._p01 + t2 * self._p11 + q * t2 * t2 / 4.0
-        p01 = self._p01 + tau * self._p11 + q * t2 * tau / 2.0
-        p11 = self._p11 + q * t2
-        px, py, pz = self._pos
-        vx, vy, vz = self._vel
-        px, py, pz = px + vx * tau, py + vy * tau, pz + vz * tau
-        r = self.noise**2
-        s = p00 + r
-        ix, iy, iz = zx - px, zy - py, zz - pz
-        squared = ix * ix + iy * iy + iz * iz
-        if squared / s > cfg.gate:
-            return self._outlier(t, (zx, zy, zz), squared, tau, arrival)
-        nis = squared / s
-        prior_p00 = p00
-        if nis > cfg.maneuver_gate:
-            # A manoeuvre (a strike starting): the model lags the hand, so trust the
-            # measurement more, by inflating the prior covariance by how surprised it is.
-            inflate = min(nis / 3.0, cfg.max_inflation)
-            p00, p01, p11 = p00 * inflate, p01 * inflate, p11 * inflate
-            s = p00 + r
-        k0, k1 = p00 / s, p01 / s
-        self._pos = [px + k0 * ix, py + k0 * iy, pz + k0 * iz]
-        self._vel = [vx + k1 * ix, vy + k1 * iy, vz + k1 * iz]
-        self._p00, self._p01, self._p11 = p00 - k0 * p00, p01 - k0 * p01, p11 - k1 * p01
-        # The innovation's variance per axis is P + R: what exceeds P is the noise.
-        # Its squared norm is (P + R) chi2_3, whose median is 2.366 (P + R).
-        innovations, ordered = self._innovations, self._ordered
-        if len(innovations) == innovations.maxlen:
-            del ordered[bisect.bisect_left(ordered, innovations[0])]
-        innovation = squared / _CHI2_3_MEDIAN - prior_p00
-        innovations.append(innovation)
-        bisect.insort(ordered, innovation)
-        self._measured_r = max(ordered[len(ordered) // 2], 0.0)
-        self._t = t
-        self._arrival = arrival
-        self._rejections = 0
-        self._rejected_frame = None
-        self._doubt = 0.0
-        self.accepted += 1
-        return True
-
-    def _outlier(
-        self, t: float, z: tuple[float, float, float], squared: float, tau: float, arrival: float
-    ) -> bool:
-        """Take a gated-out measurement; returns whether it restarted the track.
-
-        Args:
-            t: Its capture time [s].
-            z: The measured hand centre [m].
-            squared: The squared norm of its innovation [m²].
-            tau: Time since the last accepted measurement [s].
-            arrival: When it arrived [s].
-        """
-        cfg = self.config
-        # Not believed, but not ignored either: until a frame is accepted again the
-        # hand may be as far off as that frame says, within a hand's reach.
-        self._doubt = min(math.sqrt(squared), cfg.max_speed * tau)
-        self._rejections += 1
-        self.rejected += 1
-        previous = self._rejected_frame
-        self._rejected_frame = (t, *z)
-        if self._rejections >= cfg.max_rejections:
-            self._start(t, z, previous)
-            self._arrival = arrival
-            return True
-        return False
+        state, ring, ordered, params = self._state, self._ring, self._ordered, self._params
+        accepted = hand_filter.filter_update(
+            state, ring, ordered, params, float(t), zx, zy, zz, float(arrival)
+        )
+        return bool(accepted)
 
     @property
     def noise(self) -> float:
@@ -311,7 +268,9 @@ class HandTracker:
         own), so that a noisier camera neither gets its good frames gated out nor its
         noise taken for motion.
         """
-        return math.sqrt(max(self.config.measurement_noise**2, self._measured_r))
+        return math.sqrt(
+            max(self._params[hand_filter.MEASUREMENT_VARIANCE], self.measured_variance)
+        )
 
     def delay(self, now: float, window: float = 0.3) -> float:
         """The longest age of the latest accepted measurement over the last ``window`` [s].
@@ -320,9 +279,9 @@ class HandTracker:
         period): the controller lengthens its reaction time by how much this exceeds
         ``nominal_age``.
         """
-        if not self._started:
+        if not self._state[hand_filter.STARTED]:
             return 0.0
-        age = max(now - self._t, 0.0)
+        age = max(now - float(self._state[hand_filter.T_ACCEPTED]), 0.0)
         # A sliding-window maximum: the deque keeps only ages no later one exceeds, in
         # decreasing order, so its front is the window's largest.
         ages = self._ages
@@ -335,49 +294,18 @@ class HandTracker:
 
     def estimate(self, now: float) -> TrackedHand:
         """The hand at time ``now`` [s]: extrapolated while tracked, a growing sphere when lost."""
-        if not self._started:
+        out = self._out
+        state = hand_filter.filter_estimate(self._state, self._params, float(now), out)
+        if state == hand_filter.NONE:
             return TrackedHand(np.zeros(3), np.zeros(3), math.inf, "none", math.inf)
-        cfg = self.config
-        age = max(now - self._t, 0.0)
-        silence = max(now - self._arrival, 0.0)
-        lost_for = max(silence - cfg.lost_after, 0.0)
-        seen_age = age - lost_for  # the age when the track was lost (or now)
-        unseen = 0.5 * cfg.max_acceleration * max(seen_age**2 - cfg.nominal_age**2, 0.0)
-        unseen += self._doubt
-        (px, py, pz), (vx, vy, vz) = self._pos, self._vel
-        position = np.array((px + vx * seen_age, py + vy * seen_age, pz + vz * seen_age))
-        velocity = np.array((vx, vy, vz))
-        noise = self.noise
-        if not lost_for:
-            return TrackedHand(position, velocity, unseen, "tracking", age, velocity, 0.0, noise)
+        values = out.tolist()
+        position = np.array(values[0:3])
+        heading = np.array(values[8:11])
+        radius, age, lost_for, noise = values[6], values[7], values[11], values[12]
+        if state == hand_filter.TRACKING:
+            return TrackedHand(position, heading, radius, "tracking", age, heading, 0.0, noise)
         # Lost: where it was last known, its reachable set growing at v_max.
-        radius = unseen + cfg.max_speed * lost_for
-        return TrackedHand(position, np.zeros(3), radius, "lost", age, velocity, lost_for, noise)
-
-    def _start(
-        self,
-        t: float,
-        z: tuple[float, float, float],
-        previous: tuple[float, float, float, float] | None = None,
-    ) -> None:
-        """A new track at ``z``; with the frame before it (gated too), two-point started."""
-        cfg = self.config
-        self._pos = list(z)
-        self._vel = [0.0, 0.0, 0.0]
-        self._p00, self._p01, self._p11 = cfg.measurement_noise**2, 0.0, cfg.initial_velocity_std**2
-        if previous is not None and t - previous[0] > 0.0:
-            # The outliers in a row were the hand moving: its velocity is their difference.
-            dt = t - previous[0]
-            r = self.noise**2
-            self._vel = [(z[i] - previous[i + 1]) / dt for i in range(3)]
-            self._p00, self._p01, self._p11 = r, r / dt, 2.0 * r / (dt * dt)
-        self._rejected_frame = None
-        self._t = t
-        self._seen = t
-        self._started = True
-        self._rejections = 0
-        self._doubt = 0.0
-        self.accepted += 1
+        return TrackedHand(position, np.zeros(3), radius, "lost", age, heading, lost_for, noise)
 
 
 __all__ = ["TRACK_STATES", "HandTracker", "TrackedHand", "TrackerConfig"]

@@ -188,12 +188,11 @@ def test_the_noise_is_the_median_of_the_last_window_of_innovations(window):
     for k in range(240):
         sigma = 0.012 if 60 <= k < 150 else 0.002
         tracker.update(k / RATE, p + rng.normal(0.0, sigma, 3))
-        window_now = list(tracker._innovations)
-        assert len(window_now) <= window
-        assert tracker._ordered == sorted(window_now)
+        window_now = tracker.innovations
+        assert len(window_now) == min(tracker.accepted - 1, window)
         if window_now:
             median = sorted(window_now)[len(window_now) // 2]
-            assert tracker._measured_r == max(median, 0.0)
+            assert tracker.measured_variance == max(median, 0.0)
         if 100 <= k < 150:
             noisy = max(noisy, tracker.noise)
     if window >= 7:
