@@ -271,11 +271,10 @@ class AttentionEstimator:
         self.max_gap = float(max_gap)
         cal = self.calibration
         # (gaze x, gaze y, yaw, pitch): centres, ranges and signs into the person's frame
-        self._center4 = np.array([*cal.gaze_center, *cal.head_center], dtype=float)
-        self._max4 = np.array([*cal.gaze_max, *cal.head_max], dtype=float)
+        self._center_list = [float(v) for v in (*cal.gaze_center, *cal.head_center)]
+        self._max_list = [float(v) for v in (*cal.gaze_max, *cal.head_max)]
         side = -1.0 if cal.mirrored else 1.0
-        self._sign4 = np.array([side, -1.0, -side, -1.0])
-        self._raw = np.zeros(4)
+        self._sign_list = [side, -1.0, -side, -1.0]
         self.reset()
 
     def reset(self) -> None:
@@ -357,15 +356,23 @@ class AttentionEstimator:
     def _turns(
         self, frame: OpenFaceFrame
     ) -> tuple[tuple[float, float] | None, tuple[float, float] | None]:
-        """Person-frame ``(h, v)`` of gaze and head: one :func:`turning_angle` call."""
-        raw = self._raw
+        """Person-frame ``(h, v)`` of gaze and head: :func:`turning_angle`'s :math:`A_t`.
+
+        In plain floats, the same operations as the array function (it runs once per face
+        frame inside the control loop); the calibration was checked when it was made.
+        """
+        gaze = head = None
+        (cx, cy, cyaw, cpitch), (mx, my, myaw, mpitch) = self._center_list, self._max_list
+        sx, sy, syaw, spitch = self._sign_list
         if frame.gaze_angle is not None:
-            raw[0], raw[1] = frame.gaze_angle[0], frame.gaze_angle[1]
+            x, y = float(frame.gaze_angle[0]), float(frame.gaze_angle[1])
+            gaze = ((x - cx) / mx * HALF_PI * sx, (y - cy) / my * HALF_PI * sy)
         if frame.head_rotation is not None:
-            raw[2], raw[3] = frame.head_rotation[1], frame.head_rotation[0]
-        a = (turning_angle(raw, self._center4, self._max4) * self._sign4).tolist()
-        gaze = (a[0], a[1]) if frame.gaze_angle is not None else None
-        head = (a[2], a[3]) if frame.head_rotation is not None else None
+            yaw, pitch = float(frame.head_rotation[1]), float(frame.head_rotation[0])
+            head = (
+                (yaw - cyaw) / myaw * HALF_PI * syaw,
+                (pitch - cpitch) / mpitch * HALF_PI * spitch,
+            )
         return gaze, head
 
 
