@@ -185,11 +185,17 @@ def test_the_noise_is_the_median_of_the_last_window_of_innovations(window):
     rng = np.random.default_rng(window)
     p = np.array([0.6, 0.0, 0.8])
     noisy = 0.0
+    before: list[float] = []
     for k in range(240):
         sigma = 0.012 if 60 <= k < 150 else 0.002
-        tracker.update(k / RATE, p + rng.normal(0.0, sigma, 3))
+        accepted = tracker.update(k / RATE, p + rng.normal(0.0, sigma, 3))
         window_now = tracker.innovations
         assert len(window_now) == min(tracker.accepted - 1, window)
+        if accepted and before:
+            # Oldest first: the window moved by one, the newest innovation at its end.
+            kept = before[1:] if len(before) == window else before
+            assert window_now[:-1] == kept
+        before = window_now
         if window_now:
             median = sorted(window_now)[len(window_now) // 2]
             assert tracker.measured_variance == max(median, 0.0)
