@@ -96,6 +96,16 @@ def filter_noise(state: FloatArray, params: FloatArray) -> float:
 
 
 @numba.njit(cache=True)
+def _accepted(state: FloatArray, t: float) -> None:
+    """The frame captured at ``t`` [s] is the track's latest: no outlier held, no doubt."""
+    state[T_ACCEPTED] = t
+    state[REJECTIONS] = 0.0
+    state[HAS_GATED] = 0.0
+    state[DOUBT] = 0.0
+    state[ACCEPTED] += 1.0
+
+
+@numba.njit(cache=True)
 def _start(
     state: FloatArray,
     params: FloatArray,
@@ -122,13 +132,9 @@ def _start(
         state[VEL + 1] = (zy - state[GATED_POS + 1]) / dt
         state[VEL + 2] = (zz - state[GATED_POS + 2]) / dt
         state[P00], state[P01], state[P11] = r, r / dt, 2.0 * r / (dt * dt)
-    state[HAS_GATED] = 0.0
-    state[T_ACCEPTED] = t
+    _accepted(state, t)
     state[T_SEEN] = t
     state[STARTED] = 1.0
-    state[REJECTIONS] = 0.0
-    state[DOUBT] = 0.0
-    state[ACCEPTED] += 1.0
 
 
 @numba.njit(cache=True)
@@ -228,12 +234,8 @@ def filter_update(
     # The innovation's variance per axis is P + R: what exceeds P is the noise.
     # Its squared norm is (P + R) chi2_3, whose median is 2.366 (P + R).
     _remember_innovation(state, ring, ordered, squared / CHI2_3_MEDIAN - prior_p00)
-    state[T_ACCEPTED] = t
+    _accepted(state, t)
     state[T_ARRIVAL] = arrival
-    state[REJECTIONS] = 0.0
-    state[HAS_GATED] = 0.0
-    state[DOUBT] = 0.0
-    state[ACCEPTED] += 1.0
     return True
 
 
