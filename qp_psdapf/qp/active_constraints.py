@@ -25,8 +25,8 @@ def active_constraints(
 ) -> tuple[str, ...]:
     """Names of the constraints active at the solution ``dq`` (with row slacks ``slack``).
 
-    From OSQP's multipliers when available (non-zero = active), else from the primal:
-    rows within 1e-6 of their bound.
+    From the solver's multipliers when it gives them (OSQP, DAQP: non-zero = active),
+    else from the primal: rows within 1e-6 of their bound.
     """
     dual = qp.last_dual
     if dual is not None:

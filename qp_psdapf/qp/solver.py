@@ -39,6 +39,7 @@ import numpy.typing as npt
 import qpsolvers
 from mink.tasks import BaseTask
 
+from .daqp_problem import DaqpProblem
 from .dense_problem import as_qpsolvers_problem
 from .joint_box import JointBox
 from .limits import NO_BOUND, ROW_KINDS, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
@@ -102,14 +103,16 @@ class PsdapfQP:
         self.elastic_used = False
         self.distances_us = 0.0
         #: Multipliers of the box, end-effector and separation rows at the last
-        #: solution (OSQP only; ``None`` otherwise): non-zero marks an active row.
+        #: solution (OSQP and DAQP; ``None`` for other back ends): non-zero marks an
+        #: active row.
         self.last_dual: FloatArray | None = None
 
         simple = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
         self._simple_joints = model.nq == model.nv and all(int(t) in simple for t in model.jnt_type)
         self._jac_ee = np.zeros((3, nv))
         self.joint_box = JointBox(model, configuration_limit)
-        self._daqp_sense = np.zeros(self.m + self.n_sep + nv, dtype=np.int32)
+        #: DAQP's compact problem of this tick (:mod:`~qp_psdapf.qp.daqp_problem`).
+        self.daqp_problem = DaqpProblem(nv, self.n_ee, self.n_sep)
         self.objective = Objective(
             tasks, self._ee_site, self._simple_joints, self.settings.damping, nv
         )
@@ -333,40 +336,28 @@ class PsdapfQP:
     def _solve_daqp(self, elastic: bool | None = None) -> tuple[FloatArray | None, str, int]:
         """DAQP's dual active-set method, called directly on the dense problem.
 
-        Same problem as OSQP's (hard or elastic); DAQP is exact and, for a problem
-        this small, faster than any first-order method. Called through its own
-        Python API rather than qpsolvers to skip the conversions.
+        Same problem as OSQP's (hard or elastic), without the rows and slacks that
+        cannot change its minimiser (:mod:`~qp_psdapf.qp.daqp_problem`); DAQP is exact
+        and, for a problem this small, faster than any first-order method. Called
+        through its own Python API rather than qpsolvers to skip the conversions.
         """
         import daqp
 
-        nv, k = self.nv, self.n_sep
-        rows = nv + self.n_ee + k
         elastic = self.elastic if elastic is None else elastic
-        n = self.nx if elastic else nv
-        # P is assembled symmetric (the objective writes it whole; OSQP reads its upper
-        # triangle), so DAQP takes it as it is.
-        H = np.ascontiguousarray(self.P[:n, :n])
-        if elastic:
-            A = self.A[nv : self.m, :n]
-            upper = np.concatenate([self.upper[:nv], np.full(k, _INF), self.upper[nv : self.m]])
-            lower = np.concatenate([self.lower[:nv], np.zeros(k), self.lower[nv : self.m]])
-        else:
-            A = self.A[nv:rows, :n]
-            upper = self.upper[:rows].copy()
-            lower = self.lower[:rows].copy()
-        x, _, exitflag, info = daqp.solve(
-            H,
-            self.q[:n].copy(),
-            np.ascontiguousarray(A),
-            upper,
-            lower,
-            self._daqp_sense[: len(upper)],
+        H, f, C, upper, lower, sense = self.daqp_problem.write(
+            self.P, self.q, self.A, self.lower, self.upper, elastic
         )
+        x, _, exitflag, info = daqp.solve(H, f, C, upper, lower, sense)
         iterations = int(info.get("iterations", 0)) if isinstance(info, dict) else 0
         if exitflag < 1:
             return None, f"daqp exit flag {exitflag}", iterations
-        x = np.asarray(x, dtype=float)
         self.elastic_used = elastic
+        problem = self.daqp_problem
+        multipliers = info.get("lam") if isinstance(info, dict) else None
+        self.last_dual = (
+            None if multipliers is None else problem.row_multipliers(np.asarray(multipliers))
+        )
+        x = problem.expand(np.asarray(x, dtype=float), self.nx if elastic else self.nv)
         return x, "solved", iterations
 
     def _solve_qpsolvers(self) -> tuple[FloatArray | None, str, int]:

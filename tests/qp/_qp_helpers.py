@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import warnings
+
 import mink
 import mujoco
 import numpy as np
+import qpsolvers
 
 from qp_psdapf.human import FaceState
 from qp_psdapf.qp import Observation, PsdapfController, TrackedPoint
@@ -88,3 +91,15 @@ def one_part_pairs(model, data, geoms, start, end, radius, reach=10.0, allowed=T
         (distance, point, normal, np.zeros(r, np.intp), np.zeros(r, np.intp)),
     )  # fmt: skip
     return count, distance[:count], point[:count], normal[:count]
+
+
+def solve_from_scratch(problem: qpsolvers.Problem, solver: str) -> np.ndarray:
+    """The problem solved from scratch by a qpsolvers back end (OSQP: tight tolerances)."""
+    options = {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200000}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse conversion notice
+        solution = qpsolvers.solve_problem(
+            problem, solver=solver, **(options if solver == "osqp" else {})
+        )
+    assert solution.found, solver
+    return np.asarray(solution.x)

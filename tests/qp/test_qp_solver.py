@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import warnings
-
 import mink
 import numpy as np
 import pytest
 import qpsolvers
-from _qp_helpers import GOAL, gripper, observation, run
+from _qp_helpers import GOAL, gripper, observation, run, solve_from_scratch
 
 from qp_psdapf import ConfigError, SolverError
 from qp_psdapf.qp import ControllerConfig, PsdapfController, SolverSettings
@@ -27,17 +25,6 @@ def _hand_path(x0: np.ndarray):
         )
 
     return hand_at
-
-
-def _solve_from_scratch(problem: qpsolvers.Problem, solver: str) -> np.ndarray:
-    options = {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200000}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse conversion notice
-        solution = qpsolvers.solve_problem(
-            problem, solver=solver, **(options if solver == "osqp" else {})
-        )
-    assert solution.found, solver
-    return np.asarray(solution.x)
 
 
 def test_objective_is_mink_build_ik_scaled(scene, ready):
@@ -83,7 +70,7 @@ def test_persistent_osqp_matches_osqp_from_scratch_and_daqp(scene, ready):
         problem = qp.problem()
         x = qp.last_x if qp.elastic else qp.last_x[: scene.nv]
         for solver in ("osqp", "daqp"):
-            reference = _solve_from_scratch(problem, solver)
+            reference = solve_from_scratch(problem, solver)
             assert np.abs(reference - x).max() < TOL, (k, solver, np.abs(reference - x).max())
         # G dq <= h (+ tol) and the bounds hold at the solution.
         if problem.G is not None:

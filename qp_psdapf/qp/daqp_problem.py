@@ -1,0 +1,187 @@
+r"""The controller's QP as DAQP takes it: only the rows and slacks that can matter.
+
+The QP's dense images hold every row it may have: the joint box, the end-effector
+rows, ``n_sep`` separation rows and, in the elastic problem, a slack
+:math:`s_i \in [0, \bar s_i]` for each separation row. Most of them cannot change
+the answer in a given tick:
+
+* a row whose bounds are both ``NO_BOUND`` (a separation row not chosen this tick, an
+  end-effector bound lifted) never binds;
+* a slack whose cap is :math:`\bar s_i = \max(-h_i, 0) = 0` (a row that standing still
+  keeps) is zero at every feasible point, so its row is a hard row on
+  :math:`\Delta q` alone and its cost :math:`\tfrac12 \rho_2 s_i^2 + \rho_1 s_i` is zero.
+
+Leaving them out gives the same strictly convex problem, hence the same unique
+minimiser, in a fraction of the size: DAQP's work grows with the number of variables
+and rows, and an elastic tick usually has one or two slacks that can be non-zero
+where the full problem has ``n_sep``. The box and the kept slacks' bounds are DAQP's
+simple bounds (the first entries of its bound vectors):
+
+.. math::
+
+    \min_{x}\ \tfrac12 x^\top H x + f^\top x \quad \text{s.t.}\quad
+    \underline{b} \le x \le \overline{b},\quad
+    \underline{d} \le C x \le \overline{d},
+    \qquad x = (\Delta q, s_{kept}).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from .limits import NO_BOUND
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+
+_FINITE = NO_BOUND / 2
+
+
+@numba.njit(cache=True)
+def compact_problem(
+    P: FloatArray,
+    q: FloatArray,
+    A: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    nv: int,
+    n_ee: int,
+    n_sep: int,
+    elastic: bool,
+    variables: IntArray,
+    rows: IntArray,
+    H_out: FloatArray,
+    f_out: FloatArray,
+    C_out: FloatArray,
+    upper_out: FloatArray,
+    lower_out: FloatArray,
+) -> tuple[int, int]:
+    r"""Write the compact problem of the module docstring; return ``(n, m)``.
+
+    Args:
+        P: The QP's objective matrix (symmetric), (nx, nx), ``nx = nv + n_sep``.
+        q: Its linear term, (nx,).
+        A: Its rows, (nv + n_ee + 2 n_sep, nx): box, end-effector, separation, slack.
+        lower: Row lower bounds.
+        upper: Row upper bounds (a slack row's: its cap).
+        nv: Degrees of freedom.
+        n_ee: End-effector rows.
+        n_sep: Separation rows.
+        elastic: Whether the slacks are variables (else the hard problem, ``dq`` only).
+        variables: Out: which of the QP's variables each compact variable is (n used).
+        rows: Out: which of the QP's rows each row of :math:`C` is (m used).
+        H_out: Out: :math:`H`, flat, row-major (``n * n`` used).
+        f_out: Out: :math:`f` (``n`` used).
+        C_out: Out: :math:`C`, flat, row-major (``m * n`` used).
+        upper_out: Out: :math:`(\overline{b}, \overline{d})` (``n + m`` used).
+        lower_out: Out: :math:`(\underline{b}, \underline{d})` (``n + m`` used).
+
+    Returns:
+        ``(n, m)``: the compact problem's variables and rows (simple bounds apart).
+    """
+    first_sep = nv + n_ee
+    first_slack = first_sep + n_sep
+    n = nv
+    for j in range(nv):
+        variables[j] = j
+    if elastic:
+        for i in range(n_sep):
+            if upper[first_sep + i] < _FINITE and upper[first_slack + i] > 0.0:
+                variables[n] = nv + i
+                n += 1
+    for a in range(n):
+        va = variables[a]
+        f_out[a] = q[va]
+        for b in range(n):
+            H_out[a * n + b] = P[va, variables[b]]
+    for j in range(nv):
+        upper_out[j] = upper[j]
+        lower_out[j] = lower[j]
+    for a in range(nv, n):
+        i = variables[a] - nv
+        upper_out[a] = upper[first_slack + i]
+        lower_out[a] = lower[first_slack + i]
+    m = 0
+    for row in range(nv, first_slack):
+        if upper[row] < _FINITE or lower[row] > -_FINITE:
+            for b in range(n):
+                C_out[m * n + b] = A[row, variables[b]]
+            upper_out[n + m] = upper[row]
+            lower_out[n + m] = lower[row]
+            rows[m] = row
+            m += 1
+    return n, m
+
+
+class DaqpProblem:
+    """Buffers for :func:`compact_problem` over a QP's images, and the solution's map back.
+
+    Args:
+        nv: Degrees of freedom.
+        n_ee: End-effector rows.
+        n_sep: Separation rows.
+    """
+
+    def __init__(self, nv: int, n_ee: int, n_sep: int) -> None:
+        self.nv, self.n_ee, self.n_sep = nv, n_ee, n_sep
+        nx, rows = nv + n_sep, n_ee + n_sep
+        self._variables = np.zeros(nx, dtype=np.intp)
+        self._rows = np.zeros(rows, dtype=np.intp)
+        self._H = np.zeros(nx * nx)
+        self._f = np.zeros(nx)
+        self._C = np.zeros(rows * nx)
+        self._upper = np.zeros(nx + rows)
+        self._lower = np.zeros(nx + rows)
+        self._sense = np.zeros(nx + rows, dtype=np.int32)
+        self.n = nv
+        self.m = 0
+
+    def write(
+        self,
+        P: FloatArray,
+        q: FloatArray,
+        A: FloatArray,
+        lower: FloatArray,
+        upper: FloatArray,
+        elastic: bool,
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.int32]]:
+        """This tick's compact problem as DAQP's arguments ``(H, f, C, upper, lower, sense)``."""
+        n, m = compact_problem(
+            P, q, A, lower, upper, self.nv, self.n_ee, self.n_sep, elastic, self._variables,
+            self._rows, self._H, self._f, self._C, self._upper, self._lower,
+        )  # fmt: skip
+        self.n, self.m = n, m
+        return (
+            self._H[: n * n].reshape(n, n),
+            self._f[:n],
+            self._C[: m * n].reshape(m, n),
+            self._upper[: n + m],
+            self._lower[: n + m],
+            self._sense[: n + m],
+        )
+
+    def expand(self, x: FloatArray, size: int) -> FloatArray:
+        """The compact solution ``x`` as the QP's variables (``size`` long; the rest zero)."""
+        if x.shape[0] == size and self.n == size:
+            return x
+        full = np.zeros(size)
+        full[self._variables[: self.n]] = x
+        return full
+
+    def row_multipliers(self, multipliers: FloatArray) -> FloatArray:
+        """DAQP's multipliers (simple bounds, then rows) on the QP's rows.
+
+        Returns:
+            The box, end-effector and separation rows' multipliers, ``nv + n_ee +
+            n_sep`` long: zero on the rows left out.
+        """
+        nv, n = self.nv, self.n
+        full = np.zeros(nv + self.n_ee + self.n_sep)
+        full[:nv] = multipliers[:nv]
+        full[self._rows[: self.m]] = multipliers[n : n + self.m]
+        return full
+
+
+__all__ = ["DaqpProblem", "compact_problem"]
