@@ -27,6 +27,8 @@ simple bounds (the first entries of its bound vectors):
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 import numpy.typing as npt
@@ -115,6 +117,25 @@ def compact_problem(
     return n, m
 
 
+class DaqpAnswer(NamedTuple):
+    """What :meth:`DaqpProblem.solve` found.
+
+    Attributes:
+        x: The QP's variables at the minimiser (``None``: not solved).
+        row_multipliers: The box, end-effector and separation rows' multipliers
+            (:meth:`DaqpProblem.row_multipliers`), or ``None``.
+        status: ``"solved"``, or DAQP's exit flags.
+        iterations: DAQP's iterations (both tries).
+        retried: Whether it took the second try, at the looser primal tolerance.
+    """
+
+    x: FloatArray | None
+    row_multipliers: FloatArray | None
+    status: str
+    iterations: int
+    retried: bool
+
+
 class DaqpProblem:
     """Buffers for :func:`compact_problem` over a QP's images, and the solution's map back.
 
@@ -137,6 +158,7 @@ class DaqpProblem:
         self._sense = np.zeros(nx + rows, dtype=np.int32)
         self.n = nv
         self.m = 0
+        self.elastic = False
 
     def write(
         self,
@@ -152,7 +174,15 @@ class DaqpProblem:
             P, q, A, lower, upper, self.nv, self.n_ee, self.n_sep, elastic, self._variables,
             self._rows, self._H, self._f, self._C, self._upper, self._lower,
         )  # fmt: skip
-        self.n, self.m = n, m
+        self.n, self.m, self.elastic = n, m, elastic
+        return self.arguments
+
+    @property
+    def arguments(
+        self,
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.int32]]:
+        """The last written problem as DAQP's ``(H, f, C, upper, lower, sense)`` (views)."""
+        n, m = self.n, self.m
         return (
             self._H[: n * n].reshape(n, n),
             self._f[:n],
@@ -161,6 +191,33 @@ class DaqpProblem:
             self._lower[: n + m],
             self._sense[: n + m],
         )
+
+    def solve(self, retry_primal_tol: float) -> DaqpAnswer:
+        """Solve the problem last written (:meth:`write`) with DAQP; again, looser, on failure.
+
+        A failure (DAQP reports a feasible problem infeasible on a degenerate vertex)
+        is tried again at primal tolerance ``retry_primal_tol`` [the rows' units].
+        """
+        import daqp
+
+        arguments = self.arguments
+        x, _, flag, info = daqp.solve(*arguments)
+        iterations = _iterations(info)
+        retried = flag < 1
+        if retried:
+            first = flag
+            x, _, flag, info = daqp.solve(*arguments, primal_tol=retry_primal_tol)
+            iterations += _iterations(info)
+            if flag < 1:
+                return DaqpAnswer(
+                    None, None, f"daqp exit flag {first}, then {flag}", iterations, True
+                )
+        lam = info.get("lam") if isinstance(info, dict) else None
+        multipliers = None if lam is None else self.row_multipliers(np.asarray(lam))
+        full = self.expand(
+            np.asarray(x, dtype=float), self.nv + self.n_sep if self.elastic else self.nv
+        )
+        return DaqpAnswer(full, multipliers, "solved", iterations, retried)
 
     def expand(self, x: FloatArray, size: int) -> FloatArray:
         """The compact solution ``x`` as the QP's variables (``size`` long; the rest zero)."""
@@ -184,4 +241,8 @@ class DaqpProblem:
         return full
 
 
-__all__ = ["DaqpProblem", "compact_problem"]
+def _iterations(info: object) -> int:
+    return int(info.get("iterations", 0)) if isinstance(info, dict) else 0
+
+
+__all__ = ["DaqpAnswer", "DaqpProblem", "compact_problem"]

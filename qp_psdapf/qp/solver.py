@@ -134,6 +134,8 @@ class PsdapfQP:
         #: Ticks the chosen back end did not solve and another did: elastic ticks whose
         #: DAQP answer failed (the OSQP workspace then), or a qpsolvers back end's (DAQP).
         self.retries = 0
+        #: Ticks DAQP solved only at ``daqp_retry_primal_tol``.
+        self.daqp_retries = 0
 
     def _allocate_images(self) -> None:
         """Dense images of P (upper triangle used) and A, and their sparsity masks.
@@ -341,24 +343,17 @@ class PsdapfQP:
         and, for a problem this small, faster than any first-order method. Called
         through its own Python API rather than qpsolvers to skip the conversions.
         """
-        import daqp
-
         elastic = self.elastic if elastic is None else elastic
-        H, f, C, upper, lower, sense = self.daqp_problem.write(
-            self.P, self.q, self.A, self.lower, self.upper, elastic
-        )
-        x, _, exitflag, info = daqp.solve(H, f, C, upper, lower, sense)
-        iterations = int(info.get("iterations", 0)) if isinstance(info, dict) else 0
-        if exitflag < 1:
-            return None, f"daqp exit flag {exitflag}", iterations
-        self.elastic_used = elastic
         problem = self.daqp_problem
-        multipliers = info.get("lam") if isinstance(info, dict) else None
-        self.last_dual = (
-            None if multipliers is None else problem.row_multipliers(np.asarray(multipliers))
-        )
-        x = problem.expand(np.asarray(x, dtype=float), self.nx if elastic else self.nv)
-        return x, "solved", iterations
+        problem.write(self.P, self.q, self.A, self.lower, self.upper, elastic)
+        answer = problem.solve(self.settings.daqp_retry_primal_tol)
+        if answer.x is None:
+            return None, answer.status, answer.iterations
+        if answer.retried:
+            self.daqp_retries += 1
+        self.elastic_used = elastic
+        self.last_dual = answer.row_multipliers
+        return answer.x, answer.status, answer.iterations
 
     def _solve_qpsolvers(self) -> tuple[FloatArray | None, str, int]:
         """Another qpsolvers back end, from scratch; DAQP's answer when it finds none.

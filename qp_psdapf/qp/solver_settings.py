@@ -41,6 +41,13 @@ class SolverSettings:
             residuals are below this (the objective is scaled to order one) [-];
             otherwise the ADMM iterations continue to ``refine_eps`` and polish again.
         refine_eps: OSQP tolerances for that refinement [-].
+        daqp_retry_primal_tol: DAQP's primal feasibility tolerance for a second try
+            when it reports a problem infeasible (or fails otherwise) [m, the rows'
+            units]. The elastic problem is feasible by construction (standing still,
+            each slack at its cap), but its caps make that point a degenerate vertex
+            on which DAQP, at its default 1e-6, can report infeasibility; at 1e-5 it
+            solves them, and 10 µm on a separation row is far inside the bound's
+            margins (and tighter than the OSQP workspace tried next).
         check_termination: OSQP checks convergence every this many iterations; the
             problem is small, so checking often pays.
         scaling: OSQP's Ruiz equilibration iterations. OSQP redoes them at every
@@ -77,6 +84,7 @@ class SolverSettings:
     polish: bool = True
     kkt_tolerance: float = 1e-7
     refine_eps: float = 1e-7
+    daqp_retry_primal_tol: float = 1e-5
     check_termination: int = 5
     scaling: int = 1
     max_iter: int = 4000
@@ -109,6 +117,7 @@ class SolverSettings:
             "eps_rel",
             "kkt_tolerance",
             "refine_eps",
+            "daqp_retry_primal_tol",
             "slack_quadratic",
             "slack_linear",
             "slack_linear_predicted",

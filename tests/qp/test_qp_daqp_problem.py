@@ -148,3 +148,39 @@ def test_daqp_multipliers_name_only_rows_at_their_bound(scene, ready):
         named.update(dual_names)
         q = command.q_target
     assert any(name.startswith("separation:") for name in named), named
+
+
+def test_a_degenerate_elastic_tick_that_daqp_takes_for_infeasible_is_solved_on_the_retry():
+    """An elastic QP recorded from a strike (2026-12-23): standing still with every slack
+    at its cap is feasible, but it is a degenerate vertex and DAQP at its default primal
+    tolerance reports the problem infeasible. The retry solves it, within its tolerance,
+    at an objective no worse than an interior-point solver's on the whole problem."""
+    import warnings
+    from pathlib import Path
+
+    import qpsolvers
+
+    from qp_psdapf.qp.dense_problem import as_qpsolvers_problem
+
+    data = np.load(Path(__file__).parent / "data" / "daqp_degenerate_elastic.npz")
+    P, q, A, lower, upper = (data[k] for k in ("P", "q", "A", "lower", "upper"))
+    nv, n_ee, n_sep = (int(v) for v in data["dims"])
+    compact = DaqpProblem(nv, n_ee, n_sep)
+    H, f, C, bu, bl, sense = compact.write(P, q, A, lower, upper, elastic=True)
+    first_flag = daqp.solve(H, f, C, bu, bl, sense)[2]
+    answer = compact.solve(retry_primal_tol=1e-5)
+    assert answer.retried == (first_flag < 1)
+    assert answer.x is not None and answer.status == "solved"
+    problem = as_qpsolvers_problem(P, q, A, lower, upper, nv, n_ee, n_sep, True)
+    x = answer.x
+    assert np.max(problem.G @ x - problem.h) <= 1e-5
+    assert np.all(x >= problem.lb - 1e-5) and np.all(x <= problem.ub + 1e-5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reference = qpsolvers.solve_problem(problem, solver="clarabel")
+    assert reference.found
+
+    def objective(v):
+        return 0.5 * v @ problem.P @ v + problem.q @ v
+
+    assert objective(x) <= objective(reference.x) + 1e-6 * abs(objective(reference.x))
