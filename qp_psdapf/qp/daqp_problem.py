@@ -168,14 +168,13 @@ class DaqpProblem:
         lower: FloatArray,
         upper: FloatArray,
         elastic: bool,
-    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, npt.NDArray[np.int32]]:
-        """This tick's compact problem as DAQP's arguments ``(H, f, C, upper, lower, sense)``."""
+    ) -> None:
+        """Write this tick's compact problem (read it as DAQP's :attr:`arguments`)."""
         n, m = compact_problem(
             P, q, A, lower, upper, self.nv, self.n_ee, self.n_sep, elastic, self._variables,
             self._rows, self._H, self._f, self._C, self._upper, self._lower,
         )  # fmt: skip
         self.n, self.m, self.elastic = n, m, elastic
-        return self.arguments
 
     @property
     def arguments(

@@ -69,7 +69,8 @@ def _problem(rng):
 def test_compact_problem_keeps_only_rows_that_bind_and_slacks_that_can_be_nonzero():
     P, q, A, lower, upper = _problem(np.random.default_rng(0))
     compact = DaqpProblem(NV, N_EE, N_SEP)
-    H, f, C, bu, bl, sense = compact.write(P, q, A, lower, upper, elastic=True)
+    compact.write(P, q, A, lower, upper, elastic=True)
+    H, f, C, bu, bl, sense = compact.arguments
     np.testing.assert_array_equal(f[NV:], 1e4)
     # The slacks of rows 0 and 3 (h < 0); the end-effector rows and rows 0, 1, 3, 4.
     assert compact.n == NV + 2 and H.shape == (NV + 2, NV + 2)
@@ -78,7 +79,8 @@ def test_compact_problem_keeps_only_rows_that_bind_and_slacks_that_can_be_nonzer
     np.testing.assert_array_equal(bl[NV : NV + 2], 0.0)
     assert bu[NV] == 0.05 and bu[NV + 1] == NO_BOUND
     # The hard problem: no slacks; the row not chosen is left out.
-    H, _, C, _, _, _ = compact.write(P, q, A, lower, upper, elastic=False)
+    compact.write(P, q, A, lower, upper, elastic=False)
+    H, _, C, _, _, _ = compact.arguments
     assert compact.n == NV and compact.m == N_EE + 4 and C.shape == (N_EE + 4, NV)
 
 
@@ -94,7 +96,8 @@ def test_compact_problem_has_the_full_problems_minimiser():
                 upper[r0 : r0 + N_SEP] = np.where(
                     upper[r0 : r0 + N_SEP] < 0.0, 0.01, upper[r0 : r0 + N_SEP]
                 )
-            H, f, C, bu, bl, sense = compact.write(P, q, A, lower, upper, elastic)
+            compact.write(P, q, A, lower, upper, elastic)
+            H, f, C, bu, bl, sense = compact.arguments
             x, _, flag, _ = daqp.solve(H, f, C, bu, bl, sense)
             assert flag == 1
             size = NV + N_SEP if elastic else NV
@@ -166,7 +169,8 @@ def test_a_degenerate_elastic_tick_that_daqp_takes_for_infeasible_is_solved_on_t
     P, q, A, lower, upper = (data[k] for k in ("P", "q", "A", "lower", "upper"))
     nv, n_ee, n_sep = (int(v) for v in data["dims"])
     compact = DaqpProblem(nv, n_ee, n_sep)
-    H, f, C, bu, bl, sense = compact.write(P, q, A, lower, upper, elastic=True)
+    compact.write(P, q, A, lower, upper, elastic=True)
+    H, f, C, bu, bl, sense = compact.arguments
     first_flag = daqp.solve(H, f, C, bu, bl, sense)[2]
     answer = compact.solve(retry_primal_tol=1e-5)
     assert answer.retried == (first_flag < 1)
