@@ -159,15 +159,18 @@ def test_a_degenerate_elastic_tick_that_daqp_takes_for_infeasible_is_solved_on_t
     tolerance reports the problem infeasible. The retry solves it, within its tolerance,
     at an objective no worse than an interior-point solver's on the whole problem."""
     import warnings
-    from pathlib import Path
 
+    import _degenerate_elastic as recorded
     import qpsolvers
 
     from qp_psdapf.qp.dense_problem import as_qpsolvers_problem
 
-    data = np.load(Path(__file__).parent / "data" / "daqp_degenerate_elastic.npz")
-    P, q, A, lower, upper = (data[k] for k in ("P", "q", "A", "lower", "upper"))
-    nv, n_ee, n_sep = (int(v) for v in data["dims"])
+    nv, n_ee, n_sep = recorded.NV, recorded.N_EE, recorded.N_SEP
+    nx, m = nv + n_sep, nv + n_ee + 2 * n_sep
+    P = np.reshape(recorded.P, (nx, nx))
+    q = np.array(recorded.Q)
+    A = np.reshape(recorded.A, (m, nx))
+    lower, upper = np.array(recorded.LOWER), np.array(recorded.UPPER)
     compact = DaqpProblem(nv, n_ee, n_sep)
     compact.write(P, q, A, lower, upper, elastic=True)
     H, f, C, bu, bl, sense = compact.arguments
