@@ -213,14 +213,16 @@ class DaqpProblem:
                 )
         lam = info.get("lam") if isinstance(info, dict) else None
         multipliers = None if lam is None else self.row_multipliers(np.asarray(lam))
-        full = self.expand(
-            np.asarray(x, dtype=float), self.nv + self.n_sep if self.elastic else self.nv
-        )
+        full = self.expand(np.asarray(x, dtype=float))
         return DaqpAnswer(full, multipliers, "solved", iterations, retried)
 
-    def expand(self, x: FloatArray, size: int) -> FloatArray:
-        """The compact solution ``x`` as the QP's variables (``size`` long; the rest zero)."""
-        if x.shape[0] == size and self.n == size:
+    def expand(self, x: FloatArray) -> FloatArray:
+        """The compact solution ``x`` as the QP's variables (``dq`` and, elastic, every slack).
+
+        The variables left out are zero.
+        """
+        size = self.nv + self.n_sep if self.elastic else self.nv
+        if self.n == size:
             return x
         full = np.zeros(size)
         full[self._variables[: self.n]] = x

@@ -100,8 +100,8 @@ def test_compact_problem_has_the_full_problems_minimiser():
             H, f, C, bu, bl, sense = compact.arguments
             x, _, flag, _ = daqp.solve(H, f, C, bu, bl, sense)
             assert flag == 1
-            size = NV + N_SEP if elastic else NV
-            x = compact.expand(np.asarray(x), size)
+            x = compact.expand(np.asarray(x))
+            assert x.shape == ((NV + N_SEP,) if elastic else (NV,))
             full = _full_daqp(P, q, A, lower, upper, NV, N_SEP, elastic)
             np.testing.assert_allclose(x, full, rtol=0.0, atol=1e-8)
 
