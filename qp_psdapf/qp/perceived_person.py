@@ -30,22 +30,22 @@ from ..core.vectors import three_floats
 from ..human import FaceState, HandState
 from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
 from ..human.tracking import HandTracker
+from . import person_parts as pp
 from .config import ControllerConfig
 from .limits import human_geoms
-from .person_parts import FOREARM, HAND, HAND_PATH, HEAD, PREDICTED_HAND, person_parts
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
 
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
-#: The names of the parts :func:`person_parts` adds, by its ``present`` bit.
+#: The names of the parts :func:`~.person_parts.person_parts` adds, by its bits.
 _PART_NAMES = (
-    (HEAD, "head"),
-    (HAND, "hand"),
-    (FOREARM, "forearm"),
-    (HAND_PATH, "path"),
-    (PREDICTED_HAND, "predicted"),
+    (pp.HEAD, "head"),
+    (pp.HAND, "hand"),
+    (pp.FOREARM, "forearm"),
+    (pp.HAND_PATH, "path"),
+    (pp.PREDICTED_HAND, "predicted"),
 )
 
 #: Forearm of a scene without one: from 6 to 28 cm behind the hand, 3.5 cm thick [m].
@@ -125,18 +125,28 @@ class PerceivedPerson:
                     fixed.append(BodyPart.sphere(centre, radius, name=name))
         self.fixed_parts = tuple(fixed)
         # The fixed parts' rows and the forearm's segment as the compiled rows take them.
-        self._fixed = (
-            np.array([p.start for p in fixed], dtype=float).reshape(-1, 3),
-            np.array([p.end for p in fixed], dtype=float).reshape(-1, 3),
-            np.array([p.radius for p in fixed], dtype=float),
-            np.array([p.velocity for p in fixed], dtype=float).reshape(-1, 3),
-            np.array([p.uncertainty for p in fixed], dtype=float),
-        )
-        self._names: dict[int, tuple[str, ...]] = {}
+        count = len(fixed)
+        self._fixed_vectors = np.array(
+            [[p.start for p in fixed], [p.end for p in fixed], [p.velocity for p in fixed]],
+            dtype=float,
+        ).reshape(3, count, 3)
+        self._fixed_scalars = np.array(
+            [[p.radius for p in fixed], [p.uncertainty for p in fixed]], dtype=float
+        ).reshape(2, count)
+        self._rows = count + pp.MAX_TRACKED
+        self._layouts: dict[int, tuple[tuple[str, ...], npt.NDArray[np.intp]]] = {}
         self._forearm = forearm
         self._forearm_local = (
             np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
         )
+        sizes = np.zeros(len(pp.SIZES))
+        sizes[pp.HEAD_RADIUS], sizes[pp.HAND_RADIUS] = self.head_radius, self.hand_radius
+        sizes[pp.FOREARM_RADIUS] = 0.0 if forearm is None else forearm[2]
+        sizes[pp.PATH_RADIUS] = config.hand_radius
+        sizes[pp.PATH_ACCELERATION] = config.path_acceleration
+        sizes[pp.PATH_MIN_SPEED] = config.path_min_speed
+        sizes[pp.MAX_SPEED] = 0.0 if self.tracker is None else self.tracker.config.max_speed
+        self._sizes = sizes
         self.reset()
 
     def reset(self) -> None:
@@ -302,75 +312,63 @@ class PerceivedPerson:
         present = 0
         head = self._head
         if head is not None:
-            present |= HEAD
-        path = None
+            present |= pp.HEAD
         if hand is not None:
-            present |= HAND | (FOREARM if self._forearm is not None else 0)
-            path = self._path(hand)
-            if path is not None:
-                present |= HAND_PATH
+            present |= pp.HAND | (pp.FOREARM if self._forearm is not None else 0)
         if predicted is not None:
-            present |= PREDICTED_HAND
-        start, end, radius, velocity, uncertainty = self._fixed
-        if present == 0 and start.shape[0] == 0:
+            present |= pp.PREDICTED_HAND
+        if present == 0 and not self.fixed_parts:
             return HumanBodies(extra_delay=self.extra_delay)
         z = _ZERO3
         vectors = np.array(
             (
                 z if head is None else head,
                 z if hand is None else hand,
-                z if path is None else path,
                 z if predicted is None else predicted,
                 head_velocity,
                 self.hand_velocity,
                 self._forearm_direction,
+                self._heading,
             ),
             dtype=float,
         )
-        parts = person_parts(
-            start, end, radius, velocity, uncertainty, self._forearm_local, vectors,
-            self.head_radius, self.hand_radius,
-            0.0 if self._forearm is None else self._forearm[2],
-            self.config.hand_radius, predicted_radius,
-            self.hand_uncertainty, max(self._path_uncertainty, 0.0), present,
+        cfg, sizes = self.config, self._sizes
+        sizes[pp.PREDICTED_RADIUS] = predicted_radius
+        sizes[pp.HAND_UNCERTAINTY] = self.hand_uncertainty
+        sizes[pp.PATH_UNCERTAINTY] = max(self._path_uncertainty, 0.0)
+        # No path for a hand never seen (no track), or while lost, along the heading.
+        tracked = cfg.path_horizon > 0.0 and self.hand_state != "none"
+        sizes[pp.PATH_HORIZON] = cfg.path_horizon + self._lost_for if tracked else 0.0
+        sizes[pp.LOST] = 1.0 if self.hand_state == "lost" else 0.0
+        rows = self._rows
+        out_vectors, out_scalars = np.empty((3, rows, 3)), np.empty((2, rows))
+        present = pp.person_parts(
+            self._fixed_vectors, self._fixed_scalars, self._forearm_local, vectors, sizes,
+            present, out_vectors, out_scalars,
         )  # fmt: skip
-        return HumanBodies(*parts, self._part_names(present), self.extra_delay)
+        names, kinds = self._layout(present)
+        n = len(names)
+        return HumanBodies(
+            out_vectors[pp.START, :n],
+            out_vectors[pp.END, :n],
+            out_scalars[pp.RADIUS, :n],
+            out_vectors[pp.VELOCITY, :n],
+            out_scalars[pp.UNCERTAINTY, :n],
+            kinds.copy(),
+            np.zeros(n, dtype=np.intp),
+            names,
+            self.extra_delay,
+        )
 
-    def _part_names(self, present: int) -> tuple[str, ...]:
-        """The rows' names: the fixed parts', then those ``present`` (bits of person_parts)."""
-        names = self._names.get(present)
-        if names is None:
+    def _layout(self, present: int) -> tuple[tuple[str, ...], npt.NDArray[np.intp]]:
+        """The rows' names and kinds: the fixed parts', then those ``present`` (by bit)."""
+        layout = self._layouts.get(present)
+        if layout is None:
             fixed = tuple(p.name for p in self.fixed_parts)
             names = fixed + tuple(name for bit, name in _PART_NAMES if present & bit)
-            self._names[present] = names
-        return names
-
-    def _path(self, hand: FloatArray) -> FloatArray | None:
-        """The far end of the hand's path capsule, ``path_horizon`` ahead, or ``None``."""
-        cfg = self.config
-        # While lost, the way the hand was going: the path reaches on from where it was
-        # last seen, as far as the fastest hand could have gone since (plus the horizon).
-        lost = self.hand_state == "lost"
-        vx, vy, vz = (self._heading if lost else self.hand_velocity).tolist()
-        speed = math.sqrt(vx * vx + vy * vy + vz * vz)
-        if cfg.path_horizon <= 0.0 or self.hand_state == "none" or speed < cfg.path_min_speed:
-            return None
-        horizon = cfg.path_horizon + self._lost_for
-        if lost and self.tracker is not None:
-            # Along the heading at the fastest speed: max_speed * horizon.
-            top = self.tracker.config.max_speed
-            scale = top * horizon / speed
-            direction = (vx * (top / speed), vy * (top / speed), vz * (top / speed))
-            hx, hy, hz = hand.tolist()
-            return np.array(
-                (hx + direction[0] * scale, hy + direction[1] * scale, hz + direction[2] * scale)
-            )
-        # A hand on its way may still be speeding up (and the tracker lags it): the path
-        # reaches on as far as an acceleration of path_acceleration takes it.
-        reach = speed * horizon + 0.5 * cfg.path_acceleration * horizon * horizon
-        scale = reach / speed
-        hx, hy, hz = hand.tolist()
-        return np.array((hx + vx * scale, hy + vy * scale, hz + vz * scale))
+            layout = names, pp.part_kinds(len(fixed), present)
+            self._layouts[present] = layout
+        return layout
 
 
 __all__ = ["PerceivedPerson"]

@@ -10,8 +10,10 @@ hand-to-elbow direction :math:`\hat d` (the rotation of
 
     a = h + R(\hat d)\, a_{local}, \qquad b = h + R(\hat d)\, b_{local}.
 
-The same numbers as building the rows with numpy (tested bit for bit); one call where
-numpy took some twenty.
+The hand's path is drawn in the same call (:func:`hand_path_end`). The kernel writes
+into arrays its caller allocates, planes of which become the value's arrays: no array
+is made or handed back inside it. The same numbers as building the rows with numpy
+(tested bit for bit); one call where numpy took some twenty.
 """
 
 from __future__ import annotations
@@ -29,16 +31,53 @@ IntArray = npt.NDArray[np.intp]
 
 #: Bits of ``present``: which of the person's tracked parts this tick has.
 HEAD, HAND, FOREARM, HAND_PATH, PREDICTED_HAND = 1, 2, 4, 8, 16
-#: The rows of :data:`VECTORS`: which row of ``vectors`` holds what.
+#: The rows of ``vectors``: which row holds what.
 VECTORS = (
     "head",
     "hand",
-    "path_end",
     "predicted",
     "head_velocity",
     "hand_velocity",
     "forearm_direction",
+    "heading",
 )
+#: The entries of ``sizes``: the parts' radii [m] and uncertainties [m]; the path's
+#: horizon [s] (0: no path), the speed-up it allows for [m/s²], the speed below which
+#: there is none [m/s], whether the track is lost (1.0) and the largest hand speed
+#: along which a lost track's path reaches [m/s].
+SIZES = (
+    "head_radius",
+    "hand_radius",
+    "forearm_radius",
+    "path_radius",
+    "predicted_radius",
+    "hand_uncertainty",
+    "path_uncertainty",
+    "path_horizon",
+    "path_acceleration",
+    "path_min_speed",
+    "lost",
+    "max_speed",
+)
+(
+    HEAD_RADIUS,
+    HAND_RADIUS,
+    FOREARM_RADIUS,
+    PATH_RADIUS,
+    PREDICTED_RADIUS,
+    HAND_UNCERTAINTY,
+    PATH_UNCERTAINTY,
+    PATH_HORIZON,
+    PATH_ACCELERATION,
+    PATH_MIN_SPEED,
+    LOST,
+    MAX_SPEED,
+) = range(len(SIZES))
+#: The most rows :func:`person_parts` adds to the fixed parts'.
+MAX_TRACKED = 5
+#: The planes of its output arrays: ``vectors_out[START]`` ... and ``scalars_out[RADIUS]`` ...
+START, END, VELOCITY = 0, 1, 2
+RADIUS, UNCERTAINTY = 0, 1
 
 
 @numba.njit(cache=True)
@@ -73,84 +112,127 @@ def _x_axis_rotation(dx: float, dy: float, dz: float) -> FloatArray:
 
 
 @numba.njit(cache=True)
+def hand_path_end(vectors: FloatArray, sizes: FloatArray, end: FloatArray) -> bool:
+    r"""The far end of the hand's path capsule into ``end`` [m]; whether there is a path.
+
+    A tracked hand at :math:`h` moving at :math:`v` (speed :math:`s > 0`, at least
+    ``path_min_speed``) may still be speeding up, and the tracker lags it: the path
+    reaches as far as an acceleration :math:`a` takes it over the horizon :math:`T`,
+
+    .. math::
+
+        e = h + \frac{s T + \tfrac12 a T^2}{s}\, v .
+
+    While lost, along the heading :math:`\hat v` at the largest hand speed
+    :math:`v_{max}`: :math:`e = h + v_{max} T \hat v`, with :math:`T` the horizon plus
+    the time since the track was lost.
+    """
+    lost = sizes[LOST] != 0.0
+    row = 6 if lost else 4  # the heading while lost, else the tracked velocity
+    vx, vy, vz = vectors[row, 0], vectors[row, 1], vectors[row, 2]
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    horizon = sizes[PATH_HORIZON]
+    if horizon <= 0.0 or speed <= 0.0 or speed < sizes[PATH_MIN_SPEED]:
+        return False
+    hx, hy, hz = vectors[1, 0], vectors[1, 1], vectors[1, 2]
+    if lost:
+        top = sizes[MAX_SPEED]
+        scale = top * horizon / speed
+        end[0] = hx + vx * (top / speed) * scale
+        end[1] = hy + vy * (top / speed) * scale
+        end[2] = hz + vz * (top / speed) * scale
+        return True
+    reach = speed * horizon + 0.5 * sizes[PATH_ACCELERATION] * horizon * horizon
+    scale = reach / speed
+    end[0] = hx + vx * scale
+    end[1] = hy + vy * scale
+    end[2] = hz + vz * scale
+    return True
+
+
+@numba.njit(cache=True)
 def person_parts(
-    fixed_start: FloatArray,
-    fixed_end: FloatArray,
-    fixed_radius: FloatArray,
-    fixed_velocity: FloatArray,
-    fixed_uncertainty: FloatArray,
+    fixed_vectors: FloatArray,
+    fixed_scalars: FloatArray,
     forearm: FloatArray,
     vectors: FloatArray,
-    head_radius: float,
-    hand_radius: float,
-    forearm_radius: float,
-    path_radius: float,
-    predicted_radius: float,
-    hand_uncertainty: float,
-    path_uncertainty: float,
+    sizes: FloatArray,
     present: int,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, IntArray, IntArray]:
-    """The parts' arrays: start, end [m], radius [m], velocity [m/s], uncertainty [m], kind, person.
+    vectors_out: FloatArray,
+    scalars_out: FloatArray,
+) -> int:
+    """The parts' rows into ``vectors_out`` and ``scalars_out``; returns the bits written.
 
     Args:
-        fixed_start: The fixed parts' segment starts [m], (F, 3).
-        fixed_end: Their ends [m], (F, 3).
-        fixed_radius: Their radii [m], (F,).
-        fixed_velocity: Their velocities [m/s], (F, 3).
-        fixed_uncertainty: Their uncertainties [m], (F,).
+        fixed_vectors: The fixed parts' segment starts [m], ends [m] and velocities
+            [m/s], (3, F, 3) (planes :data:`START`, :data:`END`, :data:`VELOCITY`).
+        fixed_scalars: Their radii [m] and uncertainties [m], (2, F) (planes
+            :data:`RADIUS`, :data:`UNCERTAINTY`).
         forearm: The forearm's segment in the hand's frame [m], (2, 3).
         vectors: The rows named by :data:`VECTORS` [m, m/s; the hand-to-elbow direction
             of any length], (7, 3); rows of absent parts are not read.
-        head_radius: The head's radius [m].
-        hand_radius: The hand's [m].
-        forearm_radius: The forearm's [m].
-        path_radius: The hand's path's [m].
-        predicted_radius: The predicted hand's [m].
-        hand_uncertainty: The hand's (and forearm's) uncertainty [m].
-        path_uncertainty: The path's [m].
-        present: Which parts are there (bits :data:`HEAD` ... :data:`PREDICTED_HAND`).
+        sizes: The entries named by :data:`SIZES`.
+        present: Which parts are there (bits :data:`HEAD`, :data:`HAND`,
+            :data:`FOREARM`, :data:`PREDICTED_HAND`); the path is drawn with the hand
+            when :func:`hand_path_end` finds one.
+        vectors_out: The rows' starts, ends and velocities, (3, N, 3) with
+            ``N >= F + MAX_TRACKED``; rows past those written are not touched.
+        scalars_out: Their radii and uncertainties, (2, N).
+
+    Returns:
+        ``present``, with :data:`HAND_PATH` when the path was drawn: the rows written
+        are the fixed parts' then one per bit, in the order of the bits.
     """
-    fixed = fixed_start.shape[0]
-    n = fixed
-    for bit in (HEAD, HAND, FOREARM, HAND_PATH, PREDICTED_HAND):
-        if present & bit:
-            n += 1
-    start = np.empty((n, 3))
-    end = np.empty((n, 3))
-    radius = np.empty(n)
-    velocity = np.empty((n, 3))
-    uncertainty = np.empty(n)
-    kind = np.empty(n, dtype=np.intp)
+    fixed = fixed_vectors.shape[1]
+    start, end, velocity = vectors_out[START], vectors_out[END], vectors_out[VELOCITY]
+    radius, uncertainty = scalars_out[RADIUS], scalars_out[UNCERTAINTY]
     for i in range(fixed):
-        start[i], end[i], velocity[i] = fixed_start[i], fixed_end[i], fixed_velocity[i]
-        radius[i], uncertainty[i], kind[i] = fixed_radius[i], fixed_uncertainty[i], MEASURED
+        start[i], end[i] = fixed_vectors[START, i], fixed_vectors[END, i]
+        velocity[i] = fixed_vectors[VELOCITY, i]
+        radius[i], uncertainty[i] = fixed_scalars[RADIUS, i], fixed_scalars[UNCERTAINTY, i]
     r = fixed
-    head, hand, path_end, predicted = vectors[0], vectors[1], vectors[2], vectors[3]
-    head_velocity, hand_velocity, direction = vectors[4], vectors[5], vectors[6]
+    head, hand, predicted = vectors[0], vectors[1], vectors[2]
+    head_velocity, hand_velocity, direction = vectors[3], vectors[4], vectors[5]
     if present & HEAD:
         start[r], end[r], velocity[r] = head, head, head_velocity
-        radius[r], uncertainty[r], kind[r] = head_radius, 0.0, MEASURED
+        radius[r], uncertainty[r] = sizes[HEAD_RADIUS], 0.0
         r += 1
     if present & HAND:
         start[r], end[r], velocity[r] = hand, hand, hand_velocity
-        radius[r], uncertainty[r], kind[r] = hand_radius, hand_uncertainty, MEASURED
+        radius[r], uncertainty[r] = sizes[HAND_RADIUS], sizes[HAND_UNCERTAINTY]
         r += 1
     if present & FOREARM:
         rot = _x_axis_rotation(direction[0], direction[1], direction[2])
         start[r] = hand + np.dot(rot, forearm[0])
         end[r] = hand + np.dot(rot, forearm[1])
         velocity[r] = hand_velocity
-        radius[r], uncertainty[r], kind[r] = forearm_radius, hand_uncertainty, MEASURED
+        radius[r], uncertainty[r] = sizes[FOREARM_RADIUS], sizes[HAND_UNCERTAINTY]
         r += 1
-    if present & HAND_PATH:
-        start[r], end[r], velocity[r] = hand, path_end, hand_velocity
-        radius[r], uncertainty[r], kind[r] = path_radius, path_uncertainty, PATH
+    if present & HAND and hand_path_end(vectors, sizes, end[r]):
+        start[r], velocity[r] = hand, hand_velocity
+        radius[r], uncertainty[r] = sizes[PATH_RADIUS], sizes[PATH_UNCERTAINTY]
+        present |= HAND_PATH
         r += 1
     if present & PREDICTED_HAND:
         start[r], end[r] = predicted, predicted
         velocity[r] = 0.0
-        radius[r], uncertainty[r], kind[r] = predicted_radius, 0.0, PREDICTED
-    return start, end, radius, velocity, uncertainty, kind, np.zeros(n, dtype=np.intp)
+        radius[r], uncertainty[r] = sizes[PREDICTED_RADIUS], 0.0
+    return present
+
+
+def part_kinds(fixed: int, present: int) -> npt.NDArray[np.intp]:
+    """The kind of each row :func:`person_parts` writes for ``present`` (its return)."""
+    kinds = [MEASURED] * fixed
+    for bit, kind in (
+        (HEAD, MEASURED),
+        (HAND, MEASURED),
+        (FOREARM, MEASURED),
+        (HAND_PATH, PATH),
+        (PREDICTED_HAND, PREDICTED),
+    ):
+        if present & bit:
+            kinds.append(kind)
+    return np.array(kinds, dtype=np.intp)
 
 
 __all__ = [
@@ -158,7 +240,11 @@ __all__ = [
     "HAND",
     "HAND_PATH",
     "HEAD",
+    "MAX_TRACKED",
     "PREDICTED_HAND",
+    "SIZES",
     "VECTORS",
+    "hand_path_end",
+    "part_kinds",
     "person_parts",
 ]

@@ -2,57 +2,79 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from qp_psdapf.core.rotations import x_axis_matrix
 from qp_psdapf.human.bodies import MEASURED, PATH, PREDICTED
-from qp_psdapf.qp.person_parts import (
-    FOREARM,
-    HAND,
-    HAND_PATH,
-    HEAD,
-    PREDICTED_HAND,
-    VECTORS,
-    person_parts,
-)
+from qp_psdapf.qp import person_parts as pp
 
 
-def reference(fixed, forearm, vectors, radii, present):
+def reference_path(vectors, sizes):
+    """The path's far end as the controller computed it in Python before the kernel."""
+    lost = sizes[pp.LOST] != 0.0
+    vx, vy, vz = (vectors[6] if lost else vectors[4]).tolist()
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    horizon = sizes[pp.PATH_HORIZON]
+    if horizon <= 0.0 or speed <= 0.0 or speed < sizes[pp.PATH_MIN_SPEED]:
+        return None
+    hx, hy, hz = vectors[1].tolist()
+    if lost:
+        top = sizes[pp.MAX_SPEED]
+        scale = top * horizon / speed
+        direction = (vx * (top / speed), vy * (top / speed), vz * (top / speed))
+        return np.array(
+            (hx + direction[0] * scale, hy + direction[1] * scale, hz + direction[2] * scale)
+        )
+    reach = speed * horizon + 0.5 * sizes[pp.PATH_ACCELERATION] * horizon * horizon
+    scale = reach / speed
+    return np.array((hx + vx * scale, hy + vy * scale, hz + vz * scale))
+
+
+def reference(fixed, forearm, vectors, sizes, present):
     """The rows built one by one with numpy, as the controller built them before the kernel."""
-    head, hand, path_end, predicted, head_v, hand_v, direction = vectors
-    head_r, hand_r, forearm_r, path_r, predicted_r, hand_u, path_u = radii
-    rows = [(s, e, r, v, u, MEASURED) for s, e, r, v, u in zip(*fixed, strict=True)]
-    if present & HEAD:
-        rows.append((head, head, head_r, head_v, 0.0, MEASURED))
-    if present & HAND:
-        rows.append((hand, hand, hand_r, hand_v, hand_u, MEASURED))
-    if present & FOREARM:
+    head, hand, predicted, head_v, hand_v, direction, _ = vectors
+    s = sizes
+    rows = [(a, b, r, v, u, MEASURED) for a, b, v, r, u in zip(*fixed[0], *fixed[1], strict=True)]
+    if present & pp.HEAD:
+        rows.append((head, head, s[pp.HEAD_RADIUS], head_v, 0.0, MEASURED))
+    if present & pp.HAND:
+        rows.append((hand, hand, s[pp.HAND_RADIUS], hand_v, s[pp.HAND_UNCERTAINTY], MEASURED))
+    if present & pp.FOREARM:
         rot = x_axis_matrix(tuple(direction.tolist()))
-        start, end = rot @ forearm[0], rot @ forearm[1]
-        rows.append((hand + start, hand + end, forearm_r, hand_v, hand_u, MEASURED))
-    if present & HAND_PATH:
-        rows.append((hand, path_end, path_r, hand_v, path_u, PATH))
-    if present & PREDICTED_HAND:
-        rows.append((predicted, predicted, predicted_r, np.zeros(3), 0.0, PREDICTED))
+        a, b = rot @ forearm[0], rot @ forearm[1]
+        rows.append(
+            (hand + a, hand + b, s[pp.FOREARM_RADIUS], hand_v, s[pp.HAND_UNCERTAINTY], MEASURED)
+        )
+    path = reference_path(vectors, sizes) if present & pp.HAND else None
+    if path is not None:
+        present |= pp.HAND_PATH
+        rows.append((hand, path, s[pp.PATH_RADIUS], hand_v, s[pp.PATH_UNCERTAINTY], PATH))
+    if present & pp.PREDICTED_HAND:
+        rows.append((predicted, predicted, s[pp.PREDICTED_RADIUS], np.zeros(3), 0.0, PREDICTED))
     starts, ends, rads, vels, uncs, kinds = zip(*rows, strict=True)
-    return (
+    arrays = (
         np.array(starts, dtype=float),
         np.array(ends, dtype=float),
         np.array(rads, dtype=float),
         np.array(vels, dtype=float),
         np.array(uncs, dtype=float),
-        np.array(kinds, dtype=np.intp),
     )
+    return arrays, np.array(kinds, dtype=np.intp), present
 
 
 def random_inputs(rng: np.random.Generator, fixed_count: int):
     fixed = (
-        rng.normal(size=(fixed_count, 3)),
-        rng.normal(size=(fixed_count, 3)),
-        rng.uniform(0.05, 0.2, fixed_count),
-        rng.normal(size=(fixed_count, 3)) * rng.integers(0, 2),
-        rng.uniform(0.0, 0.05, fixed_count),
+        np.stack(
+            (
+                rng.normal(size=(fixed_count, 3)),
+                rng.normal(size=(fixed_count, 3)),
+                rng.normal(size=(fixed_count, 3)) * rng.integers(0, 2),
+            )
+        ),
+        np.stack((rng.uniform(0.05, 0.2, fixed_count), rng.uniform(0.0, 0.05, fixed_count))),
     )
     # The scene's forearm lies along the hand's local x, a hair off it (as MuJoCo's
     # quaternion leaves it); any segment must come out the same.
@@ -60,39 +82,66 @@ def random_inputs(rng: np.random.Generator, fixed_count: int):
         forearm = np.array([[0.28, 0.0, -2.4424906541753447e-17], [0.06, 0.0, 2.4e-17]])
     else:
         forearm = rng.normal(0.0, 0.2, (2, 3))
-    vectors = rng.normal(size=(len(VECTORS), 3))
+    vectors = rng.normal(size=(len(pp.VECTORS), 3))
     choice = rng.integers(0, 4)
     if choice == 1:
-        vectors[6] = (-1.0, 0.0, 0.0)  # opposite: half a turn
+        vectors[5] = (-1.0, 0.0, 0.0)  # opposite: half a turn
     elif choice == 2:
-        vectors[6] = 0.0  # no direction: the identity
-    radii = tuple(rng.uniform(0.0, 0.2, 7).tolist())
-    return fixed, forearm, vectors, radii
+        vectors[5] = 0.0  # no direction: the identity
+    sizes = rng.uniform(0.0, 0.2, len(pp.SIZES))
+    sizes[pp.PATH_HORIZON] = rng.choice((0.0, 0.3, 0.7))
+    sizes[pp.PATH_ACCELERATION] = rng.uniform(0.0, 6.0)
+    sizes[pp.PATH_MIN_SPEED] = rng.choice((0.0, 0.25, 5.0))  # 5 m/s: no path
+    sizes[pp.LOST] = float(rng.integers(0, 2))
+    sizes[pp.MAX_SPEED] = 2.0
+    if rng.random() < 0.1:
+        vectors[4] = vectors[6] = 0.0  # a still hand: no path even at min speed 0
+    return fixed, forearm, vectors, sizes
+
+
+def run(fixed, forearm, vectors, sizes, present):
+    rows = fixed[0].shape[1] + pp.MAX_TRACKED
+    out_vectors, out_scalars = np.full((3, rows, 3), np.nan), np.full((2, rows), np.nan)
+    got = pp.person_parts(*fixed, forearm, vectors, sizes, present, out_vectors, out_scalars)
+    return out_vectors, out_scalars, got
 
 
 @pytest.mark.parametrize("fixed_count", [0, 1, 3])
 def test_the_compiled_parts_equal_numpy_bit_for_bit(fixed_count: int) -> None:
     rng = np.random.default_rng(fixed_count)
+    paths = 0
     for case in range(400):
-        present = case % 32
-        if fixed_count == 0 and present == 0:
-            continue
-        fixed, forearm, vectors, radii = random_inputs(rng, fixed_count)
-        got = person_parts(*fixed, forearm, vectors, *radii, present)
-        want = reference(fixed, forearm, vectors, radii, present)
+        present = case % 32 & ~pp.HAND_PATH
+        fixed, forearm, vectors, sizes = random_inputs(rng, fixed_count)
+        out_vectors, out_scalars, got = run(fixed, forearm, vectors, sizes, present)
+        if not (present or fixed_count):
+            continue  # no rows: the controller does not call the kernel
+        want, kinds, want_present = reference(fixed, forearm, vectors, sizes, present)
+        assert got == want_present
+        paths += bool(got & pp.HAND_PATH)
+        n = len(kinds)
+        planes = (
+            out_vectors[pp.START, :n],
+            out_vectors[pp.END, :n],
+            out_scalars[pp.RADIUS, :n],
+            out_vectors[pp.VELOCITY, :n],
+            out_scalars[pp.UNCERTAINTY, :n],
+        )
         names = ("start", "end", "radius", "velocity", "uncertainty")
-        for name, a, b in zip(names, got[:5], want[:5], strict=True):
-            assert a.dtype == b.dtype and a.shape == b.shape, name
+        for name, a, b in zip(names, planes, want, strict=True):
+            assert a.shape == np.shape(b), name
             assert np.array_equal(a, b), (name, case, present, np.abs(a - b).max())
-        assert np.array_equal(got[5], want[5]) and got[5].dtype == np.intp
-        assert np.array_equal(got[6], np.zeros(len(got[2]), dtype=np.intp))
+        assert np.array_equal(pp.part_kinds(fixed_count, got), kinds)
+        assert np.all(np.isnan(out_scalars[:, n:]))  # rows past those written untouched
+    assert paths > 20  # the path's branches were exercised
 
 
 def test_absent_parts_are_not_read() -> None:
     """Rows of parts that are not present may hold anything, NaN included."""
     rng = np.random.default_rng(3)
-    fixed, forearm, vectors, radii = random_inputs(rng, 2)
-    vectors[0] = vectors[2] = vectors[3] = np.nan  # head, path, predicted: absent
-    got = person_parts(*fixed, forearm, vectors, *radii, HAND | FOREARM)
-    assert all(np.all(np.isfinite(a)) for a in got[:5])
-    assert got[2].shape == (4,)
+    fixed, forearm, vectors, sizes = random_inputs(rng, 2)
+    vectors[0] = vectors[2] = np.nan  # head, predicted: absent
+    sizes[pp.PATH_HORIZON] = 0.0  # no path
+    out_vectors, out_scalars, got = run(fixed, forearm, vectors, sizes, pp.HAND | pp.FOREARM)
+    assert got == pp.HAND | pp.FOREARM
+    assert np.all(np.isfinite(out_vectors[:, :4])) and np.all(np.isfinite(out_scalars[:, :4]))
