@@ -136,13 +136,9 @@ def hand_path_end(vectors: FloatArray, sizes: FloatArray, end: FloatArray) -> bo
         return False
     hx, hy, hz = vectors[1, 0], vectors[1, 1], vectors[1, 2]
     if lost:
-        top = sizes[MAX_SPEED]
-        scale = top * horizon / speed
-        end[0] = hx + vx * (top / speed) * scale
-        end[1] = hy + vy * (top / speed) * scale
-        end[2] = hz + vz * (top / speed) * scale
-        return True
-    reach = speed * horizon + 0.5 * sizes[PATH_ACCELERATION] * horizon * horizon
+        reach = sizes[MAX_SPEED] * horizon
+    else:
+        reach = speed * horizon + 0.5 * sizes[PATH_ACCELERATION] * horizon * horizon
     scale = reach / speed
     end[0] = hx + vx * scale
     end[1] = hy + vy * scale

@@ -88,3 +88,33 @@ def test_malformed_other_parts_are_refused_and_nothing_is_lost(scene, ready):
     assert (
         controller.step(observation(0.01, ready, GOAL + np.array([0.4, 0.0, 0.0]))).fallback is None
     )
+
+
+def test_a_lost_hand_path_reaches_as_far_as_the_fastest_hand_along_its_heading(scene, ready):
+    """While lost, the path runs from where the hand was last known, along the way it was
+    going, ``max_speed`` x (horizon + time lost) long, whatever speed it was seen at."""
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    config, tracker = controller.config, controller.config.tracker
+    assert tracker is not None
+    start = gripper(scene, ready) + np.array([0.9, 0.3, 0.1])
+    velocity = np.array([-0.6, 0.0, 0.0])  # slower than the fastest hand, above path_min_speed
+    q, t = ready, 0.0
+    for k in range(30):
+        t = k * config.dt
+        q = controller.step(observation(t, q, start + velocity * t)).q_target
+    last = Observation(t=t, q=q, goal=GOAL, hand=TrackedPoint(t, start + velocity * t))
+    now = t + 0.25  # no new measurement: lost after lost_after
+    command = controller.step(last._replace(t=now))
+    assert command.hand_state == "lost"
+    bodies = controller.separation_limit.bodies
+    path = bodies.names.index("path")
+    lost_for = now - t - tracker.lost_after
+    reach = bodies.end[path] - bodies.start[path]
+    assert np.linalg.norm(reach) == pytest.approx(
+        tracker.max_speed * (config.path_horizon + lost_for), rel=1e-9
+    )
+    heading = reach / np.linalg.norm(reach)
+    assert heading @ (velocity / np.linalg.norm(velocity)) > 0.99
+    # It starts where the hand was last known (the lost track's reachable set's centre).
+    assert bodies.start[path] == pytest.approx(bodies.start[bodies.names.index("hand")])

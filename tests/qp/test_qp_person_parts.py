@@ -22,13 +22,9 @@ def reference_path(vectors, sizes):
         return None
     hx, hy, hz = vectors[1].tolist()
     if lost:
-        top = sizes[pp.MAX_SPEED]
-        scale = top * horizon / speed
-        direction = (vx * (top / speed), vy * (top / speed), vz * (top / speed))
-        return np.array(
-            (hx + direction[0] * scale, hy + direction[1] * scale, hz + direction[2] * scale)
-        )
-    reach = speed * horizon + 0.5 * sizes[pp.PATH_ACCELERATION] * horizon * horizon
+        reach = sizes[pp.MAX_SPEED] * horizon
+    else:
+        reach = speed * horizon + 0.5 * sizes[pp.PATH_ACCELERATION] * horizon * horizon
     scale = reach / speed
     return np.array((hx + vx * scale, hy + vy * scale, hz + vz * scale))
 
@@ -145,3 +141,20 @@ def test_absent_parts_are_not_read() -> None:
     out_vectors, out_scalars, got = run(fixed, forearm, vectors, sizes, pp.HAND | pp.FOREARM)
     assert got == pp.HAND | pp.FOREARM
     assert np.all(np.isfinite(out_vectors[:, :4])) and np.all(np.isfinite(out_scalars[:, :4]))
+
+
+def test_a_lost_track_reaches_along_its_heading_at_the_largest_speed() -> None:
+    """While lost: from the hand along the heading, max_speed x horizon, whatever its speed."""
+    vectors = np.zeros((len(pp.VECTORS), 3))
+    vectors[1] = (0.5, 0.0, 1.0)  # the hand
+    vectors[4] = (9.0, 9.0, 9.0)  # a velocity not used while lost
+    for heading in (0.3, 2.0, 3.5):  # slower, as fast as and faster than the largest speed
+        vectors[6] = (0.0, heading, 0.0)
+        sizes = np.zeros(len(pp.SIZES))
+        sizes[pp.PATH_HORIZON], sizes[pp.LOST], sizes[pp.MAX_SPEED] = 0.5, 1.0, 2.0
+        end = np.zeros(3)
+        assert pp.hand_path_end(vectors, sizes, end)
+        np.testing.assert_allclose(end, (0.5, 1.0, 1.0), atol=1e-15)
+    sizes[pp.LOST] = 0.0  # tracked: along the velocity, speed x horizon (no speed-up)
+    assert pp.hand_path_end(vectors, sizes, end)
+    np.testing.assert_allclose(end, (0.5 + 4.5, 4.5, 1.0 + 4.5), atol=1e-12)
