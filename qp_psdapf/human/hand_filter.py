@@ -47,7 +47,11 @@ HAS_GATED, GATED_T, GATED_POS = 17, 18, 19
 MEASURED_R = 22
 #: Innovations in the window; the ring's oldest entry.
 WINDOW_COUNT, WINDOW_HEAD = 23, 24
-STATE_SIZE = 25
+#: The delay window (:func:`filter_delay`): its oldest entry, its entries.
+DELAY_HEAD, DELAY_COUNT = 25, 26
+STATE_SIZE = 27
+#: The most entries the delay window keeps (``(DELAY_CAPACITY, 2)`` floats).
+DELAY_CAPACITY = 256
 
 # -- the parameters --------------------------------------------------------------------
 (
@@ -80,19 +84,21 @@ NONE, TRACKING, LOST = 0, 1, 2
 
 
 @numba.njit(cache=True, inline="always")
-def _max(a: float, b: float) -> float:
-    return b if b > a else a  # Python's max(a, b)
+def py_max(a: float, b: float) -> float:
+    """Python's ``max(a, b)``: ``a`` unless ``b > a`` (so ``-0.0`` and NaN as Python has them)."""
+    return b if b > a else a
 
 
 @numba.njit(cache=True, inline="always")
-def _min(a: float, b: float) -> float:
-    return b if b < a else a  # Python's min(a, b)
+def py_min(a: float, b: float) -> float:
+    """Python's ``min(a, b)``: ``a`` unless ``b < a``."""
+    return b if b < a else a
 
 
 @numba.njit(cache=True)
 def filter_noise(state: FloatArray, params: FloatArray) -> float:
     """The measurement noise in use [m]: the configured one, or more if measured."""
-    return math.sqrt(_max(params[MEASUREMENT_VARIANCE], state[MEASURED_R]))
+    return math.sqrt(py_max(params[MEASUREMENT_VARIANCE], state[MEASURED_R]))
 
 
 @numba.njit(cache=True)
@@ -164,7 +170,7 @@ def _remember_innovation(
     ordered[i] = innovation
     count += 1
     state[WINDOW_COUNT], state[WINDOW_HEAD] = float(count), float(head)
-    state[MEASURED_R] = _max(ordered[count // 2], 0.0)
+    state[MEASURED_R] = py_max(ordered[count // 2], 0.0)
 
 
 @numba.njit(cache=True)
@@ -208,7 +214,7 @@ def filter_update(
     if squared / s > params[GATE]:
         # Not believed, but not ignored either: until a frame is accepted again the
         # hand may be as far off as that frame says, within a hand's reach.
-        state[DOUBT] = _min(math.sqrt(squared), params[MAX_SPEED] * tau)
+        state[DOUBT] = py_min(math.sqrt(squared), params[MAX_SPEED] * tau)
         state[REJECTIONS] += 1.0
         state[REJECTED] += 1.0
         held = state[HAS_GATED] != 0.0
@@ -224,7 +230,7 @@ def filter_update(
     if nis > params[MANEUVER_GATE]:
         # A manoeuvre (a strike starting): the model lags the hand, so trust the
         # measurement more, by inflating the prior covariance by how surprised it is.
-        inflate = _min(nis / 3.0, params[MAX_INFLATION])
+        inflate = py_min(nis / 3.0, params[MAX_INFLATION])
         p00, p01, p11 = p00 * inflate, p01 * inflate, p11 * inflate
         s = p00 + r
     k0, k1 = p00 / s, p01 / s
@@ -248,14 +254,14 @@ def filter_estimate(state: FloatArray, params: FloatArray, now: float, out: Floa
     """
     if state[STARTED] == 0.0:
         return NONE
-    age = _max(now - state[T_ACCEPTED], 0.0)
-    silence = _max(now - state[T_ARRIVAL], 0.0)
-    lost_for = _max(silence - params[LOST_AFTER], 0.0)
+    age = py_max(now - state[T_ACCEPTED], 0.0)
+    silence = py_max(now - state[T_ARRIVAL], 0.0)
+    lost_for = py_max(silence - params[LOST_AFTER], 0.0)
     seen_age = age - lost_for  # the age when the track was lost (or now)
     unseen = (
         0.5
         * params[MAX_ACCELERATION]
-        * _max(math.pow(seen_age, params[POW]) - params[NOMINAL_AGE_SQUARED], 0.0)
+        * py_max(math.pow(seen_age, params[POW]) - params[NOMINAL_AGE_SQUARED], 0.0)
     )
     unseen += state[DOUBT]
     for k in range(3):
@@ -275,14 +281,48 @@ def filter_estimate(state: FloatArray, params: FloatArray, now: float, out: Floa
     return LOST
 
 
+@numba.njit(cache=True)
+def filter_delay(state: FloatArray, ages: FloatArray, now: float, window: float) -> float:
+    """The longest age of the latest accepted measurement over the last ``window`` [s].
+
+    A sliding-window maximum: ``ages`` (rows ``(time, age)``, a ring of
+    :data:`DELAY_CAPACITY`) keeps only the ages no later one exceeds, in decreasing
+    order, so its oldest entry is the window's largest. Full (more entries than that
+    within ``window``, ticks under ~1 ms apart), the newest kept entry stands in for
+    the new one, with its larger age: the answer may be larger, never smaller.
+    """
+    if state[STARTED] == 0.0:
+        return 0.0
+    age = py_max(now - state[T_ACCEPTED], 0.0)
+    size = ages.shape[0]
+    head, count = int(state[DELAY_HEAD]), int(state[DELAY_COUNT])
+    while count > 0 and ages[(head + count - 1) % size, 1] <= age:
+        count -= 1
+    if count == size:
+        ages[(head + count - 1) % size, 0] = now
+    else:
+        ages[(head + count) % size, 0] = now
+        ages[(head + count) % size, 1] = age
+        count += 1
+    while count > 1 and ages[head, 0] < now - window:
+        head = (head + 1) % size
+        count -= 1
+    state[DELAY_HEAD], state[DELAY_COUNT] = float(head), float(count)
+    return ages[head, 1]
+
+
 __all__ = [
+    "DELAY_CAPACITY",
     "LOST",
     "NONE",
     "OUT_SIZE",
     "PARAMS_SIZE",
     "STATE_SIZE",
     "TRACKING",
+    "filter_delay",
     "filter_estimate",
     "filter_noise",
     "filter_update",
+    "py_max",
+    "py_min",
 ]

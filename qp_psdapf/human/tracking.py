@@ -43,7 +43,6 @@ so the controller keeps away from every place the hand may have reached.
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -58,6 +57,8 @@ FloatArray = npt.NDArray[np.float64]
 
 #: Track states reported by :class:`TrackedHand`.
 TRACK_STATES = ("none", "tracking", "lost")
+#: The window over which :meth:`HandTracker.delay` takes the largest age [s].
+DELAY_WINDOW = 0.3
 
 
 @dataclass(frozen=True)
@@ -193,6 +194,7 @@ class HandTracker:
         self._ring = np.zeros(cfg.noise_window)
         self._ordered = np.zeros(cfg.noise_window)
         self._out = np.zeros(hand_filter.OUT_SIZE)
+        self._ages = np.zeros((hand_filter.DELAY_CAPACITY, 2))
         self.reset()
 
     def reset(self) -> None:
@@ -202,7 +204,15 @@ class HandTracker:
         state[hand_filter.T_ACCEPTED] = -math.inf
         state[hand_filter.T_SEEN] = -math.inf
         state[hand_filter.T_ARRIVAL] = -math.inf
-        self._ages: deque[tuple[float, float]] = deque()
+
+    @property
+    def arrays(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The filter's arrays, for compiled callers that step it in place.
+
+        ``(state, ring, ordered, params, ages)``: the arguments of
+        :mod:`~qp_psdapf.human.hand_filter`'s kernels, in their order.
+        """
+        return self._state, self._ring, self._ordered, self._params, self._ages
 
     @property
     def started(self) -> bool:
@@ -272,25 +282,16 @@ class HandTracker:
             max(self._params[hand_filter.MEASUREMENT_VARIANCE], self.measured_variance)
         )
 
-    def delay(self, now: float, window: float = 0.3) -> float:
+    def delay(self, now: float, window: float = DELAY_WINDOW) -> float:
         """The longest age of the latest accepted measurement over the last ``window`` [s].
 
         While tracked, how late the perception is running (its latency plus one frame
         period): the controller lengthens its reaction time by how much this exceeds
         ``nominal_age``.
         """
-        if not self._state[hand_filter.STARTED]:
-            return 0.0
-        age = max(now - float(self._state[hand_filter.T_ACCEPTED]), 0.0)
-        # A sliding-window maximum: the deque keeps only ages no later one exceeds, in
-        # decreasing order, so its front is the window's largest.
-        ages = self._ages
-        while ages and ages[-1][1] <= age:
-            ages.pop()
-        ages.append((now, age))
-        while ages[0][0] < now - window:
-            ages.popleft()
-        return ages[0][1]
+        if not (math.isfinite(window) and window >= 0.0):
+            raise ConfigError(f"the delay window must be >= 0 s, got {window!r}")
+        return float(hand_filter.filter_delay(self._state, self._ages, float(now), float(window)))
 
     def estimate(self, now: float) -> TrackedHand:
         """The hand at time ``now`` [s]: extrapolated while tracked, a growing sphere when lost."""
@@ -308,4 +309,4 @@ class HandTracker:
         return TrackedHand(position, np.zeros(3), radius, "lost", age, heading, lost_for, noise)
 
 
-__all__ = ["TRACK_STATES", "HandTracker", "TrackedHand", "TrackerConfig"]
+__all__ = ["DELAY_WINDOW", "TRACK_STATES", "HandTracker", "TrackedHand", "TrackerConfig"]

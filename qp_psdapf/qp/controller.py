@@ -324,7 +324,7 @@ class PsdapfController:
             prediction ``(P_pre, V_pre)``, if any.
         """
         person = self.person
-        seen, age = person.locate_hand(now)
+        seen, age = person.locate_hand()
         hand = _PARKED if seen is None else seen
         if seen is not None:
             person.see_elbow(observation.elbow, seen, age)

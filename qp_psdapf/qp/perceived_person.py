@@ -27,11 +27,13 @@ import numpy.typing as npt
 
 from ..core.names import HAND_BODY, HEAD_BODY, HUMAN_PREFIX
 from ..core.vectors import three_floats
-from ..human import FaceState, HandState
+from ..human import FaceState, HandState, hand_filter
 from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
-from ..human.tracking import HandTracker
+from ..human.tracking import DELAY_WINDOW, TRACK_STATES, HandTracker
+from . import hand_perception as hp
 from . import person_parts as pp
 from .config import ControllerConfig
+from .hand_perception import perceive_hand
 from .limits import human_geoms
 from .values import TrackedPoint
 
@@ -139,6 +141,14 @@ class PerceivedPerson:
         self._forearm_local = (
             np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
         )
+        self._sizes, self._constants = self._kernel_constants(config, forearm)
+        self._perceived = np.zeros(hp.OUT_SIZE)
+        self.reset()
+
+    def _kernel_constants(
+        self, config: ControllerConfig, forearm: tuple[FloatArray, FloatArray, float] | None
+    ) -> tuple[FloatArray, FloatArray]:
+        """The compiled kernels' fixed entries: person_parts' sizes, perceive_hand's constants."""
         sizes = np.zeros(len(pp.SIZES))
         sizes[pp.HEAD_RADIUS], sizes[pp.HAND_RADIUS] = self.head_radius, self.hand_radius
         sizes[pp.FOREARM_RADIUS] = 0.0 if forearm is None else forearm[2]
@@ -146,8 +156,12 @@ class PerceivedPerson:
         sizes[pp.PATH_ACCELERATION] = config.path_acceleration
         sizes[pp.PATH_MIN_SPEED] = config.path_min_speed
         sizes[pp.MAX_SPEED] = 0.0 if self.tracker is None else self.tracker.config.max_speed
-        self._sizes = sizes
-        self.reset()
+        constants = np.zeros(hp.CONSTANTS_SIZE)
+        constants[hp.HUMAN_UNCERTAINTY] = config.separation.human_uncertainty
+        if config.tracker is not None:
+            constants[hp.NOMINAL_AGE] = config.tracker.nominal_age
+        constants[hp.DELAY_WINDOW] = DELAY_WINDOW
+        return sizes, constants
 
     def reset(self) -> None:
         """Forget the person."""
@@ -163,6 +177,8 @@ class PerceivedPerson:
         self._forearm_direction = (1.0, 0.0, 0.0)
         self._head = self._default_head
         self.extra_delay = 0.0
+        self._now = 0.0
+        self._located: FloatArray | None = None
         self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
 
     @property
@@ -179,15 +195,34 @@ class PerceivedPerson:
 
         With the tracker, a non-finite, stale or out-of-order measurement is only not
         believed (the track coasts, then its reachable set grows); the arm holds still
-        only while no hand was ever seen.
+        only while no hand was ever seen. The tracker's estimate at ``now`` is made here
+        (:func:`~.hand_perception.perceive_hand`), for :meth:`locate_hand`.
         """
         t = float(hand.t)
+        self._now = now
         if self.tracker is not None:
-            if t <= now + 1e-9:  # a measurement from the future is not believed either
-                self.tracker.update(t, position, now)
-            if not self.tracker.started:
-                self.hand_state = "none"
+            out = self._perceived
+            x, y, z = position.tolist()
+            code = perceive_hand(*self.tracker.arrays, t, x, y, z, now, self._constants, out)
+            self.hand_state = TRACK_STATES[code]
+            if code == hand_filter.NONE:
+                self.hand_velocity = np.zeros(3)
+                self.hand_uncertainty = 0.0
+                self._located = None
                 return "no hand measurement yet: holding still"
+            values = out.tolist()
+            self._located = np.array(values[0:3])
+            self.hand_velocity = np.array(values[3:6])  # zero while lost
+            self._heading = np.array(values[8:11])
+            self._lost_for = values[hand_filter.OUT_LOST_FOR]
+            self.hand_uncertainty = values[hp.HAND_UNCERTAINTY]
+            self._path_uncertainty = values[hp.PATH_UNCERTAINTY]
+            if code == hand_filter.TRACKING:
+                # A perception later than usual lengthens the reaction time of the
+                # bound; changes under 5 ms are ignored.
+                late = values[hp.LATE]
+                if abs(late - self.extra_delay) >= 0.005:
+                    self.extra_delay = late
             return None
         if not (math.isfinite(sum(position.tolist())) and math.isfinite(t)):
             return "hand measurement is not finite: holding still"
@@ -205,39 +240,18 @@ class PerceivedPerson:
         self._hand_prev = (t, position.copy())
         return None
 
-    def locate_hand(self, now: float) -> tuple[FloatArray | None, float]:
-        """Where the hand is at ``now`` (``None``: never seen) and the measurement's age [s]."""
-        cfg = self.config
-        if self.tracker is None:
-            if self._hand_prev is None:
-                return None, 0.0
-            age = now - self._hand_prev[0] if cfg.extrapolate_hand else 0.0
-            hand = self._hand_prev[1]
-            return (hand + self.hand_velocity * age if age > 0.0 else hand), age
-        tracker = self.tracker
-        estimate = tracker.estimate(now)
-        self.hand_state = estimate.state
-        if estimate.state == "none":
-            self.hand_velocity = np.zeros(3)
-            self.hand_uncertainty = 0.0
+    def locate_hand(self) -> tuple[FloatArray | None, float]:
+        """Where the hand is and the measurement's age [s], at the last :meth:`update_hand`.
+
+        ``None`` for a hand never seen.
+        """
+        if self.tracker is not None:
+            return self._located, 0.0
+        if self._hand_prev is None:
             return None, 0.0
-        # A camera noisier than the separation's Z_d allows for (three sigma): the rest
-        # goes on the uncertainty.
-        noisy = max(3.0 * estimate.noise - cfg.separation.human_uncertainty, 0.0)
-        self.hand_velocity = estimate.velocity
-        self.hand_uncertainty = estimate.radius + noisy
-        self._heading = estimate.heading
-        self._lost_for = estimate.lost_for
-        self._path_uncertainty = (
-            estimate.radius - tracker.config.max_speed * estimate.lost_for + noisy
-        )
-        if estimate.state == "tracking":
-            # A perception later than usual lengthens the reaction time of the bound;
-            # changes under 5 ms are ignored.
-            late = min(max(tracker.delay(now) - tracker.config.nominal_age, 0.0), 0.5)
-            if abs(late - self.extra_delay) >= 0.005:
-                self.extra_delay = late
-        return estimate.position, 0.0
+        age = self._now - self._hand_prev[0] if self.config.extrapolate_hand else 0.0
+        hand = self._hand_prev[1]
+        return (hand + self.hand_velocity * age if age > 0.0 else hand), age
 
     def see_elbow(self, elbow: TrackedPoint | None, hand: FloatArray, age: float) -> None:
         """Point the forearm from the hand towards a finite elbow measurement."""

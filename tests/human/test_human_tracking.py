@@ -204,3 +204,28 @@ def test_the_noise_is_the_median_of_the_last_window_of_innovations(window):
     if window >= 7:
         assert noisy > 0.008
     assert tracker.noise < 0.006
+
+
+@pytest.mark.parametrize("period", [0.01, 1e-4])
+def test_the_delay_window_is_the_largest_age_and_never_less_when_it_is_full(period):
+    """Every tick a frame whose age falls a little (each one stays in the window): at
+    10 ms ticks the window holds them all and the answer is exact; at 0.1 ms it would
+    need 3000 entries, more than it keeps, and the answer may only be larger."""
+    tracker = HandTracker()
+    history = []
+    larger = 0
+    for k in range(6000 if period < 1e-3 else 300):
+        now = k * period
+        age = 0.2 - 1e-6 * k + 0.01 * (k % 7 == 0)
+        tracker.update(now - age, np.array([0.6, 0.0, 0.8]), now)
+        accepted = tracker.estimate(now).age
+        history.append((now, accepted))
+        exact = max(a for when, a in history if when >= now - 0.3)
+        delay = tracker.delay(now)
+        assert delay >= exact - 1e-15
+        if period >= 1e-3:
+            assert delay == exact
+        larger += delay > exact
+    assert (larger > 0) == (period < 1e-3)
+    with pytest.raises(ConfigError):
+        tracker.delay(1.0, window=-0.1)
