@@ -11,9 +11,8 @@ with core segment :math:`[a, b]` and radius :math:`r`,
     d = \min_{t \in [0, 1]} \operatorname{sd}_R\big(a + t (b - a)\big) - r,
 
 with :math:`\operatorname{sd}_R` the signed distance to the shape (negative inside).
-It is convex in :math:`t` (a convex set's signed distance is convex), so for a box
-a golden-section search finds the minimum; for a capsule the closest points of two
-segments are found in closed form. The witness points and the unit normal :math:`n`
+For a capsule the closest points of two segments are found in closed form; for a box,
+see :mod:`~qp_psdapf.qp.box_distance`. The witness points and the unit normal :math:`n`
 (from the robot point towards the body part, :math:`n = \nabla \operatorname{sd}`)
 give the distance's gradient in the joints,
 
@@ -38,6 +37,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from .box_distance import box_pair, box_signed_distance
 from .shapes import CAPSULE, PLANE, ShapeArrays
 
 FloatArray = npt.NDArray[np.float64]
@@ -45,10 +45,6 @@ IntArray = npt.NDArray[np.intp]
 #: What :func:`pair_distances` writes for each pair found, in :func:`pair_buffers`:
 #: ``(distance, robot point, normal, shape index, part index)``.
 PairBuffers = tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray]
-
-
-_GOLDEN = 0.5 * (math.sqrt(5.0) - 1.0)
-_SEARCH_STEPS = 48  # the bracket shrinks to 0.618^48 ~ 1e-10 of the part's length
 
 
 @numba.njit(cache=True)
@@ -90,14 +86,6 @@ def _closest_on_segments(
         t = 1.0
         s = _clamp01((b - c) / a)
     return s, t
-
-
-@numba.njit(cache=True)
-def _box_sd(px: float, py: float, pz: float, ex: float, ey: float, ez: float) -> float:
-    """Signed distance of the local point ``p`` to the box ``[-e, e]`` [m]."""
-    qx, qy, qz = abs(px) - ex, abs(py) - ey, abs(pz) - ez
-    ox, oy, oz = max(qx, 0.0), max(qy, 0.0), max(qz, 0.0)
-    return math.sqrt(ox * ox + oy * oy + oz * oz) + min(max(qx, qy, qz), 0.0)
 
 
 @numba.njit(cache=True)
@@ -143,85 +131,6 @@ def _capsule_pair(
     robot_point[1] = c1y + robot_radius * ny
     robot_point[2] = c1z + robot_radius * nz
     return core - robot_radius - radius
-
-
-@numba.njit(cache=True)
-def _box_witness(
-    px: float, py: float, pz: float, ex: float, ey: float, ez: float
-) -> tuple[float, float, float, float, float, float]:
-    """The box point closest to local ``p`` and the outward normal there (box frame)."""
-    if abs(px) > ex or abs(py) > ey or abs(pz) > ez:
-        bx, by, bz = min(max(px, -ex), ex), min(max(py, -ey), ey), min(max(pz, -ez), ez)
-        nx, ny, nz = px - bx, py - by, pz - bz
-        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
-        return bx, by, bz, nx / norm, ny / norm, nz / norm
-    # Inside: the nearest face.
-    bx, by, bz = px, py, pz
-    nx, ny, nz = 0.0, 0.0, 0.0
-    qx, qy, qz = abs(px) - ex, abs(py) - ey, abs(pz) - ez
-    if qx >= qy and qx >= qz:
-        sign = 1.0 if px >= 0.0 else -1.0
-        bx, nx = sign * ex, sign
-    elif qy >= qz:
-        sign = 1.0 if py >= 0.0 else -1.0
-        by, ny = sign * ey, sign
-    else:
-        sign = 1.0 if pz >= 0.0 else -1.0
-        bz, nz = sign * ez, sign
-    return bx, by, bz, nx, ny, nz
-
-
-@numba.njit(cache=True)
-def _box_pair(
-    centre: FloatArray,
-    rot: FloatArray,
-    half: FloatArray,
-    h0: FloatArray,
-    h1: FloatArray,
-    radius: float,
-    robot_point: FloatArray,
-    normal: FloatArray,
-) -> float:
-    """Distance of a box (centre, rotation, half-sizes) and a capsule; writes witnesses."""
-    ex, ey, ez = half[0], half[1], half[2]
-    # The part's segment in the box frame: a = R^T (h0 - c), d = R^T (h1 - h0).
-    ux, uy, uz = h0[0] - centre[0], h0[1] - centre[1], h0[2] - centre[2]
-    ax = rot[0, 0] * ux + rot[1, 0] * uy + rot[2, 0] * uz
-    ay = rot[0, 1] * ux + rot[1, 1] * uy + rot[2, 1] * uz
-    az = rot[0, 2] * ux + rot[1, 2] * uy + rot[2, 2] * uz
-    wx, wy, wz = h1[0] - h0[0], h1[1] - h0[1], h1[2] - h0[2]
-    dx = rot[0, 0] * wx + rot[1, 0] * wy + rot[2, 0] * wz
-    dy = rot[0, 1] * wx + rot[1, 1] * wy + rot[2, 1] * wz
-    dz = rot[0, 2] * wx + rot[1, 2] * wy + rot[2, 2] * wz
-    t = 0.0
-    best = _box_sd(ax, ay, az, ex, ey, ez)
-    if dx * dx + dy * dy + dz * dz > 1e-18:
-        lo, hi = 0.0, 1.0
-        x1 = hi - _GOLDEN * (hi - lo)
-        x2 = lo + _GOLDEN * (hi - lo)
-        f1 = _box_sd(ax + x1 * dx, ay + x1 * dy, az + x1 * dz, ex, ey, ez)
-        f2 = _box_sd(ax + x2 * dx, ay + x2 * dy, az + x2 * dz, ex, ey, ez)
-        for _ in range(_SEARCH_STEPS):
-            if f1 <= f2:
-                hi, x2, f2 = x2, x1, f1
-                x1 = hi - _GOLDEN * (hi - lo)
-                f1 = _box_sd(ax + x1 * dx, ay + x1 * dy, az + x1 * dz, ex, ey, ez)
-            else:
-                lo, x1, f1 = x1, x2, f2
-                x2 = lo + _GOLDEN * (hi - lo)
-                f2 = _box_sd(ax + x2 * dx, ay + x2 * dy, az + x2 * dz, ex, ey, ez)
-        # The search brackets an interior minimum; the ends may be lower still.
-        mid = 0.5 * (lo + hi)
-        for candidate in (mid, 1.0):
-            cx, cy, cz = ax + candidate * dx, ay + candidate * dy, az + candidate * dz
-            value = _box_sd(cx, cy, cz, ex, ey, ez)
-            if value < best:
-                best, t = value, candidate
-    bx, by, bz, nx, ny, nz = _box_witness(ax + t * dx, ay + t * dy, az + t * dz, ex, ey, ez)
-    for k in range(3):
-        robot_point[k] = centre[k] + rot[k, 0] * bx + rot[k, 1] * by + rot[k, 2] * bz
-        normal[k] = rot[k, 0] * nx + rot[k, 1] * ny + rot[k, 2] * nz
-    return best - radius
 
 
 @numba.njit(cache=True)
@@ -332,9 +241,12 @@ def pair_distances(
                 by = rot[0, 1] * mx + rot[1, 1] * my + rot[2, 1] * mz
                 bz = rot[0, 2] * mx + rot[1, 2] * my + rot[2, 2] * mz
                 e = size[i]
-                if _box_sd(bx, by, bz, e[0], e[1], e[2]) - half_length - part_radius[j] > reach[j]:
+                if (
+                    box_signed_distance(bx, by, bz, e[0], e[1], e[2]) - half_length - part_radius[j]
+                    > reach[j]
+                ):
                     continue
-                d = _box_pair(centre, rot, size[i], h0, h1, part_radius[j], point, normal)
+                d = box_pair(centre, rot, size[i], h0, h1, part_radius[j], point, normal)
             if d > reach[j]:
                 continue
             out_distance[count] = d

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from _qp_helpers import one_part_pairs
 
+from qp_psdapf.qp.box_distance import box_pair, box_signed_distance
 from qp_psdapf.qp.geometry import pair_buffers, pair_distances
 from qp_psdapf.qp.gradients import JointChains, distance_gradients
 from qp_psdapf.qp.shapes import RobotShapes
@@ -244,3 +245,35 @@ def test_planes_and_bounding_capsules_for_the_environment():
                 assert distance == pytest.approx(expected, abs=2e-6)
             else:  # the box's bounding capsule
                 assert distance <= expected + 1e-9
+
+
+def test_a_segment_clear_of_a_box_gets_its_exact_distance_and_one_in_it_the_deepest():
+    """The box's distance along a segment: the closed-form minimum when clear of it (no
+    sample of the segment is closer, and the best sample is within the sampling's
+    error), the search's deepest point when the segment enters it."""
+    rng = np.random.default_rng(11)
+    ts = np.linspace(0.0, 1.0, 4001)
+    inside = 0
+    for _ in range(500):
+        half = rng.uniform(0.01, 0.3, 3)
+        quat = rng.normal(size=4)
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, quat / np.linalg.norm(quat))
+        rot = rot.reshape(3, 3)
+        centre = rng.normal(size=3) * 0.1
+        h0 = centre + rng.normal(size=3) * 0.3
+        h1 = h0 + rng.normal(size=3) * rng.choice((0.0, 0.05, 0.5))
+        point, normal = np.zeros(3), np.zeros(3)
+        d = box_pair(centre, rot, half, h0, h1, 0.0, point, normal)
+        local = (h0[None] + ts[:, None] * (h1 - h0)[None] - centre) @ rot
+        sampled = min(box_signed_distance(*p, *half) for p in local)
+        step = np.linalg.norm(h1 - h0) / (len(ts) - 1)
+        assert d <= sampled + 1e-12
+        assert d >= sampled - step - 1e-12
+        inside += d < 0.0
+        if d > 1e-6:  # the witness is on the box, d away from the segment along the normal
+            assert box_signed_distance(*((point - centre) @ rot), *half) == pytest.approx(
+                0.0, abs=1e-12
+            )
+            assert np.linalg.norm(normal) == pytest.approx(1.0)
+    assert inside > 20
