@@ -131,11 +131,11 @@ class EnvironmentClearanceLimit(RowBlock):
         if self._arguments_data is not data:
             capsules, shapes, chains = self.capsules, self.shapes, self.chains
             self._arguments = (
-                shapes.geometry,
+                *shapes.geometry,
                 capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
                 capsules.radius, data.geom_xpos, data.geom_xmat, self._allowed, self._reach,
-                chains.chain, chains.joints(data), self.clearance,
-                self.gain, self._segments, self._buffers, self._chosen, self.G, self.h,
+                chains.chain, *chains.joints(data), self.clearance,
+                self.gain, *self._segments, *self._buffers, self._chosen, self.G, self.h,
                 self.distance,
             )  # fmt: skip
             self._arguments_data = data

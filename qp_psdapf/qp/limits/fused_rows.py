@@ -18,9 +18,8 @@ import numpy.typing as npt
 
 from ...human.bodies import MEASURED
 from ..bounding_capsules import capsule_segments
-from ..geometry import PairBuffers, pair_distances
-from ..gradients import Joints, distance_gradients
-from ..shapes import ShapeArrays
+from ..geometry import pair_distances
+from ..gradients import distance_gradients
 from .base import NO_BOUND
 from .separation_rows import separation_rows
 
@@ -74,7 +73,11 @@ def choose_rows(key: FloatArray, count: int, chosen: IntArray) -> int:
 
 @numba.njit(cache=True)
 def human_rows(
-    shapes: ShapeArrays,
+    shape_geoms: IntArray,
+    shape_kind: IntArray,
+    shape_size: FloatArray,
+    shape_offset: FloatArray,
+    shape_rbound: FloatArray,
     shape_bodies: IntArray,
     geom_pos: FloatArray,
     geom_mat: FloatArray,
@@ -88,10 +91,20 @@ def human_rows(
     detection: float,
     max_uncertainty: float,
     chain: BoolArray,
-    joints: Joints,
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
     acceleration: FloatArray,
     params: FloatArray,
-    buffers: PairBuffers,
+    pair_distance: FloatArray,
+    pair_point: FloatArray,
+    pair_normal: FloatArray,
+    pair_shape: IntArray,
+    pair_part: IntArray,
     chosen: IntArray,
     G: FloatArray,
     h: FloatArray,
@@ -105,17 +118,23 @@ def human_rows(
     :func:`~qp_psdapf.qp.gradients.distance_gradients` and
     :func:`~qp_psdapf.qp.limits.separation_rows.separation_rows`, but for the part
     uncertainty, capped here at ``max_uncertainty`` [m], and each part's reach, the
-    ``detection`` distance [m] plus its capped uncertainty; ``buffers`` are the
-    pair buffers ``(distance, point, normal, shape, part)``, ``chosen`` receives the
-    chosen pairs' indices in them (its length is the most rows), ``kinds`` each row's
-    part kind, ``closest_measured[0]``
-    the smallest distance among the rows of measured parts (``inf``: none).
+    ``detection`` distance [m] plus its capped uncertainty; ``chosen`` receives the
+    chosen pairs' indices in the pair buffers (its length is the most rows), ``kinds``
+    each row's part kind, ``closest_measured[0]`` the smallest distance among the rows
+    of measured parts (``inf``: none). Their tuples come spread (``shape_*``: the
+    :class:`~qp_psdapf.qp.shapes.ShapeArrays`; ``dof_kind`` ... ``xmat``: the
+    :data:`~qp_psdapf.qp.gradients.Joints`; ``pair_*``: the
+    :data:`~qp_psdapf.qp.geometry.PairBuffers`): numba's dispatcher types an array
+    argument at once but a tuple element by element, some 3 µs a call here.
 
     Rows past those written are relaxed (:math:`G = 0`, :math:`h =` ``NO_BOUND``).
 
     Returns:
         The number of rows written.
     """
+    shapes = (shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound)
+    joints = (dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat)
+    buffers = (pair_distance, pair_point, pair_normal, pair_shape, pair_part)
     distance, point, normal, shape, part = buffers
     closest_measured[0] = np.inf
     relax(G, h, 0)
@@ -149,7 +168,11 @@ def human_rows(
 
 @numba.njit(cache=True)
 def environment_rows(
-    shapes: ShapeArrays,
+    shape_geoms: IntArray,
+    shape_kind: IntArray,
+    shape_size: FloatArray,
+    shape_offset: FloatArray,
+    shape_rbound: FloatArray,
     capsule_geoms: IntArray,
     capsule_bodies: IntArray,
     local_start: FloatArray,
@@ -160,11 +183,22 @@ def environment_rows(
     allowed: BoolArray,
     reach: FloatArray,
     chain: BoolArray,
-    joints: Joints,
+    dof_kind: IntArray,
+    dof_joint: IntArray,
+    dof_axis: IntArray,
+    joint_body: IntArray,
+    xanchor: FloatArray,
+    xaxis: FloatArray,
+    xmat: FloatArray,
     clearance: float,
     gain: float,
-    segments: tuple[FloatArray, FloatArray],
-    buffers: PairBuffers,
+    start: FloatArray,
+    end: FloatArray,
+    pair_distance: FloatArray,
+    pair_point: FloatArray,
+    pair_normal: FloatArray,
+    pair_shape: IntArray,
+    pair_part: IntArray,
     chosen: IntArray,
     G: FloatArray,
     h: FloatArray,
@@ -174,13 +208,16 @@ def environment_rows(
 
     The robot's bounding capsules against the environment's shapes, the closest
     pairs, :math:`G = -\nabla d`, :math:`h = \max(\xi_e (d - c), 0)`; rows past
-    those written are relaxed.
+    those written are relaxed. The tuples are spread as in :func:`human_rows`;
+    ``start`` and ``end`` receive the capsules' world segments.
 
     Returns:
         The number of rows written.
     """
+    shapes = (shape_geoms, shape_kind, shape_size, shape_offset, shape_rbound)
+    joints = (dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat)
+    buffers = (pair_distance, pair_point, pair_normal, pair_shape, pair_part)
     relax(G, h, 0)
-    start, end = segments
     capsule_segments(capsule_geoms, local_start, local_end, geom_pos, geom_mat, start, end)
     distance, point, normal, _, part = buffers
     found = pair_distances(

@@ -279,10 +279,10 @@ class HumanSeparationLimit(RowBlock):
         if self._arguments_data is not data:
             shapes, chains = self.shapes, self.chains
             self._arguments = (
-                (shapes.geometry, shapes.bodies, data.geom_xpos, data.geom_xmat),
-                (chains.chain, chains.joints(data), self.acceleration),
+                (*shapes.geometry, shapes.bodies, data.geom_xpos, data.geom_xmat),
+                (chains.chain, *chains.joints(data), self.acceleration),
                 (
-                    self._buffers, self._chosen_buffer, self.G, self.h, self.bound, self.kinds,
+                    *self._buffers, self._chosen_buffer, self.G, self.h, self.bound, self.kinds,
                     self._closest_measured,
                 ),
             )  # fmt: skip
