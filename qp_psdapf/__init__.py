@@ -8,6 +8,7 @@ and keeps a hard separation from the hand now and at its predicted position.
 from __future__ import annotations
 
 from importlib import import_module
+from pathlib import Path
 from typing import Any
 
 from .core.exceptions import (
@@ -24,8 +25,11 @@ from .core.exceptions import (
     SolverError,
     UnknownNameError,
 )
+from .core.kernel_cache import clear_stale_kernels
 
 __version__ = "0.1.0"
+
+clear_stale_kernels(Path(__file__).parent)
 
 # Heavy submodules (MuJoCo, Pinocchio, the QP stack) load on first use, so that
 # ``import qp_psdapf`` and ``qp-psdapf --help`` stay fast.

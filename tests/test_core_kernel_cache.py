@@ -1,0 +1,60 @@
+"""core.kernel_cache: numba's cache cleared when a compiled module's source changes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from qp_psdapf.core.kernel_cache import STAMP, clear_stale_kernels, kernel_sources_digest
+
+
+def _package(root: Path) -> Path:
+    package = root / "pkg"
+    (package / "sub" / "__pycache__").mkdir(parents=True)
+    (package / "kernels.py").write_text("import numba\n\n@numba.njit(cache=True)\ndef f(): ...\n")
+    (package / "sub" / "callee.py").write_text("import numba\n")
+    (package / "plain.py").write_text("x = 1\n")
+    return package
+
+
+def _cache(package: Path) -> list[Path]:
+    files = [
+        package / "sub" / "__pycache__" / "callee.g-10.py311.nbi",
+        package / "sub" / "__pycache__" / "callee.g-10.py311.1.nbc",
+    ]
+    for f in files:
+        f.write_bytes(b"cached")
+    return files
+
+
+def test_caches_of_unknown_or_changed_sources_are_deleted_and_kept_otherwise(tmp_path):
+    package = _package(tmp_path)
+    cached = _cache(package)
+    # No stamp: caches of unknown provenance go.
+    assert clear_stale_kernels(package)
+    assert not any(f.exists() for f in cached)
+    assert (package / "__pycache__" / STAMP).read_text() == kernel_sources_digest(package)
+    # Written for these sources: kept.
+    cached = _cache(package)
+    assert not clear_stale_kernels(package)
+    assert all(f.exists() for f in cached)
+    # A module without numba changes: kept.
+    (package / "plain.py").write_text("x = 2\n")
+    assert not clear_stale_kernels(package)
+    assert all(f.exists() for f in cached)
+    # A callee's file changes (the kernels calling it kept its old code): all go.
+    (package / "sub" / "callee.py").write_text("import numba\n# changed\n")
+    assert clear_stale_kernels(package)
+    assert not any(f.exists() for f in cached)
+
+
+def test_a_package_it_cannot_write_to_is_left_alone_without_raising(tmp_path):
+    assert not clear_stale_kernels(tmp_path / "not-there")
+    assert not (tmp_path / "not-there").exists()
+
+
+def test_the_installed_package_has_its_stamp():
+    import qp_psdapf
+
+    package = Path(qp_psdapf.__file__).parent
+    stamp = package / "__pycache__" / STAMP
+    assert stamp.read_text() == kernel_sources_digest(package)
