@@ -118,3 +118,18 @@ def test_a_lost_hand_path_reaches_as_far_as_the_fastest_hand_along_its_heading(s
     assert heading @ (velocity / np.linalg.norm(velocity)) > 0.99
     # It starts where the hand was last known (the lost track's reachable set's centre).
     assert bodies.start[path] == pytest.approx(bodies.start[bodies.names.index("hand")])
+
+
+def test_a_still_hand_with_no_minimum_path_speed_draws_no_path_and_never_raises(scene, ready):
+    """``path_min_speed = 0`` (allowed): a hand at rest has no way it is going, so no
+    path (it once divided by its zero speed inside the tick)."""
+    controller = PsdapfController(scene, ControllerConfig(path_min_speed=0.0))
+    controller.reset(ready)
+    hand = gripper(scene, ready) + np.array([0.4, 0.0, 0.0])
+    q = ready
+    for k in range(20):
+        command = controller.step(observation(k * controller.config.dt, q, hand))
+        assert np.all(np.isfinite(command.dq))
+        q = command.q_target
+    names = controller.separation_limit.bodies.names
+    assert "hand" in names and "path" not in names
