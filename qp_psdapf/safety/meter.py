@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import mujoco
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -54,6 +55,19 @@ class SeparationMeter:
         self._is_robot = np.zeros(model.ngeom, dtype=bool)
         self._is_robot[robot] = True
         self._jac = np.zeros((3, model.nv))
+        data = self._data
+        self._qpos, self._mocap_pos, self._mocap_quat = data.qpos, data.mocap_pos, data.mocap_quat
+        self._geom_body = meter.geom_bodyid.astype(np.intp)
+        self._pair = np.zeros(7)  # distance, normal (3), robot witness point (3)
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Compile (or load from numba's cache) the kernels now, not in the first tick."""
+        nearest_contact(
+            np.zeros(1), np.zeros((1, 2), dtype=np.int32), np.zeros((1, 9)), np.zeros((1, 3)),
+            self._is_robot, np.zeros(7),
+        )  # fmt: skip
+        closing_speed(np.zeros(3), self._jac, np.zeros(self._jac.shape[1]))
 
     def __call__(self, qpos: FloatArray, mocap_pos: FloatArray, mocap_quat: FloatArray) -> float:
         """The true separation [m] (:data:`SEPARATION_CAP` when no pair is that near)."""
@@ -77,39 +91,82 @@ class SeparationMeter:
         distance, normal, point, robot = found
         if qvel is None:
             return ClosestPair(distance, normal, 0.0)
-        data = self._data
-        mujoco.mj_comPos(self.model, data)
-        mujoco.mj_jac(self.model, data, self._jac, None, point, int(self.model.geom_bodyid[robot]))
-        closing = float(normal @ (self._jac @ np.asarray(qvel, dtype=float)))
-        return ClosestPair(distance, normal, closing)
+        model, data, jac = self.model, self._data, self._jac
+        mujoco.mj_comPos(model, data)
+        mujoco.mj_jac(model, data, jac, None, point, int(self._geom_body[robot]))
+        speed = closing_speed(normal, jac, np.asarray(qvel, dtype=float))
+        return ClosestPair(distance, normal, speed)
 
     def _closest_contact(
         self, qpos: FloatArray, mocap_pos: FloatArray, mocap_quat: FloatArray
     ) -> tuple[float, FloatArray, FloatArray, int] | None:
         """``(distance, normal robot -> person, robot witness point, robot geom)`` or ``None``."""
-        data = self._data
-        data.qpos[:] = qpos
-        data.mocap_pos[:] = mocap_pos
-        data.mocap_quat[:] = mocap_quat
-        mujoco.mj_kinematics(self.model, data)
-        mujoco.mj_collision(self.model, data)
-        count = data.ncon
-        if count == 0:
+        model, data = self.model, self._data
+        self._qpos[:] = qpos
+        self._mocap_pos[:] = mocap_pos
+        self._mocap_quat[:] = mocap_quat
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_collision(model, data)
+        if data.ncon == 0:
             return None
-        # Read through the contact arrays, in plain floats: the first closest contact.
         contacts = data.contact
-        distances = contacts.dist[:count].tolist()
-        distance = min(distances)
-        i = distances.index(distance)
-        g1, g2 = contacts.geom[i].tolist()
-        nx, ny, nz = contacts.frame[i, :3].tolist()  # from geom1 to geom2
-        robot = g1 if self._is_robot[g1] else g2
-        if robot == g2:
-            nx, ny, nz = -nx, -ny, -nz
-        half = 0.5 * distance
-        px, py, pz = contacts.pos[i].tolist()
-        point = np.array((px - nx * half, py - ny * half, pz - nz * half))
-        return distance, np.array((nx, ny, nz)), point, robot
+        pair = self._pair
+        robot = nearest_contact(
+            contacts.dist, contacts.geom, contacts.frame, contacts.pos, self._is_robot, pair
+        )
+        return float(pair[0]), pair[1:4].copy(), pair[4:7].copy(), robot
 
 
-__all__ = ["SEPARATION_CAP", "ClosestPair", "SeparationMeter"]
+@numba.njit(cache=True)
+def nearest_contact(
+    dist: FloatArray,
+    geom: npt.NDArray[np.int32],
+    frame: FloatArray,
+    pos: FloatArray,
+    is_robot: npt.NDArray[np.bool_],
+    pair: FloatArray,
+) -> int:
+    """The first closest of the contacts: its robot geom, and ``pair`` written.
+
+    ``pair`` = (distance [m], unit normal from the robot's witness point to the
+    person's, the robot's witness point [m]): MuJoCo's contact frame runs from
+    ``geom[0]`` to ``geom[1]`` and its point lies midway between the witnesses.
+
+    Args:
+        dist: The contacts' distances, (ncon,), ncon >= 1.
+        geom: Their geom pairs, (ncon, 2).
+        frame: Their frames (normal first), (ncon, 9).
+        pos: Their midpoints, (ncon, 3).
+        is_robot: Whether each geom of the model is the robot's.
+        pair: Written, (7,).
+    """
+    i = 0
+    for k in range(1, dist.shape[0]):
+        if dist[k] < dist[i]:
+            i = k
+    distance = dist[i]
+    g1, g2 = geom[i, 0], geom[i, 1]
+    robot = g1 if is_robot[g1] else g2
+    sign = -1.0 if robot == g2 else 1.0
+    half = 0.5 * distance
+    pair[0] = distance
+    for axis in range(3):
+        normal = frame[i, axis] * sign
+        pair[1 + axis] = normal
+        pair[4 + axis] = pos[i, axis] - normal * half
+    return int(robot)
+
+
+@numba.njit(cache=True)
+def closing_speed(normal: FloatArray, jac: FloatArray, qvel: FloatArray) -> float:
+    r"""The robot point's speed along the normal, :math:`n^\top (J \dot q)` [m/s]."""
+    speed = 0.0
+    for axis in range(3):
+        velocity = 0.0
+        for j in range(jac.shape[1]):
+            velocity += jac[axis, j] * qvel[j]
+        speed += normal[axis] * velocity
+    return speed
+
+
+__all__ = ["SEPARATION_CAP", "ClosestPair", "SeparationMeter", "closing_speed", "nearest_contact"]
