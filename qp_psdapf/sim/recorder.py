@@ -7,8 +7,6 @@ Row ``k`` is the state at the start of tick ``k``, before its command is applied
 
 from __future__ import annotations
 
-from typing import Any
-
 import mujoco
 import numpy as np
 import numpy.typing as npt
@@ -22,8 +20,54 @@ from .person import PersonSample
 FloatArray = npt.NDArray[np.float64]
 
 
+#: The vector columns, in their order in a row: name and width.
+_VECTORS = (
+    ("q", 8),
+    ("qvel", 8),
+    ("reference", 8),
+    ("ee", 3),
+    ("goal", 3),
+    ("hand", 3),
+    ("elbow", 3),
+    ("hand_measured", 3),
+    ("hand_velocity_measured", 3),
+    ("predicted_hand", 3),
+    ("head", 3),
+)
+#: The scalar columns, in their order in a row: name and the log's dtype.
+_SCALARS = (
+    ("t", np.float64),
+    ("hand_measured_t", np.float64),
+    ("separation", np.float64),
+    ("closing_speed", np.float64),
+    ("protective", np.float64),
+    ("face_valid", np.bool_),
+    ("expression", np.int64),
+    ("true_expression", np.int64),
+    ("true_attentive", np.bool_),
+    ("e_x", np.int64),
+    ("attention", np.int64),
+    ("turn_angle", np.float64),
+    ("speed", np.float64),
+    ("velocity_scale", np.float64),
+    ("step_size", np.float64),
+    ("slack", np.float64),
+    ("elastic", np.bool_),
+    ("active", np.int64),
+    ("fallback", np.bool_),
+    ("tick_us", np.float64),
+)
+_NO_PREDICTION = np.full(3, np.nan)
+_NO_PREDICTION.setflags(write=False)
+
+
 class EpisodeRecorder:
     """Preallocated arrays for the episode log.
+
+    A tick is two row writes: its vectors (joints, positions, velocities) into one
+    float table, its scalars into another; :meth:`finish` cuts the tables into the
+    log's named arrays, each in its own dtype (the integer and boolean columns hold
+    small integers, exact in floats).
 
     Args:
         n: Number of control ticks of the episode.
@@ -32,40 +76,8 @@ class EpisodeRecorder:
     def __init__(self, n: int) -> None:
         self.n = n
         self.k = 0
-        z3 = lambda: np.full((n, 3), np.nan)  # noqa: E731
-        self.arrays: dict[str, np.ndarray] = {
-            "t": np.zeros(n),
-            "q": np.zeros((n, 8)),
-            "qvel": np.zeros((n, 8)),
-            "reference": np.zeros((n, 8)),
-            "ee": z3(),
-            "goal": z3(),
-            "hand": z3(),
-            "elbow": z3(),
-            "hand_measured": z3(),
-            "hand_measured_t": np.zeros(n),
-            "hand_velocity_measured": z3(),
-            "predicted_hand": z3(),
-            "head": z3(),
-            "separation": np.zeros(n),
-            "closing_speed": np.zeros(n),
-            "protective": np.zeros(n),
-            "face_valid": np.zeros(n, dtype=bool),
-            "expression": np.full(n, -1, dtype=np.int64),
-            "true_expression": np.zeros(n, dtype=np.int64),
-            "true_attentive": np.zeros(n, dtype=bool),
-            "e_x": np.zeros(n, dtype=np.int64),
-            "attention": np.zeros(n, dtype=np.int64),
-            "turn_angle": np.zeros(n),
-            "speed": np.zeros(n),
-            "velocity_scale": np.zeros(n),
-            "step_size": np.zeros(n),
-            "slack": np.zeros(n),
-            "elastic": np.zeros(n, dtype=bool),
-            "active": np.zeros(n, dtype=np.int64),
-            "fallback": np.zeros(n, dtype=bool),
-            "tick_us": np.zeros(n),
-        }
+        self._vectors = np.full((n, sum(w for _, w in _VECTORS)), np.nan)
+        self._scalars = np.zeros((n, len(_SCALARS)))
 
     def record(
         self,
@@ -97,46 +109,47 @@ class EpisodeRecorder:
             output: The method's tick.
         """
         t_capture, measured, velocity = measurement
-        row: dict[str, Any] = {
-            "t": t,
-            "q": data.qpos[:8],
-            "qvel": data.qvel[:8],
-            "reference": reference,
-            "ee": ee,
-            "goal": goal,
-            "hand": truth.hand,
-            "elbow": truth.elbow,
-            "hand_measured": measured["hand"],
-            "hand_measured_t": t_capture,
-            "hand_velocity_measured": velocity["hand"],
-            "head": truth.head,
-            "separation": closest.distance,
-            "closing_speed": closest.closing_speed,
-            "protective": protective,
-            "true_expression": int(truth.expression),
-            "true_attentive": bool(truth.attentive),
-            "turn_angle": float(truth.turn_angle),
-            "speed": output.speed,
-            "velocity_scale": output.velocity_scale,
-            "step_size": output.step_size,
-            "slack": output.slack,
-            "elastic": output.elastic,
-            "active": output.active,
-            "fallback": output.fallback,
-            "tick_us": output.tick_us,
-        }
-        if output.predicted_hand is not None:
-            row["predicted_hand"] = output.predicted_hand
-        face = output.face
-        if face is not None:
-            row["face_valid"] = face.valid
-            row["expression"] = int(face.expression)
-            row["e_x"] = face.e_x
-            row["attention"] = face.attention
         k = self.k
-        for name, value in row.items():
-            self.arrays[name][k] = value
-        self.k += 1
+        predicted = output.predicted_hand
+        np.concatenate(
+            (
+                data.qpos[:8], data.qvel[:8], reference, ee, goal, truth.hand, truth.elbow,
+                measured["hand"], velocity["hand"],
+                _NO_PREDICTION if predicted is None else predicted, truth.head,
+            ),
+            out=self._vectors[k],
+        )  # fmt: skip
+        face = output.face
+        if face is None:
+            valid, expression, e_x, attention = False, -1, 0, 0
+        else:
+            valid, expression, e_x, attention = (
+                face.valid,
+                int(face.expression),
+                face.e_x,
+                face.attention,
+            )
+        self._scalars[k] = (
+            t, t_capture, closest.distance, closest.closing_speed, protective,
+            valid, expression, int(truth.expression), bool(truth.attentive), e_x, attention,
+            float(truth.turn_angle), output.speed, output.velocity_scale, output.step_size,
+            output.slack, output.elastic, output.active, output.fallback, output.tick_us,
+        )  # fmt: skip
+        self.k = k + 1
+
+    @property
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The ticks recorded so far, as the log's named arrays (copies)."""
+        k = self.k
+        arrays: dict[str, np.ndarray] = {}
+        column = 0
+        for name, width in _VECTORS:
+            block = self._vectors[:k, column : column + width]
+            arrays[name] = block.copy() if width > 1 else block[:, 0].copy()
+            column += width
+        for i, (name, dtype) in enumerate(_SCALARS):
+            arrays[name] = self._scalars[:k, i].astype(dtype)
+        return arrays
 
     def finish(self, meta: dict[str, object]) -> EpisodeLog:
         """The log of the ticks recorded, checked.
@@ -147,9 +160,7 @@ class EpisodeRecorder:
         Returns:
             The episode log.
         """
-        k = self.k
-        values = {name: array[:k].copy() for name, array in self.arrays.items()}
-        log = EpisodeLog(**values, meta=meta)
+        log = EpisodeLog(**self.arrays, meta=meta)
         log.validate()
         return log
 
