@@ -217,13 +217,16 @@ class _Speed:
 
     def __init__(self, dt: float) -> None:
         self.dt = dt
-        self.previous: FloatArray | None = None
+        self.previous: list[float] | None = None
 
     def update(self, position: FloatArray) -> float:
         """The speed [m/s] from the previous ``position`` [m] to this one."""
-        speed = 0.0 if self.previous is None else _norm(position - self.previous) / self.dt
-        self.previous = position.copy()
-        return speed
+        now = position.tolist()
+        previous, self.previous = self.previous, now
+        if previous is None:
+            return 0.0
+        dx, dy, dz = now[0] - previous[0], now[1] - previous[1], now[2] - previous[2]
+        return math.sqrt(dx * dx + dy * dy + dz * dz) / self.dt
 
 
 class _PersonBodies:

@@ -141,6 +141,18 @@ def test_frames_latency_order_and_determinism() -> None:
         face.frames(0.0, math.inf)
 
 
+def test_chained_queries_equal_fresh_ones_after_a_timing_change() -> None:
+    person = scripted()
+    chained = SyntheticFace(person, rng=4, rate=30.0, latency=0.09)
+    edges = np.arange(0.0, 3.0, 0.01).tolist()
+    for k, (a, b) in enumerate(itertools.pairwise(edges)):
+        if k == 120:
+            chained.latency = 0.05  # the next query starts where the last ended
+        fresh = SyntheticFace(person, rng=4, rate=30.0, latency=chained.latency)
+        got, want = chained.frames(a, b), fresh.frames(a, b)
+        assert [f.frame_number for f in got] == [f.frame_number for f in want]
+
+
 def test_fast_frames_equal_from_values() -> None:
     person = scripted()
     kwargs = {"rng": 4, "dropout_rate": 0.4, "dropout_duration": 0.4}

@@ -138,6 +138,7 @@ class SyntheticFace:
         self._seed = int(gen.integers(0, 2**63 - 1))
         self._blocks: dict[int, list[OpenFaceFrame]] = {}
         self._chunks: dict[int, list[float]] = {}
+        self._last_call: tuple[float, int, tuple[float, float]] = (math.nan, 0, (0.0, 0.0))
 
     # ------------------------------------------------------------------ timing
 
@@ -163,8 +164,14 @@ class SyntheticFace:
         check_interval(t_from, t_to)
         if t_to <= t_from:
             return []
-        k0 = self._first_delivered_after(t_from) if t_from >= 0.0 else 0
+        # A loop asks for (t_prev, t]: the first frame is the one after the last call's.
+        last_to, last_k, timing = self._last_call
+        if t_from == last_to and timing == (self.rate, self.latency):
+            k0 = last_k
+        else:
+            k0 = self._first_delivered_after(t_from) if t_from >= 0.0 else 0
         k1 = self._first_delivered_after(t_to)
+        self._last_call = (t_to, k1, (self.rate, self.latency))
         return [self.frame(k) for k in range(k0, k1)]
 
     # ------------------------------------------------------------------ content
