@@ -12,6 +12,7 @@ servos, so both move the same physical arm.
 from __future__ import annotations
 
 import mujoco
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -39,6 +40,8 @@ class ServoReference:
         self.lower = model.actuator_ctrlrange[:n, 0].copy()
         self.upper = model.actuator_ctrlrange[:n, 1].copy()
         self.value = np.zeros(n)
+        # Compile (or load from numba's cache) the kernel now, not in the first tick.
+        clipped_reference(self.lower, self.lower, self.upper, self.lower, 1.0, np.empty(n))
 
     def reset(self, reference: npt.ArrayLike) -> None:
         """Start from this reference [rad, m]."""
@@ -50,11 +53,11 @@ class ServoReference:
 
     def track(self, target: npt.ArrayLike, q: FloatArray) -> FloatArray:
         """Set the reference to ``target`` (clipped, at most ``max_lag`` ahead of ``q``)."""
-        reference = np.maximum(np.asarray(target, dtype=float), self.lower)
-        np.minimum(reference, self.upper, out=reference)
-        # At most max_lag from q either way (the same numbers as q ± max_lag).
-        np.maximum(reference, q - self.max_lag, out=reference)
-        np.minimum(reference, q + self.max_lag, out=reference)
+        reference = np.empty(self.n)
+        clipped_reference(
+            np.asarray(target, dtype=float), self.lower, self.upper,
+            np.asarray(q, dtype=float), self.max_lag, reference,
+        )  # fmt: skip
         self.value = reference
         return reference
 
@@ -71,4 +74,26 @@ class ServoReference:
             mujoco.mj_forward(self.model, data)
 
 
-__all__ = ["ServoReference"]
+@numba.njit(cache=True)
+def clipped_reference(
+    target: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    q: FloatArray,
+    max_lag: float,
+    reference: FloatArray,
+) -> None:
+    r"""The reference in the control range, within ``max_lag`` of ``q``.
+
+    .. math::
+
+        r_i = \min(\max(\min(\max(t_i, l_i), u_i), q_i - \lambda), q_i + \lambda)
+
+    with numpy's ``maximum``/``minimum`` (NaN propagates).
+    """
+    for i in range(reference.shape[0]):
+        r = np.minimum(np.maximum(target[i], lower[i]), upper[i])
+        reference[i] = np.minimum(np.maximum(r, q[i] - max_lag), q[i] + max_lag)
+
+
+__all__ = ["ServoReference", "clipped_reference"]
