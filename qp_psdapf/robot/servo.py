@@ -66,8 +66,8 @@ class ServoReference:
         n = self.n
         if physics:
             data.ctrl[:n] = self.value
-            for _ in range(max(1, round(control_dt / self.model.opt.timestep))):
-                mujoco.mj_step(self.model, data)
+            steps = max(1, round(control_dt / self.model.opt.timestep))
+            mujoco.mj_step(self.model, data, nstep=steps)
         else:
             data.qpos[:n] = self.value
             data.qvel[:] = 0.0
