@@ -58,3 +58,46 @@ def test_the_installed_package_has_its_stamp():
     package = Path(qp_psdapf.__file__).parent
     stamp = package / "__pycache__" / STAMP
     assert stamp.read_text() == kernel_sources_digest(package)
+
+
+def _external(root: Path, package: Path) -> list[Path]:
+    """Cached kernels of ``pkg/sub`` where numba keeps them outside the package."""
+    from numba.core.caching import UserProvidedCacheLocator
+
+    folder = root / UserProvidedCacheLocator.get_suitable_cache_subpath(
+        str(package / "sub" / "callee.py")
+    )
+    folder.mkdir(parents=True)
+    files = [folder / "callee.g-10.py311.nbi", folder / "callee.g-10.py311.1.nbc"]
+    for f in files:
+        f.write_bytes(b"cached")
+    return files
+
+
+def test_caches_outside_the_package_go_too_named_as_numba_names_them(tmp_path, monkeypatch):
+    package = _package(tmp_path)
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba-cache"))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    told = _external(tmp_path / "numba-cache", package)
+    user_wide = _external(tmp_path / "xdg" / "numba", package)
+    elsewhere = tmp_path / "numba-cache" / "other_0123" / "k.f-1.py311.nbi"
+    elsewhere.parent.mkdir()
+    elsewhere.write_bytes(b"another package's")
+    assert clear_stale_kernels(package)
+    assert not any(f.exists() for f in (*told, *user_wide))
+    assert elsewhere.exists()  # only the package's own folders are touched
+    told = _external(tmp_path / "again", package)  # a cache dir with nothing stale
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "again"))
+    assert not clear_stale_kernels(package)
+    assert all(f.exists() for f in told)
+
+
+def test_a_read_only_package_keeps_its_caches_elsewhere(tmp_path, monkeypatch):
+    from qp_psdapf.core import kernel_cache
+
+    package = _package(tmp_path)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    user_wide = _external(tmp_path / "xdg" / "numba", package)
+    monkeypatch.setattr(kernel_cache.os, "access", lambda path, mode: False)
+    assert not clear_stale_kernels(package)  # no stamp can be written: nothing deleted
+    assert all(f.exists() for f in user_wide)
