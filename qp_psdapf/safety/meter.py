@@ -62,11 +62,20 @@ class SeparationMeter:
         self._warm_up()
 
     def _warm_up(self) -> None:
-        """Compile (or load from numba's cache) the kernels now, not in the first tick."""
-        nearest_contact(
-            np.zeros(1), np.zeros((1, 2), dtype=np.int32), np.zeros((1, 9)), np.zeros((1, 3)),
-            self._is_robot, np.zeros(7),
-        )  # fmt: skip
+        """Compile (or load from numba's cache) the kernels now, not at the first contact.
+
+        MuJoCo's contact fields are strided views into its contact structs, which numba
+        types as contiguous for one contact and as strided for more: both are loaded.
+        """
+        for n, step in ((1, 1), (2, 2)):
+            nearest_contact(
+                np.zeros(n * step)[::step],
+                np.zeros((n, 2 * step), dtype=np.int32)[:, :2],
+                np.zeros((n, 9 * step))[:, :9],
+                np.zeros((n, 3 * step))[:, :3],
+                self._is_robot,
+                np.zeros(7),
+            )
         closing_speed(np.zeros(3), self._jac, np.zeros(self._jac.shape[1]))
 
     def __call__(self, qpos: FloatArray, mocap_pos: FloatArray, mocap_quat: FloatArray) -> float:
