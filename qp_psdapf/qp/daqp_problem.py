@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import daqp
 import numba
 import numpy as np
 import numpy.typing as npt
@@ -160,6 +161,22 @@ class DaqpProblem:
         self.m = 0
         self.elastic = False
 
+    def warm_up(
+        self, P: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray, upper: FloatArray
+    ) -> None:
+        """Load the kernel and DAQP now, on the QP's own images: not at the first emergency.
+
+        The elastic problem, the one DAQP solves under the default OSQP, comes only
+        when a body is inside its bound or the track is lost; the images are left as
+        they were, and the buffers are overwritten by the next :meth:`write`.
+        """
+        self.write(P, q, A, lower, upper, elastic=True)
+        daqp.solve(
+            np.eye(1), np.zeros(1), np.zeros((0, 1)), np.ones(1), -np.ones(1),
+            np.zeros(1, dtype=np.int32),
+        )  # fmt: skip
+        self.n, self.m, self.elastic = self.nv, 0, False
+
     def write(
         self,
         P: FloatArray,
@@ -197,8 +214,6 @@ class DaqpProblem:
         A failure (DAQP reports a feasible problem infeasible on a degenerate vertex)
         is tried again at primal tolerance ``retry_primal_tol`` [the rows' units].
         """
-        import daqp
-
         arguments = self.arguments
         x, _, flag, info = daqp.solve(*arguments)
         iterations = _iterations(info)

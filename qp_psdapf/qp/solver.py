@@ -113,6 +113,7 @@ class PsdapfQP:
         self.joint_box = JointBox(model, configuration_limit)
         #: DAQP's compact problem of this tick (:mod:`~qp_psdapf.qp.daqp_problem`).
         self.daqp_problem = DaqpProblem(nv, self.n_ee, self.n_sep)
+        self.daqp_problem.warm_up(self.P, self.q, self.A, self.lower, self.upper)
         self.objective = Objective(
             tasks, self._ee_site, self._simple_joints, self.settings.damping, nv
         )
