@@ -45,6 +45,10 @@ class OsqpWorkspace:
     (multiplier 1), so OSQP's solution polishing always has an active set to work
     on. Without it, OSQP prints "Polishing not needed" to stdout from C on every
     tick at which no constraint is active.
+
+    With ``ahead``, the workspace is built before its first use (its setup, about a
+    millisecond, stays out of the loop): the first :meth:`solve` loads the values of
+    that moment, as every later one does.
     """
 
     _SOLVED = (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
@@ -57,6 +61,7 @@ class OsqpWorkspace:
         p_mask: npt.NDArray[np.bool_],
         a_mask: npt.NDArray[np.bool_],
         anchor: bool = False,
+        ahead: bool = False,
     ) -> None:
         import osqp
 
@@ -125,7 +130,7 @@ class OsqpWorkspace:
         raw = getattr(solver, "_solver", None)
         needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
         self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
-        self._fresh = True
+        self._fresh = not ahead
         self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
         self.refinements = 0
         self.dual: FloatArray | None = None

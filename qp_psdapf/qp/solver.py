@@ -98,6 +98,11 @@ class PsdapfQP:
         self._allocate_images()
         self._hard: OsqpWorkspace | None = None
         self._elastic: OsqpWorkspace | None = None
+        if self.settings.solver == "osqp" and k:
+            # The elastic fallback (DAQP failed in an emergency), built now, not then.
+            self._elastic = OsqpWorkspace(
+                self, self.nx, self.m, self._p_mask, self._a_mask, ahead=True
+            )
         self.elastic = False
         self.limits_lifted = False
         self.elastic_used = False

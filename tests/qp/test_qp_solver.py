@@ -10,6 +10,7 @@ from _qp_helpers import GOAL, gripper, observation, run, solve_from_scratch
 
 from qp_psdapf import ConfigError, SolverError
 from qp_psdapf.qp import ControllerConfig, PsdapfController, SolverSettings
+from qp_psdapf.qp.osqp_workspace import OsqpWorkspace
 
 TOL = 1e-5
 
@@ -225,3 +226,22 @@ def test_the_fast_path_and_mink_solve_ik_on_the_same_blocks_give_the_same_dq(sce
         compared += 1
         constrained += controller.separation_limit.n_active > 0
     assert compared >= 30 and constrained >= 10
+
+
+def test_the_elastic_workspace_built_ahead_solves_as_one_built_at_its_first_use(scene, ready):
+    """The elastic OSQP workspace (the fallback when DAQP fails in an emergency) is built
+    with the controller; its first solve loads that tick's problem and gives the answer
+    a workspace set up on that very problem gives."""
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    qp = controller.qp
+    ahead = qp._elastic
+    assert ahead is not None  # built by the constructor, never solved yet
+    hand = gripper(scene, ready) + np.array([0.0, 0.0, 0.09])
+    controller.step(observation(0.01, ready, hand))
+    assert qp.elastic  # a hand inside its bound: the elastic problem
+    x_ahead, status, _ = ahead.solve()
+    fresh = OsqpWorkspace(qp, qp.nx, qp.m, qp._p_mask, qp._a_mask)
+    x_fresh, _, _ = fresh.solve()
+    assert status.startswith("solved") and x_ahead is not None and x_fresh is not None
+    np.testing.assert_allclose(x_ahead, x_fresh, rtol=0.0, atol=1e-12)
