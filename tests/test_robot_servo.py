@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from qp_psdapf.core.exceptions import ConfigError
+from qp_psdapf.core.exceptions import ConfigError, DataError
 from qp_psdapf.robot.servo import ServoReference, clipped_reference
 
 
@@ -45,3 +45,13 @@ def test_the_reference_stays_in_range_and_near_the_joints(table_model):
 def test_a_lag_must_be_positive(table_model):
     with pytest.raises(ConfigError):
         ServoReference(table_model, max_lag=0.0)
+
+
+def test_targets_broadcast_as_numpy_does_and_a_wrong_length_is_refused(table_model):
+    servo = ServoReference(table_model, max_lag=0.1)
+    q = np.clip(np.zeros(8), servo.lower, servo.upper)
+    np.testing.assert_array_equal(servo.track(0.05, q), servo.track(np.full(8, 0.05), q))
+    with pytest.raises(DataError):
+        servo.track(np.zeros(3), q)
+    with pytest.raises(DataError):
+        servo.track(np.zeros(8), q[:5])

@@ -16,7 +16,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from ..core.exceptions import ConfigError
+from ..core.exceptions import ConfigError, DataError
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -55,11 +55,21 @@ class ServoReference:
         """Set the reference to ``target`` (clipped, at most ``max_lag`` ahead of ``q``)."""
         reference = np.empty(self.n)
         clipped_reference(
-            np.asarray(target, dtype=float), self.lower, self.upper,
-            np.asarray(q, dtype=float), self.max_lag, reference,
+            self._per_joint(target), self.lower, self.upper, self._per_joint(q), self.max_lag,
+            reference,
         )  # fmt: skip
         self.value = reference
         return reference
+
+    def _per_joint(self, values: npt.ArrayLike) -> FloatArray:
+        """``values`` as ``n`` contiguous floats, broadcast as numpy would (else DataError)."""
+        array = np.asarray(values, dtype=float)
+        if array.shape != (self.n,):
+            try:
+                array = np.broadcast_to(array, (self.n,)).copy()
+            except ValueError as error:
+                raise DataError(f"servo: need {self.n} values, got shape {array.shape}") from error
+        return np.ascontiguousarray(array)
 
     def step(self, data: mujoco.MjData, control_dt: float, physics: bool = True) -> None:
         """Apply the reference for one control period: physics steps, or set the joints."""

@@ -15,6 +15,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ..core.exceptions import DataError
 from ..qp.limits import collision_only_model, human_geoms, robot_collision_geoms
 
 FloatArray = npt.NDArray[np.float64]
@@ -103,7 +104,10 @@ class SeparationMeter:
         model, data, jac = self.model, self._data, self._jac
         mujoco.mj_comPos(model, data)
         mujoco.mj_jac(model, data, jac, None, point, int(self._geom_body[robot]))
-        speed = closing_speed(normal, jac, np.asarray(qvel, dtype=float))
+        velocity = np.ascontiguousarray(qvel, dtype=float)
+        if velocity.shape != (jac.shape[1],):
+            raise DataError(f"qvel must have {jac.shape[1]} values, got shape {velocity.shape}")
+        speed = closing_speed(normal, jac, velocity)
         return ClosestPair(distance, normal, speed)
 
     def _closest_contact(

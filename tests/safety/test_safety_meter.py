@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from qp_psdapf.core.exceptions import DataError
 from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.qp.limits import human_geoms, robot_collision_geoms
 from qp_psdapf.safety.meter import (
@@ -103,3 +104,9 @@ def test_closing_speed_is_n_dot_j_qdot():
     rng = np.random.default_rng(3)
     jac, qvel, normal = rng.normal(size=(3, 8)), rng.normal(size=8), rng.normal(size=3)
     assert closing_speed(normal, jac, qvel) == pytest.approx(float(normal @ (jac @ qvel)))
+
+
+def test_joint_velocities_of_the_wrong_length_are_refused(model):
+    data = _scene(model, np.array([0.12, 0.0, 0.0]))
+    with pytest.raises(DataError, match="qvel"):
+        SeparationMeter(model).closest(data.qpos, data.mocap_pos, data.mocap_quat, np.zeros(3))
