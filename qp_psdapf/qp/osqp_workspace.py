@@ -155,8 +155,12 @@ class OsqpWorkspace:
             self._load()
             q, lower, upper, px, ax = self._q, self._lower, self._upper, self._px, self._ax
             if raw is not None:
-                raw.update_data_vec(q, lower, upper)
-                raw.update_data_mat(px, None, ax, None)
+                # A refused update (a bound below its lower one, a matrix that is not
+                # quasi-definite) keeps the last tick's data: solving it would answer
+                # the wrong problem.
+                if raw.update_data_vec(q, lower, upper) or raw.update_data_mat(px, None, ax, None):
+                    self.dual = None
+                    return None, "osqp refused this tick's data", 0
             else:
                 self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
         self._fresh = False

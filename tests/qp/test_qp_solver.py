@@ -245,3 +245,23 @@ def test_the_elastic_workspace_built_ahead_solves_as_one_built_at_its_first_use(
     x_fresh, _, _ = fresh.solve()
     assert status.startswith("solved") and x_ahead is not None and x_fresh is not None
     np.testing.assert_allclose(x_ahead, x_fresh, rtol=0.0, atol=1e-12)
+
+
+def test_a_refused_osqp_update_is_no_answer_not_the_last_ticks(scene, ready):
+    """OSQP keeps the last tick's data when it refuses an update (a lower bound above
+    its upper one); the workspace reports no answer rather than solving that stale
+    problem, and takes the next good update."""
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    hand = gripper(scene, ready) + np.array([0.4, 0.0, 0.0])
+    controller.step(observation(0.0, ready, hand))
+    qp = controller.qp
+    hard = qp._hard
+    assert hard is not None and not qp.elastic
+    good_lower, good_upper = qp.lower.copy(), qp.upper.copy()
+    qp.lower[0], qp.upper[0] = 1.0, -1.0
+    x, status, _ = hard.solve()
+    assert x is None and "refused" in status
+    qp.lower[:], qp.upper[:] = good_lower, good_upper
+    x, status, _ = hard.solve()
+    assert x is not None and status.startswith("solved")
