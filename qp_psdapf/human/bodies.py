@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..core.exceptions import ConfigError
+from ..core.exceptions import ConfigError, DataError
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -238,6 +238,46 @@ class HumanBodies(NamedTuple):
         if not (math.isfinite(self.extra_delay) and self.extra_delay >= 0.0):
             return "extra_delay must be >= 0 s"
         return None
+
+    def checked(self) -> HumanBodies:
+        """This value with the arrays' types the compiled rows read, once :meth:`check` passes.
+
+        Floats become C-contiguous ``float64``, kinds and people ``intp`` (integral
+        values only), names a tuple of strings: a value built by hand with lists or
+        ``float32`` arrays is read as the same parts.
+
+        Raises:
+            DataError: A field that is not numbers (or integers, for ``kind`` and
+                ``person``), or what :meth:`check` finds.
+        """
+        try:
+            floats = [
+                np.ascontiguousarray(getattr(self, name), dtype=np.float64)
+                for name in ("start", "end", "radius", "velocity", "uncertainty")
+            ]
+            extra_delay = float(self.extra_delay)
+        except (TypeError, ValueError):
+            raise DataError("body part positions, sizes and velocities must be numbers") from None
+        integers = []
+        for name in ("kind", "person"):
+            raw = np.asarray(getattr(self, name))
+            if raw.dtype.kind not in "iuf" or (
+                raw.dtype.kind == "f" and not np.all(raw == np.round(raw))
+            ):
+                raise DataError(f"body part {name}s must be integers, got {raw!r}")
+            integers.append(np.ascontiguousarray(raw, dtype=np.intp))
+        names = self.names
+        if not isinstance(names, (tuple, list)) or not all(isinstance(n, str) for n in names):
+            raise DataError(f"body part names must be a tuple of strings, got {names!r}")
+        start, end, radius, velocity, uncertainty = floats
+        kind, person = integers
+        value = HumanBodies(
+            start, end, radius, velocity, uncertainty, kind, person, tuple(names), extra_delay
+        )
+        problem = value.check()
+        if problem is not None:
+            raise DataError(problem)
+        return value
 
     @property
     def people(self) -> int:

@@ -6,8 +6,10 @@ the planners and the controller, which only read them.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import IntEnum
+from numbers import Real
 
 import numpy as np
 import numpy.typing as npt
@@ -70,6 +72,71 @@ class FaceState:
     def abnormal(self) -> bool:
         """True when the paper shrinks the step: abnormal face or attention flag set."""
         return bool(self.e_x or self.attention)
+
+    def check(self, now: float | None = None) -> str | None:
+        """What is malformed about this state (``None``: nothing).
+
+        A state built by hand can hold anything its annotations do not enforce. A
+        *valid* one must have a finite time not after ``now`` [s] (when given),
+        :math:`E_x` and :math:`H` of 0 or 1, a known expression, a confidence in
+        [0, 1], :math:`A_h` and the turn rate finite and >= 0, and finite 2-vectors
+        for the turn. A lost one (``valid`` false) is read as lost whatever else it
+        holds; ``valid`` itself must be a bool, and the time a number.
+        """
+        valid = self.valid
+        if not isinstance(valid, (bool, np.bool_)):
+            return f"valid must be a bool, got {valid!r}"
+        t = _real(self.t)
+        if t is None:
+            return f"face time must be a number of seconds, got {self.t!r}"
+        if not valid:
+            return None
+        if not math.isfinite(t):
+            return f"a valid face's time must be finite, got {self.t!r}"
+        if now is not None and t > now + 1e-9:
+            return f"face time {t:.6f} s is after the tick's {now:.6f} s"
+        return self._check_values()
+
+    def _check_values(self) -> str | None:
+        """The flags, the expression and the turn of a valid state (:meth:`check`)."""
+        try:
+            if self.e_x not in (0, 1) or self.attention not in (0, 1):
+                return f"e_x and attention must be 0 or 1, got {self.e_x!r}, {self.attention!r}"
+            if self.expression not in _EXPRESSION_CODES:
+                return f"expression must be 0 to 3, got {self.expression!r}"
+            if not 0.0 <= self.expression_confidence <= 1.0:
+                return (
+                    f"expression_confidence must be in [0, 1], got {self.expression_confidence!r}"
+                )
+            if not (0.0 <= self.a_h < math.inf and 0.0 <= self.turn_rate < math.inf):
+                return (
+                    f"a_h, turn_rate must be finite and >= 0, got {self.a_h!r}, {self.turn_rate!r}"
+                )
+        except (TypeError, ValueError):
+            return "e_x, attention, expression, its confidence, a_h, turn_rate must be numbers"
+        for name, pair in (
+            ("turn_angles", self.turn_angles),
+            ("turn_direction", self.turn_direction),
+        ):
+            if not (type(pair) is np.ndarray and pair.shape == (2,) and pair.dtype.kind in "fiu"):
+                return f"{name} must be a numpy array of 2 numbers, got {pair!r}"
+            first, second = pair.tolist()
+            if not (math.isfinite(first) and math.isfinite(second)):
+                return f"{name} must be finite, got {pair!r}"
+        return None
+
+
+_EXPRESSION_CODES = frozenset(int(e) for e in Expression)
+
+
+_NUMBERS = (float, int, np.floating, np.integer)  # concrete: faster than the Real ABC
+
+
+def _real(value: object) -> float | None:
+    """``value`` as a float when it is a real number (a bool included), else ``None``."""
+    if isinstance(value, _NUMBERS) or isinstance(value, Real):  # noqa: SIM101
+        return float(value)
+    return None
 
 
 def _zero3() -> npt.NDArray[np.float64]:

@@ -235,13 +235,13 @@ class PsdapfController:
         """
         t0 = time.perf_counter()
         dt = self.config.dt
-        obs_t, q, goal, others = checked_observation(observation, self._t_prev, self.model.nq)
+        obs_t, q, goal, hand_at, others = checked_observation(
+            observation, self._t_prev, self.model.nq
+        )
         self._t_prev = obs_t
         # 1. The person; 2. the psychological limits.
         face = self.psychology.read_face(observation.face, obs_t)
-        hand_problem = self.person.update_hand(
-            observation.hand, checked_vector("hand.position", observation.hand.position, 3), obs_t
-        )
+        hand_problem = self.person.update_hand(observation.hand, hand_at, obs_t)
         t1 = time.perf_counter()
         self.psychology.advance(face, dt)
 
@@ -336,7 +336,7 @@ class PsdapfController:
         )
         if others is not None:
             bodies = bodies.merged(others)
-        self.separation_limit.update(bodies)
+        self.separation_limit.update(bodies, trusted=True)
         return hand, predicted
 
     def _set_costs_and_bounds(

@@ -43,7 +43,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from ..human import FaceState, HumanStateEstimator, OpenFaceFrame
+from ..human import Expression, FaceState, HumanStateEstimator, OpenFaceFrame
 from ..human.bodies import MEASURED, HumanBodies
 from ..speed_step import SpeedAndStep
 from .config import ControllerConfig
@@ -84,25 +84,30 @@ class PsychologicalLimits:
         self.face = FaceState(
             t=-math.inf, valid=False, e_x=1, attention=1, lost_reason="no face yet"
         )
+        # The last ready state handed in, and what it was read as.
+        self._checked: tuple[FaceState | None, FaceState] = (None, self.face)
 
     def read_face(self, face: OpenFaceFrame | FaceState | None, now: float) -> FaceState:
-        """This tick's face state from a frame, a ready state, or the last one aged."""
+        """This tick's face state from a frame, a ready state, or the last one aged.
+
+        A ready state that is malformed (:meth:`FaceState.check`: a NaN, a flag out of
+        range, a time after ``now``) is a lost face, as a frame without one is: the
+        cautious mode, not an exception.
+        """
         if isinstance(face, FaceState):
-            state = face
+            checked, state = self._checked
+            if face is not checked:
+                problem = face.check(now)
+                state = face
+                if problem is not None:
+                    state = _lost(now, Expression.NEUTRAL, f"malformed face state: {problem}")
+                self._checked = face, state
         elif face is not None:
             state = self.estimator.update(face, now=now)
         else:
             state = self.face
         if state.valid and now - state.t > self.config.max_face_age:
-            state = FaceState(
-                t=state.t,
-                valid=False,
-                expression=state.expression,
-                e_x=1,
-                expression_confidence=0.0,
-                attention=1,
-                lost_reason=f"no face frame for {now - state.t:.2f} s",
-            )
+            state = _lost(state.t, state.expression, f"no face frame for {now - state.t:.2f} s")
         self.face = state
         return state
 
@@ -179,6 +184,19 @@ def nearest_measured_part(
         e0, e1, e2 = x[0] - a0 - t * d0, x[1] - a1 - t * d1, x[2] - a2 - t * d2
         best = min(best, math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - radius[j])
     return best
+
+
+def _lost(t: float, expression: Expression, reason: str) -> FaceState:
+    """The cautious state of a lost face: :math:`E_x = 1`, :math:`H = 1`, no confidence."""
+    return FaceState(
+        t=t,
+        valid=False,
+        expression=expression,
+        e_x=1,
+        expression_confidence=0.0,
+        attention=1,
+        lost_reason=reason,
+    )
 
 
 __all__ = ["MotionBounds", "PsychologicalLimits", "nearest_measured_part"]

@@ -8,7 +8,7 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
-from ..core.exceptions import ObservationError
+from ..core.exceptions import DataError, ObservationError
 from ..human import FaceState, OpenFaceFrame
 from ..human.bodies import HumanBodies
 
@@ -154,10 +154,27 @@ def checked_vector(name: str, value: npt.ArrayLike, size: int) -> FloatArray:
     return array
 
 
+def checked_time(name: str, value: object) -> float:
+    """``value`` as a float [s]; :class:`~qp_psdapf.core.exceptions.ObservationError` if no number.
+
+    A number that is not finite is returned as it is: what it means (a measurement
+    not believed, say) is for the caller to decide.
+    """
+    if not isinstance(value, (str, bytes)):
+        try:
+            return float(value)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            pass
+    raise ObservationError(f"{name} must be a number of seconds, got {value!r}")
+
+
 def checked_observation(
     observation: Observation, previous_t: float | None, nq: int
-) -> tuple[float, FloatArray, FloatArray, HumanBodies | None]:
-    """``(t, q, goal, others)`` of a well-formed observation.
+) -> tuple[float, FloatArray, FloatArray, FloatArray, HumanBodies | None]:
+    """``(t, q, goal, hand position, others)`` of a well-formed observation.
+
+    Everything is checked before anything is used, so a refused observation changes
+    no state of the controller.
 
     Args:
         observation: This tick's observation.
@@ -165,11 +182,17 @@ def checked_observation(
         nq: Number of joint positions.
 
     Raises:
-        ObservationError: A non-finite time or one not after ``previous_t``; ``q`` or
-            ``goal`` of the wrong size or not finite; ``others`` not a valid
-            :class:`~qp_psdapf.human.bodies.HumanBodies`.
+        ObservationError: Not an :class:`Observation`; a time that is no number, not
+            finite or not after ``previous_t``; ``q`` or ``goal`` of the wrong size or
+            not finite; ``hand`` not a :class:`TrackedPoint` (``elbow``, ``head`` one or
+            ``None``), its time no number or its position not 3 numbers; ``face`` of
+            another type; ``others`` not a valid
+            :class:`~qp_psdapf.human.bodies.HumanBodies` (it is returned with the
+            arrays' types the compiled rows read).
     """
-    obs_t = float(observation.t)
+    if not isinstance(observation, Observation):
+        raise ObservationError(f"an observation must be an Observation, got {observation!r}")
+    obs_t = checked_time("observation.t", observation.t)
     if not math.isfinite(obs_t):
         raise ObservationError(f"observation time must be finite, got {observation.t!r}")
     if previous_t is not None and not obs_t > previous_t:
@@ -180,12 +203,32 @@ def checked_observation(
     goal = checked_vector("goal", observation.goal, 3)
     if not (all_finite(q) and all_finite(goal)):
         raise ObservationError("q and goal must be finite")
+    hand = observation.hand
+    if not isinstance(hand, TrackedPoint):
+        raise ObservationError(f"observation.hand must be a TrackedPoint, got {hand!r}")
+    checked_time("hand.t", hand.t)
+    hand_position = checked_vector("hand.position", hand.position, 3)
+    elbow, head = observation.elbow, observation.head
+    if not (elbow is None or isinstance(elbow, TrackedPoint)) or not (
+        head is None or isinstance(head, TrackedPoint)
+    ):
+        raise ObservationError(
+            f"observation.elbow and .head must be TrackedPoints or None, got {elbow!r}, {head!r}"
+        )
+    face = observation.face
+    if face is not None and not isinstance(face, (FaceState, OpenFaceFrame)):
+        raise ObservationError(
+            f"observation.face must be an OpenFaceFrame, a FaceState or None, got {face!r}"
+        )
     others = observation.others
     if others is not None:
-        problem = others.check() if isinstance(others, HumanBodies) else "not HumanBodies"
-        if problem is not None:
-            raise ObservationError(f"observation.others: {problem}")
-    return obs_t, q, goal, others
+        if not isinstance(others, HumanBodies):
+            raise ObservationError(f"observation.others must be HumanBodies, got {others!r}")
+        try:
+            others = others.checked()
+        except DataError as error:
+            raise ObservationError(f"observation.others: {error}") from None
+    return obs_t, q, goal, hand_position, others
 
 
 __all__ = [
@@ -195,5 +238,6 @@ __all__ = [
     "TrackedPoint",
     "all_finite",
     "checked_observation",
+    "checked_time",
     "checked_vector",
 ]

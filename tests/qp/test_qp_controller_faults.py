@@ -7,6 +7,7 @@ import pytest
 from _qp_helpers import GOAL, gripper, observation
 
 from qp_psdapf import ConfigError, ObservationError
+from qp_psdapf.human import FaceState
 from qp_psdapf.qp import ControllerConfig, Observation, PsdapfController, TrackedPoint
 
 
@@ -133,3 +134,115 @@ def test_a_still_hand_with_no_minimum_path_speed_draws_no_path_and_never_raises(
         q = command.q_target
     names = controller.separation_limit.bodies.names
     assert "hand" in names and "path" not in names
+
+
+_MALFORMED_FACES = [
+    {"e_x": float("nan")},
+    {"e_x": 2},
+    {"attention": -1},
+    {"attention": float("nan")},
+    {"a_h": float("nan")},
+    {"a_h": -0.1},
+    {"a_h": float("inf")},
+    {"expression": 7},
+    {"expression_confidence": 1.5},
+    {"expression_confidence": float("nan")},
+    {"turn_angles": np.array([np.nan, 0.0])},
+    {"turn_angles": np.zeros(3)},
+    {"turn_direction": [0.0, 1.0]},
+    {"turn_rate": float("nan")},
+    {"valid": "yes"},
+    {"t": float("nan")},
+    {"t": "now"},
+    {"t": 1e9},  # after the tick: out of order
+]
+
+
+@pytest.mark.parametrize("fields", _MALFORMED_FACES, ids=lambda f: f"{f}")
+def test_a_malformed_face_state_is_a_lost_face_not_an_exception(scene, ready, fields):
+    """Unknown means dangerous: a ready face state that is malformed is read as a lost
+    face (the cautious mode), and the next good one is read again; nothing sticks."""
+    hand = gripper(scene, ready) + np.array([0.4, 0.0, 0.0])
+    lost = PsdapfController(scene)
+    lost.reset(ready)
+    lost.step(observation(0.0, ready, hand))
+    cautious = lost.step(observation(0.01, ready, hand, face=FaceState(t=0.01, valid=False)))
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    controller.step(observation(0.0, ready, hand))
+    t = 0.01
+    face = FaceState(**{"t": t, **fields})
+    for _ in range(2):  # the same object twice: read as lost both times
+        command = controller.step(observation(t, ready, hand, face=face))
+        assert not command.face.valid and "malformed face state" in command.face.lost_reason
+        assert command.fallback is None and np.all(np.isfinite(command.dq))
+        t += 0.01
+    assert cautious.speed == pytest.approx(controller.psychology.speed_step.speed, abs=0.01)
+    good = controller.step(observation(t, ready, hand, face=FaceState(t=t)))
+    assert good.face.valid and np.isfinite(good.speed) and good.fallback is None
+
+
+def test_a_well_formed_face_state_is_read_as_it_is(scene, ready):
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    hand = gripper(scene, ready) + np.array([0.4, 0.0, 0.0])
+    face = FaceState(
+        t=0.0, e_x=np.int64(1), attention=True, a_h=0.4, expression_confidence=0.7,
+        turn_angles=np.array([0.4, 0.0]), turn_direction=np.array([1.0, 0.0]), turn_rate=0.2,
+    )  # fmt: skip
+    command = controller.step(observation(0.0, ready, hand, face=face))
+    assert command.face is face
+
+
+def test_observations_of_the_wrong_types_are_refused_and_nothing_is_lost(scene, ready):
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    hand = GOAL + np.array([0.4, 0.0, 0.0])
+    controller.step(observation(0.0, ready, hand))
+    good = observation(0.01, ready, hand)
+    bad = [
+        good._replace(hand=None),
+        good._replace(hand=hand),
+        good._replace(hand=TrackedPoint("soon", hand)),
+        good._replace(hand=TrackedPoint(None, hand)),
+        good._replace(hand=TrackedPoint(0.01, hand[:2])),
+        good._replace(elbow="elbow"),
+        good._replace(head=np.zeros(3)),
+        good._replace(face="happy"),
+        good._replace(t="0.01"),
+        tuple(good),
+    ]
+    for value in bad:
+        with pytest.raises(ObservationError):
+            controller.step(value)  # type: ignore[arg-type]
+    # None of the refused ticks changed anything: the tick at 0.01 s is accepted.
+    assert controller.step(good).fallback is None
+
+
+def test_other_parts_built_by_hand_are_read_with_the_rows_types(scene, ready):
+    """Lists and float32 arrays give the same command as the canonical arrays; kinds
+    that are not integers are refused."""
+    from qp_psdapf.human.bodies import HumanBodies
+
+    hand = gripper(scene, ready) + np.array([0.4, 0.0, 0.0])
+    other = HumanBodies.hand(gripper(scene, ready) + np.array([0.0, 0.12, 0.0]))
+    by_hand = other._replace(
+        start=other.start.tolist(),
+        end=other.end.astype(np.float32).astype(np.float64).astype(np.float32),
+        radius=list(other.radius),
+        kind=other.kind.astype(np.int32),
+        person=other.person.astype(float),
+        names=list(other.names),
+    )
+    commands = []
+    for value in (other._replace(end=by_hand.end.astype(np.float64)), by_hand):
+        controller = PsdapfController(scene)
+        controller.reset(ready)
+        controller.step(observation(0.0, ready, hand))
+        commands.append(controller.step(observation(0.01, ready, hand)._replace(others=value)))
+    assert commands[0].fallback is None and controller.separation_limit.n_active > 0
+    np.testing.assert_array_equal(commands[0].dq, commands[1].dq)
+    with pytest.raises(ObservationError, match="integers"):
+        controller.step(
+            observation(0.02, ready, hand)._replace(others=other._replace(kind=np.array([0.5])))
+        )

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from _qp_helpers import gripper, place_hand
 
-from qp_psdapf import ConfigError
+from qp_psdapf import ConfigError, DataError
 from qp_psdapf.human.bodies import BodyPart, HumanBodies
 from qp_psdapf.qp.limits import (
     HumanSeparationLimit,
@@ -111,6 +111,35 @@ def test_bad_parts_are_refused():
         BodyPart.sphere((0.0, 0.0, 0.0), 0.05, kind="ghost")
     with pytest.raises(ConfigError):
         HumanBodies.of([], extra_delay=-1.0)
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"start": np.zeros((2, 3))},
+        {"radius": np.array([np.nan])},
+        {"velocity": np.full((1, 3), np.inf)},
+        {"uncertainty": np.array([-0.01])},
+        {"kind": np.array([99])},
+        {"kind": np.array([0.5])},
+        {"names": "hand"},
+        {"start": "here"},
+    ],
+    ids=lambda f: f"{f}"[:40],
+)
+def test_the_limit_refuses_malformed_parts_its_compiled_rows_would_misread(scene, ready, fields):
+    """A user of stock mink hands the parts to the limit directly: malformed ones are
+    refused there (the rows' kernels index without bounds checks), and the limit keeps
+    the last good parts."""
+    limit = HumanSeparationLimit(scene)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    good = HumanBodies.hand(gripper(scene, ready) + np.array([0.1, 0.0, 0.0]))
+    limit.update(good)
+    with pytest.raises(DataError):
+        limit.update(good._replace(**fields))
+    assert limit.bodies.names == good.names
+    np.testing.assert_array_equal(limit.bodies.start, good.start)
+    assert limit.compute_rows(configuration, DT) >= 1
 
 
 def test_in_stock_mink_a_sphere_coming_at_the_arm_is_given_way_to(scene, ready):

@@ -262,3 +262,29 @@ def test_montecarlo_draws_random_strikes(tmp_path):
     for r in rows:
         assert r["avoidable"] in ("", "true", "false")
         assert (r["avoidable"] == "") == (r["below_dmin_s"] == 0.0)
+
+
+def test_the_face_reading_baselines_read_a_malformed_face_state_as_lost():
+    """psdapf (the paper's planner) is handed a ready face state with a NaN E_x: it is
+    read as a lost face, as by the QP controller, and a good one after it as it is."""
+    from qp_psdapf.human import FaceState
+    from qp_psdapf.qp import Observation, TrackedPoint
+    from qp_psdapf.robot import READY_QPOS
+
+    model = scenario_model()
+    method = make_method(model, "psdapf")
+    q = np.array(READY_QPOS)
+    method.reset(q)
+    hand = np.array([1.0, 0.3, 0.9])
+    for t, face, valid in (
+        (0.0, FaceState(t=0.0, e_x=float("nan")), False),
+        (0.01, FaceState(t=0.01), True),
+    ):
+        out = method.step(
+            Observation(
+                t=t, q=q, goal=np.array([0.6, 0.0, 0.9]), hand=TrackedPoint(t, hand), face=face
+            )
+        )
+        assert out.face is not None and out.face.valid is valid
+        assert math.isfinite(out.speed)
+        assert valid or "malformed" in (out.face.lost_reason or "")

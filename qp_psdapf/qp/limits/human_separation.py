@@ -182,8 +182,20 @@ class HumanSeparationLimit(RowBlock):
 
     # -- the person ----------------------------------------------------------------
 
-    def update(self, bodies: HumanBodies) -> None:
-        """Take the people's body parts for the next rows."""
+    def update(self, bodies: HumanBodies, *, trusted: bool = False) -> None:
+        """Take the people's body parts for the next rows.
+
+        Args:
+            bodies: Everybody's parts at this tick.
+            trusted: Skip :meth:`HumanBodies.checked` (the controller's own parts,
+                built by its compiled code, and ``others`` it checked already).
+
+        Raises:
+            DataError: Malformed parts (:meth:`HumanBodies.check`): the compiled
+                rows index without bounds checks, so they are refused here.
+        """
+        if not trusted:
+            bodies = bodies.checked()
         self.bodies = bodies
         layout = (bodies.names, bodies.kind.tobytes(), bodies.person.tobytes())
         if layout == self._layout:

@@ -23,9 +23,9 @@ from .base import FACE_METHODS, PLANNER_METHODS, FloatArray, Method, MethodOutpu
 from .diff_ik import DiffIk, ik_output
 
 
-def _no_face() -> FaceState:
+def _no_face(reason: str = "no face yet") -> FaceState:
     """The face state before any frame: invalid, :math:`E_x = 1`, :math:`H = 1`."""
-    return FaceState(t=-math.inf, valid=False, e_x=1, attention=1, lost_reason="no face yet")
+    return FaceState(t=-math.inf, valid=False, e_x=1, attention=1, lost_reason=reason)
 
 
 class PlannerMethod(Method):
@@ -93,7 +93,9 @@ class PlannerMethod(Method):
             if isinstance(frame, OpenFaceFrame):
                 self._face = self.estimator.update(frame, now=float(observation.t))
             elif isinstance(frame, FaceState):
-                self._face = frame
+                # A malformed ready state is a lost face, as for the QP controller.
+                problem = frame.check(float(observation.t))
+                self._face = frame if problem is None else _no_face(f"malformed: {problem}")
             face = self._face
             if face.valid:
                 hand = self.arm_motion.predict(hand, face, DEFAULT_HUMAN_FRAME)
