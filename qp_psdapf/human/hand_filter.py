@@ -49,7 +49,9 @@ MEASURED_R = 22
 WINDOW_COUNT, WINDOW_HEAD = 23, 24
 #: The delay window (:func:`filter_delay`): its oldest entry, its entries.
 DELAY_HEAD, DELAY_COUNT = 25, 26
-STATE_SIZE = 27
+#: 1.0 while the track rests on one frame (started there, none accepted since).
+FRESH = 27
+STATE_SIZE = 28
 #: The most entries the delay window keeps (``(DELAY_CAPACITY, 2)`` floats).
 DELAY_CAPACITY = 256
 
@@ -141,6 +143,7 @@ def _start(
     _accepted(state, t)
     state[T_SEEN] = t
     state[STARTED] = 1.0
+    state[FRESH] = 0.0 if two_point else 1.0
 
 
 @numba.njit(cache=True)
@@ -171,6 +174,34 @@ def _remember_innovation(
     count += 1
     state[WINDOW_COUNT], state[WINDOW_HEAD] = float(count), float(head)
     state[MEASURED_R] = py_max(ordered[count // 2], 0.0)
+
+
+@numba.njit(cache=True)
+def _within_reach(
+    state: FloatArray,
+    params: FloatArray,
+    at: int,
+    since: float,
+    t: float,
+    zx: float,
+    zy: float,
+    zz: float,
+    r: float,
+) -> bool:
+    r"""Whether a hand at ``state[at:at+3]`` at ``since`` [s] could be at ``z`` by ``t`` [s].
+
+    .. math::
+
+        \lVert z - p \rVert \le v_{h,max} (t - t_p) + \sqrt{2 \gamma R}
+
+    (the largest hand speed, and the outlier gate on the difference of two frames of
+    noise variance :math:`R` each).
+    """
+    dx = zx - state[at]
+    dy = zy - state[at + 1]
+    dz = zz - state[at + 2]
+    reach = params[MAX_SPEED] * (t - since) + math.sqrt(2.0 * params[GATE] * r)
+    return dx * dx + dy * dy + dz * dz <= reach * reach
 
 
 @numba.njit(cache=True)
@@ -211,15 +242,26 @@ def filter_update(
     s = p00 + r
     ix, iy, iz = zx - px, zy - py, zz - pz
     squared = ix * ix + iy * iy + iz * iz
-    if squared / s > params[GATE]:
+    # An outlier: too far for the filter, or for a hand since the last accepted frame
+    # (a track with a large covariance, new or lost a while, would otherwise take a
+    # phantom a hand could not have reached as the hand).
+    if squared / s > params[GATE] or not _within_reach(
+        state, params, POS, state[T_ACCEPTED], t, zx, zy, zz, r
+    ):
         # Not believed, but not ignored either: until a frame is accepted again the
         # hand may be as far off as that frame says, within a hand's reach.
-        state[DOUBT] = py_min(math.sqrt(squared), params[MAX_SPEED] * tau)
+        # A track on one frame may be the phantom itself: then the hand is as far off
+        # as this frame says, however far that is.
+        offset = math.sqrt(squared)
+        state[DOUBT] = offset if state[FRESH] != 0.0 else py_min(offset, params[MAX_SPEED] * tau)
         state[REJECTIONS] += 1.0
         state[REJECTED] += 1.0
         held = state[HAS_GATED] != 0.0
-        if state[REJECTIONS] >= params[MAX_REJECTIONS]:
-            _start(state, params, t, zx, zy, zz, held)
+        # Phantoms scattered about are no hand that moved: the track restarts only at
+        # an outlier a hand could have reached from the one before it.
+        moved = held and _within_reach(state, params, GATED_POS, state[GATED_T], t, zx, zy, zz, r)
+        if state[REJECTIONS] >= params[MAX_REJECTIONS] and (moved or params[MAX_REJECTIONS] == 1.0):
+            _start(state, params, t, zx, zy, zz, moved)
             state[T_ARRIVAL] = arrival
             return True
         state[HAS_GATED], state[GATED_T] = 1.0, t
@@ -241,6 +283,7 @@ def filter_update(
     # Its squared norm is (P + R) chi2_3, whose median is 2.366 (P + R).
     _remember_innovation(state, ring, ordered, squared / CHI2_3_MEDIAN - prior_p00)
     _accepted(state, t)
+    state[FRESH] = 0.0
     state[T_ARRIVAL] = arrival
     return True
 

@@ -19,10 +19,16 @@ operations per measurement.
 frame is accepted again, the hand's uncertainty grows by as far off as the outlier
 was, within what a hand moves in that time (:math:`v_{h,max}\tau`): a phantom
 costs a few centimetres of room for a frame, a strike the model lags is kept away
-from while the filter catches up. After ``max_rejections`` outliers in a row the
-track restarts at the latest measurement (the hand may really be there), with the
-velocity of the last two (the gated frames were the hand moving faster than the model
-allowed).
+from while the filter catches up. A frame is also an outlier when no hand could have
+reached it since the last accepted one (farther than :math:`v_{h,max}\tau` plus the
+gate on two frames' noise, :math:`\sqrt{2\gamma R}`): a track whose covariance has
+grown (new, or after gated frames) would otherwise take a phantom for the hand. After
+``max_rejections`` outliers in a row the track restarts at the latest measurement
+(the hand may really be there), with the velocity of the last two (the gated frames
+were the hand moving faster than the model allowed), provided a hand could have gone
+from the one to the other: phantoms scattered about never restart it. A track that
+rests on one frame may itself be the phantom, so an outlier against it leaves the
+hand room to be as far off as that outlier, however far.
 
 **Unknown means dangerous.** While measurements arrive, :meth:`HandTracker.estimate`
 extrapolates the filter to the query time (latency compensation); a measurement
@@ -77,7 +83,8 @@ class TrackerConfig:
         gate: :math:`\gamma`, the outlier gate on the squared Mahalanobis distance
             of the innovation [-]; 16.3, the 99.9 % point of :math:`\chi^2_3`.
         max_rejections: Outliers in a row after which the track restarts at the
-            latest measurement.
+            latest measurement (when a hand could have gone from the one before
+            to it).
         initial_velocity_std: Velocity uncertainty of a new track [m/s].
         lost_after: Time without an accepted measurement after which the hand is
             lost and its reachable set grows [s]; 0.1 s, three camera frames.

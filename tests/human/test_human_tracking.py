@@ -58,6 +58,49 @@ def test_a_phantom_frame_is_gated_and_a_real_jump_is_believed_after_three():
     assert np.linalg.norm(tracker.estimate(t + 0.033).position - phantom) < 0.02
 
 
+def test_phantoms_scattered_about_never_restart_the_track():
+    """Three outliers in a row that no hand could have gone through one after another
+    (each farther from the last than 2 m/s allows) are phantoms, not a hand that moved:
+    the track stays on the hand."""
+    tracker = HandTracker()
+    now, p0 = _stream(tracker, np.zeros(3), 0.5, noise=0.002)
+    t = now
+    for offset in ([0.3, 0.0, 0.0], [-0.3, 0.1, 0.0], [0.0, -0.3, 0.2], [0.25, 0.25, 0.0]):
+        t += 1 / RATE
+        assert not tracker.update(t, p0 + np.array(offset), t + 0.033)
+    estimate = tracker.estimate(t + 0.033)
+    assert np.linalg.norm(estimate.position - p0) < 0.01
+    t += 1 / RATE
+    assert tracker.update(t, p0, t + 0.033)  # the hand again: believed at once
+
+
+def test_a_frame_no_hand_could_have_reached_is_an_outlier_whatever_the_covariance():
+    """A new track's covariance grows fast (1 m/s of velocity doubt), so after a few
+    gated frames the filter's gate alone would take a frame 0.4 m off; 2 m/s for the
+    0.1 s since the last accepted frame reaches 0.23 m at most: it is gated."""
+    tracker = HandTracker()
+    p0 = np.array([0.6, 0.0, 0.8])
+    assert tracker.update(0.0, p0)
+    assert not tracker.update(0.1, p0 + np.array([0.4, 0.0, 0.0]))
+    assert tracker.update(0.2, p0 + np.array([0.3, 0.0, 0.0]))  # 1.5 m/s: a hand can
+
+
+def test_a_track_on_one_frame_keeps_room_for_the_outlier_that_contradicts_it():
+    """The first frame may itself be the phantom: when the next is an outlier, the
+    hand's room reaches it, however far (a track on two or more frames bounds that by
+    a hand's reach), and three frames of the hand restart the track there."""
+    tracker = HandTracker()
+    phantom, hand = np.array([0.6, 0.0, 0.8]), np.array([0.6, 0.45, 0.8])
+    assert tracker.update(0.0, phantom, 0.033)
+    t = 0.0
+    for k in range(1, 4):
+        t = k / RATE
+        accepted = tracker.update(t, hand, t + 0.033)
+        estimate = tracker.estimate(t + 0.033)
+        assert np.linalg.norm(estimate.position - hand) <= estimate.radius + 0.01
+    assert accepted and np.linalg.norm(tracker.estimate(t + 0.033).position - hand) < 0.01
+
+
 def test_latency_is_not_loss_but_adds_room_for_unseen_acceleration():
     config = TrackerConfig()
     tracker = HandTracker(config)
@@ -134,6 +177,33 @@ def test_phantoms_are_not_taken_for_noise():
             if k > 30:
                 worst = max(worst, tracker.noise)
     assert worst < 0.0065
+
+
+def test_with_phantoms_the_hand_stays_in_its_room_once_the_track_has_two_frames():
+    """The runner's outlier fault (a phantom anywhere within 0.5 m) at 5 % and 20 % of
+    frames, 60 streams of 10 s each: once the track has two frames (the very first
+    may be a phantom, and nothing tells it from the hand), the true hand is never more
+    than 25 cm outside the estimate's room at 5 % (17 cm measured; 1.5 m before the
+    reach checks: a track restarted at a phantom with the speed of two phantoms apart)
+    and more than 5 cm outside in fewer than 20 frames (8; 52), at 20 % under 0.7 m
+    (0.54; 3.1 m) and in fewer than 150 frames (93; 819)."""
+    for rate, bound, frames in ((0.05, 0.25, 20), (0.2, 0.7, 150)):
+        worst, outside = 0.0, 0
+        for seed in range(60):
+            rng = np.random.default_rng(seed)
+            tracker = HandTracker()
+            p = np.array([0.6, 0.0, 0.8])
+            for k in range(300):
+                z = p + rng.normal(0.0, 0.003, 3)
+                if rng.random() < rate:
+                    direction = rng.normal(size=3)
+                    z = p + direction / np.linalg.norm(direction) * 0.5 * rng.random() ** (1 / 3)
+                tracker.update(k / RATE, z, k / RATE + 0.033)
+                estimate = tracker.estimate(k / RATE + 0.033)
+                if k >= 2 and tracker.accepted >= 2:
+                    miss = np.linalg.norm(estimate.position - p) - estimate.radius
+                    worst, outside = max(worst, miss), outside + (miss > 0.05)
+        assert worst < bound and outside < frames, (rate, worst, outside)
 
 
 def test_a_strike_from_rest_is_followed_even_when_its_frames_are_gated():
