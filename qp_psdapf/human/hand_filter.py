@@ -47,13 +47,15 @@ HAS_GATED, GATED_T, GATED_POS = 17, 18, 19
 MEASURED_R = 22
 #: Innovations in the window; the ring's oldest entry.
 WINDOW_COUNT, WINDOW_HEAD = 23, 24
-#: The delay window (:func:`filter_delay`): its oldest entry, its entries.
+#: The delay window (:func:`~qp_psdapf.human.hand_delay.filter_delay`): its oldest
+#: entry, its entries.
 DELAY_HEAD, DELAY_COUNT = 25, 26
-#: 1.0 while the track rests on one frame (started there, none accepted since).
+#: 1.0 while the track rests on one frame (started or found again there, none since).
 FRESH = 27
-STATE_SIZE = 28
-#: The most entries the delay window keeps (``(DELAY_CAPACITY, 2)`` floats).
-DELAY_CAPACITY = 256
+#: A lost track's reachable set kept after one frame found it again (until the next
+#: accepted frame): 1.0 while kept, its centre [m], radius [m] and time [s].
+HELD_ROOM, ROOM_POS, ROOM_RADIUS, ROOM_T = 28, 29, 32, 33
+STATE_SIZE = 34
 
 # -- the parameters --------------------------------------------------------------------
 (
@@ -110,6 +112,7 @@ def _accepted(state: FloatArray, t: float) -> None:
     state[REJECTIONS] = 0.0
     state[HAS_GATED] = 0.0
     state[DOUBT] = 0.0
+    state[HELD_ROOM] = 0.0
     state[ACCEPTED] += 1.0
 
 
@@ -205,6 +208,33 @@ def _within_reach(
 
 
 @numba.njit(cache=True)
+def _lost_set(
+    state: FloatArray, params: FloatArray, now: float
+) -> tuple[float, float, float, float]:
+    """``(radius, centre)`` [m] of the set a lost track's hand could reach by ``now`` [s].
+
+    The radius is -1 while the track is not lost.
+    """
+    _, lost_for, seen_age, unseen = _room(state, params, now)
+    if not lost_for > 0.0:
+        return -1.0, 0.0, 0.0, 0.0
+    return (
+        unseen + params[MAX_SPEED] * lost_for,
+        state[POS] + state[VEL] * seen_age,
+        state[POS + 1] + state[VEL + 1] * seen_age,
+        state[POS + 2] + state[VEL + 2] * seen_age,
+    )
+
+
+@numba.njit(cache=True)
+def _hold_room(state: FloatArray, radius: float, cx: float, cy: float, cz: float, t: float) -> None:
+    """Keep the lost set ``(centre, radius)`` of ``t`` [s] until the next accepted frame."""
+    state[HELD_ROOM], state[ROOM_RADIUS], state[ROOM_T] = 1.0, radius, t
+    state[ROOM_POS], state[ROOM_POS + 1], state[ROOM_POS + 2] = cx, cy, cz
+    state[FRESH] = 1.0
+
+
+@numba.njit(cache=True)
 def filter_update(
     state: FloatArray,
     ring: FloatArray,
@@ -267,6 +297,9 @@ def filter_update(
         state[HAS_GATED], state[GATED_T] = 1.0, t
         state[GATED_POS], state[GATED_POS + 1], state[GATED_POS + 2] = zx, zy, zz
         return False
+    # A lost track found again: the frame may be a phantom, so until the next one
+    # confirms it the hand keeps the room of where it could have gone (HELD_ROOM).
+    lost_radius, cx, cy, cz = _lost_set(state, params, arrival)
     nis = squared / s
     prior_p00 = p00
     if nis > params[MANEUVER_GATE]:
@@ -284,8 +317,30 @@ def filter_update(
     _remember_innovation(state, ring, ordered, squared / CHI2_3_MEDIAN - prior_p00)
     _accepted(state, t)
     state[FRESH] = 0.0
+    if lost_radius >= 0.0:  # and the track rests on this one frame
+        _hold_room(state, lost_radius, cx, cy, cz, arrival)
     state[T_ARRIVAL] = arrival
     return True
+
+
+@numba.njit(cache=True)
+def _room(state: FloatArray, params: FloatArray, now: float) -> tuple[float, float, float, float]:
+    """``(age, lost for, age when lost, room unseen)`` of the track at ``now`` [s].
+
+    The room is the unseen acceleration's and the doubt's; a lost track's grows by
+    :math:`v_{h,max}` times the time lost on top.
+    """
+    age = py_max(now - state[T_ACCEPTED], 0.0)
+    silence = py_max(now - state[T_ARRIVAL], 0.0)
+    lost_for = py_max(silence - params[LOST_AFTER], 0.0)
+    seen_age = age - lost_for  # the age when the track was lost (or now)
+    unseen = (
+        0.5
+        * params[MAX_ACCELERATION]
+        * py_max(math.pow(seen_age, params[POW]) - params[NOMINAL_AGE_SQUARED], 0.0)
+    )
+    unseen += state[DOUBT]
+    return age, lost_for, seen_age, unseen
 
 
 @numba.njit(cache=True)
@@ -297,16 +352,7 @@ def filter_estimate(state: FloatArray, params: FloatArray, now: float, out: Floa
     """
     if state[STARTED] == 0.0:
         return NONE
-    age = py_max(now - state[T_ACCEPTED], 0.0)
-    silence = py_max(now - state[T_ARRIVAL], 0.0)
-    lost_for = py_max(silence - params[LOST_AFTER], 0.0)
-    seen_age = age - lost_for  # the age when the track was lost (or now)
-    unseen = (
-        0.5
-        * params[MAX_ACCELERATION]
-        * py_max(math.pow(seen_age, params[POW]) - params[NOMINAL_AGE_SQUARED], 0.0)
-    )
-    unseen += state[DOUBT]
+    age, lost_for, seen_age, unseen = _room(state, params, now)
     for k in range(3):
         v = state[VEL + k]
         out[OUT_POSITION + k] = state[POS + k] + v * seen_age
@@ -314,55 +360,32 @@ def filter_estimate(state: FloatArray, params: FloatArray, now: float, out: Floa
         out[OUT_HEADING + k] = v
     out[OUT_AGE] = age
     out[OUT_NOISE] = filter_noise(state, params)
+    held = 0.0
+    if state[HELD_ROOM] != 0.0:
+        # Found again on one frame: the set the hand could have reached still holds
+        # (and grows) around where it was lost.
+        dx = state[ROOM_POS] - out[OUT_POSITION]
+        dy = state[ROOM_POS + 1] - out[OUT_POSITION + 1]
+        dz = state[ROOM_POS + 2] - out[OUT_POSITION + 2]
+        held = math.sqrt(dx * dx + dy * dy + dz * dz) + state[ROOM_RADIUS]
+        held += params[MAX_SPEED] * py_max(now - state[ROOM_T], 0.0)
     if not lost_for:
-        out[OUT_RADIUS], out[OUT_LOST_FOR] = unseen, 0.0
+        out[OUT_RADIUS], out[OUT_LOST_FOR] = py_max(unseen, held), 0.0
         return TRACKING
-    out[OUT_RADIUS] = unseen + params[MAX_SPEED] * lost_for
+    out[OUT_RADIUS] = py_max(unseen + params[MAX_SPEED] * lost_for, held)
     out[OUT_LOST_FOR] = lost_for
     for k in range(3):
         out[OUT_VELOCITY + k] = 0.0
     return LOST
 
 
-@numba.njit(cache=True)
-def filter_delay(state: FloatArray, ages: FloatArray, now: float, window: float) -> float:
-    """The longest age of the latest accepted measurement over the last ``window`` [s].
-
-    A sliding-window maximum: ``ages`` (rows ``(time, age)``, a ring of
-    :data:`DELAY_CAPACITY`) keeps only the ages no later one exceeds, in decreasing
-    order, so its oldest entry is the window's largest. Full (more entries than that
-    within ``window``, ticks under ~1 ms apart), the newest kept entry stands in for
-    the new one, with its larger age: the answer may be larger, never smaller.
-    """
-    if state[STARTED] == 0.0:
-        return 0.0
-    age = py_max(now - state[T_ACCEPTED], 0.0)
-    size = ages.shape[0]
-    head, count = int(state[DELAY_HEAD]), int(state[DELAY_COUNT])
-    while count > 0 and ages[(head + count - 1) % size, 1] <= age:
-        count -= 1
-    if count == size:
-        ages[(head + count - 1) % size, 0] = now
-    else:
-        ages[(head + count) % size, 0] = now
-        ages[(head + count) % size, 1] = age
-        count += 1
-    while count > 1 and ages[head, 0] < now - window:
-        head = (head + 1) % size
-        count -= 1
-    state[DELAY_HEAD], state[DELAY_COUNT] = float(head), float(count)
-    return ages[head, 1]
-
-
 __all__ = [
-    "DELAY_CAPACITY",
     "LOST",
     "NONE",
     "OUT_SIZE",
     "PARAMS_SIZE",
     "STATE_SIZE",
     "TRACKING",
-    "filter_delay",
     "filter_estimate",
     "filter_noise",
     "filter_update",

@@ -43,7 +43,9 @@ at the largest hand speed,
 
     r(t) = v_{h,max}\,(t - t_{arrival} - \tau_{lost}),
 
-so the controller keeps away from every place the hand may have reached.
+so the controller keeps away from every place the hand may have reached. The first
+frame that finds a lost track again may be a phantom: until a second frame is
+accepted, the room also reaches that set (still growing at :math:`v_{h,max}`).
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
 from ..core.vectors import three_floats
-from . import hand_filter
+from . import hand_delay, hand_filter
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -201,7 +203,7 @@ class HandTracker:
         self._ring = np.zeros(cfg.noise_window)
         self._ordered = np.zeros(cfg.noise_window)
         self._out = np.zeros(hand_filter.OUT_SIZE)
-        self._ages = np.zeros((hand_filter.DELAY_CAPACITY, 2))
+        self._ages = np.zeros((hand_delay.DELAY_CAPACITY, 2))
         self.reset()
 
     def reset(self) -> None:
@@ -298,7 +300,7 @@ class HandTracker:
         """
         if not (math.isfinite(window) and window >= 0.0):
             raise ConfigError(f"the delay window must be >= 0 s, got {window!r}")
-        return float(hand_filter.filter_delay(self._state, self._ages, float(now), float(window)))
+        return float(hand_delay.filter_delay(self._state, self._ages, float(now), float(window)))
 
     def estimate(self, now: float) -> TrackedHand:
         """The hand at time ``now`` [s]: extrapolated while tracked, a growing sphere when lost."""

@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..human import hand_filter as hf
+from ..human.hand_delay import filter_delay
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -88,7 +89,7 @@ def perceive_hand(
     out[PATH_UNCERTAINTY] = radius - params[hf.MAX_SPEED] * out[hf.OUT_LOST_FOR] + noisy
     out[LATE] = 0.0
     if code == hf.TRACKING:
-        delay = hf.filter_delay(state, ages, now, constants[DELAY_WINDOW])
+        delay = filter_delay(state, ages, now, constants[DELAY_WINDOW])
         out[LATE] = hf.py_min(hf.py_max(delay - constants[NOMINAL_AGE], 0.0), MAX_LATE)
     return code
 

@@ -101,6 +101,33 @@ def test_a_track_on_one_frame_keeps_room_for_the_outlier_that_contradicts_it():
     assert accepted and np.linalg.norm(tracker.estimate(t + 0.033).position - hand) < 0.01
 
 
+def test_a_lost_track_found_again_keeps_its_room_until_a_second_frame():
+    """After a dropout the first frame may be a phantom: the room still reaches where
+    the hand could have gone, until a second frame confirms it; and if the next frame
+    contradicts it (the hand where it was), that frame is within the room."""
+    for confirmed in (True, False):
+        tracker = HandTracker()
+        now, p0 = _stream(tracker, np.zeros(3), 0.5, noise=0.002)
+        lost = tracker.estimate(now + 0.4)
+        assert lost.state == "lost"
+        t = now - 0.033 + 0.4
+        found = p0 + np.array([0.0, 0.3, 0.0])
+        assert tracker.update(t, found, t + 0.033)
+        estimate = tracker.estimate(t + 0.033)
+        assert estimate.state == "tracking"
+        assert estimate.radius >= np.linalg.norm(lost.position - estimate.position) + lost.radius
+        if confirmed:  # the hand stays there: within three frames, the room is gone
+            for _ in range(3):
+                t += 1 / RATE
+                tracker.update(t, found, t + 0.033)
+            assert tracker.estimate(t + 0.033).radius < 0.02
+        else:  # the hand is where it was: inside the room
+            t += 1 / RATE
+            tracker.update(t, p0, t + 0.033)
+            estimate = tracker.estimate(t + 0.033)
+            assert np.linalg.norm(estimate.position - p0) <= estimate.radius
+
+
 def test_latency_is_not_loss_but_adds_room_for_unseen_acceleration():
     config = TrackerConfig()
     tracker = HandTracker(config)
