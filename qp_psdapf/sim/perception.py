@@ -8,6 +8,8 @@ import numpy as np
 import numpy.typing as npt
 
 from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
+from ..human.tracking import HandTracker
+from ..qp import ProtectiveSeparation
 from .config import SimConfig
 
 FloatArray = npt.NDArray[np.float64]
@@ -32,6 +34,9 @@ class Perception:
         fault_rng: Draws the outliers (a separate stream, so a run with outliers
             has the same noise as one without).
         dropout_start: Start of the dropout when ``config.dropout_start`` is ``None`` [s].
+        human_uncertainty: The separation's :math:`Z_d` [m]: a second hand's
+            measurement noise beyond it is added to its uncertainty, as the controller
+            does for the first hand.
     """
 
     def __init__(
@@ -41,16 +46,22 @@ class Perception:
         rng: np.random.Generator,
         fault_rng: np.random.Generator | None = None,
         dropout_start: float = 0.0,
+        human_uncertainty: float = ProtectiveSeparation().human_uncertainty,
     ) -> None:
         self.person = person
         self.config = config
+        self.human_uncertainty = human_uncertainty
+        # The controller tracks the first hand itself; a second one reaches it already
+        # tracked (Observation.others), by the same tracker: coasting, then its
+        # reachable set, through a dropout.
+        self.second_tracker = HandTracker()
         self.rng = rng
         self.fault_rng = fault_rng or np.random.default_rng(0)
         start = config.dropout_start if config.dropout_start is not None else dropout_start
         self.dropout = (start, start + config.dropout) if config.dropout > 0.0 else None
         self._frame = -1
         self._latest: dict[str, FloatArray] = {}
-        self._velocity = {"hand": np.zeros(3), "head": np.zeros(3), "hand2": np.zeros(3)}
+        self._velocity = {"hand": np.zeros(3), "head": np.zeros(3)}
         # A second hand's noise comes from its own stream: one-handed runs are unchanged.
         # (spawned from the seed, not drawn from the stream).
         seed = rng.bit_generator.seed_seq
@@ -87,15 +98,14 @@ class Perception:
             if sample.second_hand is not None:
                 second = self.second_rng.normal(0.0, cfg.position_noise, size=3)
                 measured["hand2"] = sample.second_hand + second
+                self.second_tracker.update(t_capture, measured["hand2"], t_capture + cfg.latency)
             if cfg.outlier_rate > 0.0 and self.fault_rng.random() < cfg.outlier_rate:
                 measured["hand"] = self._phantom(sample.hand, gripper)
                 self.outliers += 1
             if self._latest:
                 dt = t_capture - self._t_capture
                 alpha = dt / (cfg.velocity_filter + dt)
-                for key in ("hand", "head", "hand2"):
-                    if key not in measured or key not in self._latest:
-                        continue
+                for key in ("hand", "head"):
                     raw = (measured[key] - self._latest[key]) / dt
                     self._velocity[key] = self._velocity[key] + alpha * (raw - self._velocity[key])
             self._latest = measured
@@ -111,15 +121,22 @@ class Perception:
         direction /= max(float(np.linalg.norm(direction)), 1e-9)
         return np.asarray(hand + direction * 0.5 * rng.random() ** (1.0 / 3.0))
 
+    def others(self, t: float) -> HumanBodies | None:
+        """The second hand as its tracker has it at ``t`` [s] (``None``: never seen).
 
-def second_hand_part(
-    t: float, t_capture: float, measured: dict[str, FloatArray], velocity: dict[str, FloatArray]
-) -> HumanBodies | None:
-    """The measured second hand as a body part at ``t``, moved on by its velocity."""
-    if "hand2" not in measured:
-        return None
-    position = measured["hand2"] + velocity["hand2"] * max(t - t_capture, 0.0)
-    return HumanBodies.of([BodyPart.sphere(position, HAND_RADIUS, velocity["hand2"], name="hand2")])
+        Where the track puts it now, its velocity, and as uncertainty the track's room
+        (unseen acceleration, doubt, the reachable set once lost) plus the measured
+        noise beyond :math:`Z_d` (3 sigma), as the controller does for the first hand.
+        """
+        tracker = self.second_tracker
+        if not tracker.started:
+            return None
+        hand = tracker.estimate(t)
+        uncertainty = hand.radius + max(3.0 * hand.noise - self.human_uncertainty, 0.0)
+        part = BodyPart.sphere(
+            hand.position, HAND_RADIUS, hand.velocity, uncertainty=uncertainty, name="hand2"
+        )
+        return HumanBodies.of([part])
 
 
-__all__ = ["Measurement", "Perception", "second_hand_part"]
+__all__ = ["Measurement", "Perception"]

@@ -34,6 +34,7 @@ import numpy.typing as npt
 from ..core.names import GRIPPER_SITE, HAND_BODY, HEAD_BODY, PREDICTED_HAND_BODY, SECOND_HAND_BODY
 from ..core.rotations import x_axis_quaternion
 from ..human import OpenFaceFrame
+from ..human.bodies import HumanBodies
 from ..qp import Observation, TrackedPoint
 from ..qp.separation import ProtectiveSeparation
 from ..robot.servo import ServoReference
@@ -41,7 +42,7 @@ from ..safety.meter import SEPARATION_CAP, SeparationMeter
 from .config import DROPOUT_DELAY, RANDOM_FAULTS, SimConfig, random_faults
 from .log import EpisodeLog
 from .methods import FACE_METHODS, Method
-from .perception import Measurement, Perception, second_hand_part
+from .perception import Measurement, Perception
 from .person import PersonSample
 from .recorder import EpisodeRecorder
 
@@ -121,6 +122,7 @@ def run_episode(
         np.random.default_rng([spec.seed, 1]),
         fault_rng=np.random.default_rng([spec.seed, 3]),
         dropout_start=0.0 if spec.hazard_start is None else spec.hazard_start + DROPOUT_DELAY,
+        human_uncertainty=sep.human_uncertainty,
     )
     meter = SeparationMeter(model)
     bodies = _PersonBodies(model)
@@ -148,7 +150,9 @@ def run_episode(
             measurement = perception.observe(t, ee)
             frames = spec.face.frames(face_t, t) if reads_face else []  # type: ignore[attr-defined]
             face_t = t
-            observation = _observation(t, data, goal, measurement, frames[-1] if frames else None)
+            observation = _observation(
+                t, data, goal, measurement, frames[-1] if frames else None, perception.others(t)
+            )
             output = method.step(observation)
             bodies.show_prediction(data, output.predicted_hand)
             # True separation and the protective distance at this tick.
@@ -268,6 +272,7 @@ def _observation(
     goal: FloatArray,
     measurement: Measurement,
     face: OpenFaceFrame | None,
+    others: HumanBodies | None,
 ) -> Observation:
     """What the method sees at ``t`` [s]: its joints, its goal [m], the person as perceived."""
     t_capture, measured, velocity = measurement
@@ -279,7 +284,7 @@ def _observation(
         elbow=TrackedPoint(t_capture, measured["elbow"]),
         head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
         face=face,
-        others=second_hand_part(t, t_capture, measured, velocity),
+        others=others,
     )
 
 

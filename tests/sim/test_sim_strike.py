@@ -206,6 +206,34 @@ def test_two_hands_at_once_are_both_kept_from():
     assert verdict.avoidable is None and "two hands" in verdict.reason
 
 
+def test_a_second_hand_is_tracked_through_a_dropout_and_kept_in_its_room():
+    """The second hand reaches the controller tracked as the first is: through a 0.3 s
+    dropout during its 2 m/s strike its part's room grows (the reachable set), so the
+    true hand stays within the part's radius and uncertainty at every tick (0.9 cm
+    inside at worst); the measurement held and moved on by its last velocity, as before,
+    left it 0.46 m outside."""
+    options = ScenarioOptions(direction="left", hand_speed=2.0, second_hand="right")
+    spec = build_scenario("strike", 0, options)
+    config = SimConfig(dropout=0.3)
+    perception = Perception(
+        spec.person, config, np.random.default_rng(0), np.random.default_rng(1),
+        dropout_start=spec.hazard_start + 0.05,
+    )  # fmt: skip
+    grew = 0.0
+    for k in range(round(spec.duration / config.control_dt)):
+        t = k * config.control_dt
+        perception.observe(t)
+        others = perception.others(t)
+        if others is None:
+            continue
+        truth = spec.person.sample(t).second_hand
+        (part,) = others.parts
+        outside = np.linalg.norm(truth - part.start) - part.radius - part.uncertainty
+        assert outside <= 0.0, (t, outside)
+        grew = max(grew, part.uncertainty)
+    assert grew > 0.3  # the reachable set of a lost track, not the held measurement
+
+
 def test_an_unknown_second_hand_direction_is_refused():
     from qp_psdapf.sim.scenarios import ScenarioOptions
 
