@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -83,8 +84,19 @@ class HumanStateEstimator:
 
         Returns:
             The face state; never raises on bad frames (they are reported invalid).
+            A malformed frame (:meth:`OpenFaceFrame.check`, or a time after ``now``)
+            is a lost face and does not move the frames' clock on.
         """
         t = frame.t
+        problem = frame.check()
+        if problem is None and frame.valid and now is not None and t > now + 1e-9:
+            problem = f"frame time {t:.3f} s is after now, {now:.3f} s"
+        if problem is not None:
+            # Not believed, and the clock does not move on: a lost face, at the frame's
+            # time when it has a finite one.
+            known = isinstance(t, (float, int, np.floating, np.integer)) and math.isfinite(t)
+            at = float(t) if known else (math.nan if now is None else float(now))
+            return self.lost(at, f"malformed frame: {problem}")
         if self._last_t is not None and not t > self._last_t:
             return self.lost(
                 t, f"stale or out-of-order frame: t = {t:.3f} s is not after {self._last_t:.3f} s"

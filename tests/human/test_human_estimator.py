@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -144,3 +145,52 @@ def test_summary_of_a_synthetic_recording(tmp_path: Path) -> None:
     assert math.degrees(turn.peak_angle) == pytest.approx(35, abs=0.5)
     assert lost.cause == "face_lost" and lost.start == pytest.approx(80 / 30, abs=1e-3)
     assert d["lost_reasons"] == {"face not tracked (success = 0)": 3}
+
+
+def _good_frame(at: float, **fields: object) -> OpenFaceFrame:
+    frame = OpenFaceFrame.from_values(
+        at, au_intensity=np.zeros(17), gaze_angle=np.zeros(2), head_rotation=np.zeros(3)
+    )
+    return dataclasses.replace(frame, **fields)
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"au_intensity": np.full(17, np.nan)},
+        {"au_intensity": np.zeros(5)},
+        {"au_intensity": "neutral"},
+        {"au_intensity": np.full(17, 7.0)},  # OpenFace's intensities are 0 to 5
+        {"gaze_angle": np.array([np.nan, 0.0])},
+        {"gaze_angle": np.array([4.0, 0.0])},
+        {"head_rotation": np.zeros(2)},
+        {"head_rotation": np.array([np.inf, 0.0, 0.0])},
+        {"confidence": float("nan")},
+        {"confidence": 5.0},
+        {"confidence": "high"},
+        {"success": None},
+        {"valid": "yes"},
+        {"t": float("nan")},
+        {"t": "soon"},
+    ],
+    ids=lambda f: f"{f}"[:40],
+)
+def test_a_frame_built_by_hand_that_is_malformed_is_a_lost_face(fields):
+    """Unknown means dangerous: a frame built directly (not by the reader or
+    ``from_values``) with a NaN, a wrong shape, a value out of its physical range or a
+    flag that is no bool is read as a lost face, never as a calm one, and never
+    raises; the next good frame is read as usual (the frames' clock did not move)."""
+    estimator = HumanStateEstimator()
+    assert estimator.update(_good_frame(0.0), now=0.0).valid
+    state = estimator.update(_good_frame(0.1, **fields), now=0.1)
+    assert not state.valid and state.lost_reason.startswith("malformed frame")
+    assert state.e_x == 1 and state.attention == 1
+    assert estimator.update(_good_frame(0.1), now=0.1).valid
+
+
+def test_a_frame_from_after_now_is_a_lost_face():
+    estimator = HumanStateEstimator()
+    state = estimator.update(_good_frame(5.0), now=1.0)
+    assert not state.valid and "after now" in state.lost_reason
+    assert estimator.update(_good_frame(1.0), now=1.0).valid
+    assert _good_frame(1.0).check() is None

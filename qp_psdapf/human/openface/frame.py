@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,7 +10,7 @@ import numpy.typing as npt
 
 from ...core.exceptions import DataError
 from .schema import AU_NAMES, GAZE_ANGLE_COLUMNS, HEAD_ROTATION_COLUMNS, HEAD_TRANSLATION_COLUMNS
-from .validity import DEFAULT_MIN_CONFIDENCE, frame_problems
+from .validity import DEFAULT_MIN_CONFIDENCE, PHYSICAL_RANGES, frame_problems
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -139,3 +140,49 @@ class OpenFaceFrame:
             frame_number=int(frame_number),
             face_id=face_id,
         )
+
+    def check(self) -> str | None:
+        """What is malformed about this frame (``None``: nothing).
+
+        :meth:`from_values` and the file reader build checked frames; a frame built
+        directly can hold anything. A *valid* one must have a finite time, ``success``
+        true, a confidence in [0, 1], and each measured group a numpy array of its
+        size with finite values within their physical range (as the reader checks);
+        an invalid one is read as lost whatever it holds (its time must still be a
+        number).
+        """
+        if not isinstance(self.t, (float, int, np.floating, np.integer)):
+            return f"t must be a number of seconds, got {self.t!r}"
+        if not isinstance(self.valid, (bool, np.bool_)):
+            return f"valid must be a bool, got {self.valid!r}"
+        if not self.valid:
+            return None
+        if not math.isfinite(self.t):
+            return f"a valid frame's time must be finite, got {self.t!r}"
+        try:
+            if not (self.success is True or self.success == 1) or not 0.0 <= self.confidence <= 1.0:
+                return f"success {self.success!r} or confidence {self.confidence!r} out of range"
+        except (TypeError, ValueError):
+            return f"success {self.success!r} or confidence {self.confidence!r} is no number"
+        for name, size in _GROUPS:
+            values = getattr(self, name)
+            if values is None:
+                continue
+            numbers = type(values) is np.ndarray and values.dtype.kind in "fiu"
+            if not (numbers and values.shape == (size,)):
+                return f"{name} must be a numpy array of {size} numbers, got {values!r}"
+            numbers_ = values.tolist()
+            if not math.isfinite(sum(numbers_)):
+                return f"{name} must be finite, got {values!r}"
+            lo, hi, text = PHYSICAL_RANGES.get(name, (-math.inf, math.inf, ""))
+            if min(numbers_) < lo or max(numbers_) > hi:
+                return f"{name} must be within {text}, got {values!r}"
+        return None
+
+
+_GROUPS = (
+    ("au_intensity", len(AU_NAMES)),
+    ("gaze_angle", 2),
+    ("head_rotation", 3),
+    ("head_translation", 3),
+)

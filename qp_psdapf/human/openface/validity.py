@@ -26,7 +26,8 @@ On every real file in the shared data set OpenFace's confidence is bimodal:
 frames it failed on read 0–0.22, tracked frames 0.77–0.98; 0.5 sits in the gap.
 """
 
-_RANGES: dict[str, tuple[float, float, str]] = {
+#: Per group, the physical range of its values: ``(low, high, as text)``.
+PHYSICAL_RANGES: dict[str, tuple[float, float, str]] = {
     "confidence": (0.0, 1.0, "[0, 1]"),
     "au_intensity": (0.0, AU_INTENSITY_MAX, "[0, 5]"),
     "gaze_angle": (-math.pi, math.pi, "[-pi, pi]"),
@@ -79,7 +80,7 @@ def frame_problems(
         np.isfinite(conf) & (conf >= 0.0) & (conf < min_confidence),
         lambda k: f"low confidence {conf[k]:.2f} < {min_confidence:g}",
     )
-    for key, (lo, hi, text) in _RANGES.items():
+    for key, (lo, hi, text) in PHYSICAL_RANGES.items():
         if key in measured:
             values = measured[key]
             with np.errstate(invalid="ignore"):
