@@ -186,6 +186,16 @@ def test_config_rejects_non_positive_values(field):
         TrackerConfig(max_rejections=0)
 
 
+def _with_phantoms(rng: np.random.Generator, p: np.ndarray, rate: float) -> np.ndarray:
+    """A 3 mm-noise frame of the hand at ``p``, or (at ``rate``) the runner's outlier
+    fault: a phantom anywhere within 0.5 m of it."""
+    z = p + rng.normal(0.0, 0.003, 3)
+    if rng.random() < rate:
+        direction = rng.normal(size=3)
+        z = p + direction / np.linalg.norm(direction) * 0.5 * rng.random() ** (1 / 3)
+    return z
+
+
 def test_phantoms_are_not_taken_for_noise():
     """The runner's outlier fault (5 % of frames a phantom anywhere within 0.5 m): over
     ten seconds and twenty streams the measured noise stays the configured 5 mm, though
@@ -196,11 +206,7 @@ def test_phantoms_are_not_taken_for_noise():
         tracker = HandTracker()
         p = np.array([0.6, 0.0, 0.8])
         for k in range(300):
-            z = p + rng.normal(0.0, 0.003, 3)
-            if rng.random() < 0.05:
-                direction = rng.normal(size=3)
-                z = p + direction / np.linalg.norm(direction) * 0.5 * rng.random() ** (1 / 3)
-            tracker.update(k / RATE, z)
+            tracker.update(k / RATE, _with_phantoms(rng, p, 0.05))
             if k > 30:
                 worst = max(worst, tracker.noise)
     assert worst < 0.0065
@@ -221,11 +227,7 @@ def test_with_phantoms_the_hand_stays_in_its_room_once_the_track_has_two_frames(
             tracker = HandTracker()
             p = np.array([0.6, 0.0, 0.8])
             for k in range(300):
-                z = p + rng.normal(0.0, 0.003, 3)
-                if rng.random() < rate:
-                    direction = rng.normal(size=3)
-                    z = p + direction / np.linalg.norm(direction) * 0.5 * rng.random() ** (1 / 3)
-                tracker.update(k / RATE, z, k / RATE + 0.033)
+                tracker.update(k / RATE, _with_phantoms(rng, p, rate), k / RATE + 0.033)
                 estimate = tracker.estimate(k / RATE + 0.033)
                 if k >= 2 and tracker.accepted >= 2:
                     miss = np.linalg.norm(estimate.position - p) - estimate.radius
