@@ -1,8 +1,9 @@
-"""Checked 3-vectors for configuration values (points, offsets, directions)."""
+"""Checked numbers and 3-vectors: configuration values and measurements read every tick."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from numbers import Real
 
 import numpy as np
 import numpy.typing as npt
@@ -49,3 +50,17 @@ def three_floats(value: object) -> tuple[float, float, float] | None:
 
 
 __all__ = ["Vec3Like", "three_floats", "vec3"]
+
+
+_NUMBERS = (float, int, np.floating, np.integer)  # concrete types: faster than the ABC
+
+
+def real_number(value: object) -> float | None:
+    """``value`` as a float when it is a real number (a bool included), else ``None``.
+
+    Strings, arrays and ``None`` are no number; NaN and infinities are (the caller
+    decides what they mean).
+    """
+    if isinstance(value, _NUMBERS) or isinstance(value, Real):  # noqa: SIM101
+        return float(value)
+    return None

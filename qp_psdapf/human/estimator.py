@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
+from ..core.vectors import real_number
 from .attention import AttentionEstimator, AttentionResult
 from .expression import ExpressionClassifier, detect_au_scale
 from .openface import OpenFaceFrame, OpenFaceTrack
@@ -94,9 +95,10 @@ class HumanStateEstimator:
         if problem is not None:
             # Not believed, and the clock does not move on: a lost face, at the frame's
             # time when it has a finite one.
-            known = isinstance(t, (float, int, np.floating, np.integer)) and math.isfinite(t)
-            at = float(t) if known else (math.nan if now is None else float(now))
-            return self.lost(at, f"malformed frame: {problem}")
+            number = real_number(t)
+            finite = number is not None and math.isfinite(number)
+            at = number if finite else now
+            return self.lost(math.nan if at is None else at, f"malformed frame: {problem}")
         if self._last_t is not None and not t > self._last_t:
             return self.lost(
                 t, f"stale or out-of-order frame: t = {t:.3f} s is not after {self._last_t:.3f} s"

@@ -9,10 +9,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import IntEnum
-from numbers import Real
 
 import numpy as np
 import numpy.typing as npt
+
+from ..core.vectors import real_number
 
 
 class Expression(IntEnum):
@@ -86,7 +87,7 @@ class FaceState:
         valid = self.valid
         if not isinstance(valid, (bool, np.bool_)):
             return f"valid must be a bool, got {valid!r}"
-        t = _real(self.t)
+        t = real_number(self.t)
         if t is None:
             return f"face time must be a number of seconds, got {self.t!r}"
         if not valid:
@@ -127,16 +128,6 @@ class FaceState:
 
 
 _EXPRESSION_CODES = frozenset(int(e) for e in Expression)
-
-
-_NUMBERS = (float, int, np.floating, np.integer)  # concrete: faster than the Real ABC
-
-
-def _real(value: object) -> float | None:
-    """``value`` as a float when it is a real number (a bool included), else ``None``."""
-    if isinstance(value, _NUMBERS) or isinstance(value, Real):  # noqa: SIM101
-        return float(value)
-    return None
 
 
 def _zero3() -> npt.NDArray[np.float64]:

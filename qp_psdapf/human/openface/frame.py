@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ...core.exceptions import DataError
+from ...core.vectors import real_number
 from .schema import AU_NAMES, GAZE_ANGLE_COLUMNS, HEAD_ROTATION_COLUMNS, HEAD_TRANSLATION_COLUMNS
 from .validity import DEFAULT_MIN_CONFIDENCE, PHYSICAL_RANGES, frame_problems
 
@@ -151,7 +152,7 @@ class OpenFaceFrame:
         an invalid one is read as lost whatever it holds (its time must still be a
         number).
         """
-        if not isinstance(self.t, (float, int, np.floating, np.integer)):
+        if real_number(self.t) is None:
             return f"t must be a number of seconds, got {self.t!r}"
         if not isinstance(self.valid, (bool, np.bool_)):
             return f"valid must be a bool, got {self.valid!r}"
