@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from dataclasses import field as dc_field
+from numbers import Integral
 from typing import Literal
 
 from ..core.exceptions import ConfigError
@@ -13,6 +14,9 @@ from ..human.tracking import TrackerConfig
 from ..planners import PsdapfConfig
 from .separation import ProtectiveSeparation
 from .solver_settings import SolverSettings
+
+#: The most rows a block of pairs may keep each tick.
+MAX_ROWS = 1024
 
 Method = Literal["qp_psdapf", "qp_no_prediction", "qp_no_psych"]
 METHODS: tuple[str, ...] = ("qp_psdapf", "qp_no_prediction", "qp_no_psych")
@@ -177,9 +181,19 @@ class ControllerConfig:
             raise ConfigError(
                 f"ControllerConfig.damper_gain must be in (0, 1], got {self.damper_gain!r}"
             )
-        if self.max_separation_rows < 1:
-            raise ConfigError("ControllerConfig.max_separation_rows must be >= 1")
+        self._check_rows()
         self._check_psych()
+
+    def _check_rows(self) -> None:
+        for name, low in (("max_separation_rows", 1), ("environment_rows", 0)):
+            # A NaN here silently dropped the table's rows; a huge count fails to allocate.
+            rows = getattr(self, name)
+            if isinstance(rows, bool) or not isinstance(rows, Integral):
+                raise ConfigError(f"ControllerConfig.{name} must be an integer, got {rows!r}")
+            if not low <= int(rows) <= MAX_ROWS:
+                raise ConfigError(
+                    f"ControllerConfig.{name} must be in [{low}, {MAX_ROWS}], got {rows!r}"
+                )
 
     def _check_psych(self) -> None:
         if self.psych not in ("distance", "paper"):
@@ -203,4 +217,4 @@ class ControllerConfig:
         return self.method != "qp_no_psych"
 
 
-__all__ = ["METHODS", "ControllerConfig", "Method"]
+__all__ = ["MAX_ROWS", "METHODS", "ControllerConfig", "Method"]

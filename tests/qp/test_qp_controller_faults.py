@@ -246,3 +246,19 @@ def test_other_parts_built_by_hand_are_read_with_the_rows_types(scene, ready):
         controller.step(
             observation(0.02, ready, hand)._replace(others=other._replace(kind=np.array([0.5])))
         )
+
+
+@pytest.mark.parametrize("name", ["max_separation_rows", "environment_rows"])
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), 1.5, -1, 10**9, "8", True])
+def test_row_counts_that_are_no_sane_integer_are_refused(name, value):
+    """A NaN environment_rows silently dropped the table's rows (NaN > 0 is false), an
+    infinite or huge count failed inside the constructor (OverflowError, MemoryError)."""
+    with pytest.raises(ConfigError, match=name):
+        ControllerConfig(**{name: value})
+
+
+def test_row_counts_at_their_bounds_are_accepted():
+    from qp_psdapf.qp.config import MAX_ROWS
+
+    ControllerConfig(max_separation_rows=MAX_ROWS, environment_rows=0)
+    ControllerConfig(max_separation_rows=np.int64(1), environment_rows=np.int32(MAX_ROWS))
