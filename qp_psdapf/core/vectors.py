@@ -1,4 +1,4 @@
-"""Checked numbers and 3-vectors: configuration values and measurements read every tick."""
+"""Checked numbers, counts and 3-vectors: configuration values and measurements read every tick."""
 
 from __future__ import annotations
 
@@ -64,3 +64,16 @@ def real_number(value: object) -> float | None:
     if isinstance(value, _NUMBERS) or isinstance(value, Real):  # noqa: SIM101
         return float(value)
     return None
+
+
+def check_count(name: str, value: object, low: int, high: int) -> None:
+    """Refuse ``value`` unless it is an integer in ``[low, high]`` (a bool is not).
+
+    Raises:
+        ConfigError: Not an integer (a float, even a whole one, or NaN), or out of
+            range (the message starts with ``name``).
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ConfigError(f"{name} must be an integer, got {value!r}")
+    if not low <= int(value) <= high:
+        raise ConfigError(f"{name} must be in [{low}, {high}], got {value!r}")

@@ -58,7 +58,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
-from ..core.vectors import three_floats
+from ..core.vectors import check_count, three_floats
 from . import hand_delay, hand_filter
 
 FloatArray = npt.NDArray[np.float64]
@@ -140,10 +140,9 @@ class TrackerConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f"TrackerConfig.{name} must be > 0, got {value!r}")
-        if self.noise_window < 1:
-            raise ConfigError("TrackerConfig.noise_window must be >= 1")
-        if self.max_rejections < 1:
-            raise ConfigError("TrackerConfig.max_rejections must be >= 1")
+        # A NaN max_rejections never restarted a track; a float window did not allocate.
+        check_count("TrackerConfig.noise_window", self.noise_window, 1, 100_000)
+        check_count("TrackerConfig.max_rejections", self.max_rejections, 1, 1000)
 
 
 class TrackedHand(NamedTuple):

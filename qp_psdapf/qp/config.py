@@ -5,10 +5,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from dataclasses import field as dc_field
-from numbers import Integral
 from typing import Literal
 
 from ..core.exceptions import ConfigError
+from ..core.vectors import check_count
 from ..human import DEFAULT_HUMAN_FRAME, ArmMotionModel, HumanFrame
 from ..human.tracking import TrackerConfig
 from ..planners import PsdapfConfig
@@ -185,15 +185,9 @@ class ControllerConfig:
         self._check_psych()
 
     def _check_rows(self) -> None:
+        # A NaN here silently dropped the table's rows; a huge count fails to allocate.
         for name, low in (("max_separation_rows", 1), ("environment_rows", 0)):
-            # A NaN here silently dropped the table's rows; a huge count fails to allocate.
-            rows = getattr(self, name)
-            if isinstance(rows, bool) or not isinstance(rows, Integral):
-                raise ConfigError(f"ControllerConfig.{name} must be an integer, got {rows!r}")
-            if not low <= int(rows) <= MAX_ROWS:
-                raise ConfigError(
-                    f"ControllerConfig.{name} must be in [{low}, {MAX_ROWS}], got {rows!r}"
-                )
+            check_count(f"ControllerConfig.{name}", getattr(self, name), low, MAX_ROWS)
 
     def _check_psych(self) -> None:
         if self.psych not in ("distance", "paper"):

@@ -13,6 +13,7 @@ import numpy.typing as npt
 import qpsolvers
 
 from ..core.exceptions import ConfigError, SolverError
+from ..core.vectors import check_count
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -126,12 +127,13 @@ class SolverSettings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ConfigError(f"SolverSettings.{name} must be > 0, got {value!r}")
-        if self.scaling < 0:
-            raise ConfigError(f"SolverSettings.scaling must be >= 0, got {self.scaling!r}")
-        if self.check_termination < 1 or self.max_iter < 1:
-            raise ConfigError("SolverSettings.check_termination and max_iter must be >= 1")
-        if self.damping < 0.0:
-            raise ConfigError("SolverSettings.damping must be >= 0")
+        # OSQP takes these as integers: a float failed at its setup, not here.
+        check_count("SolverSettings.scaling", self.scaling, 0, 1000)
+        check_count("SolverSettings.check_termination", self.check_termination, 1, 10**6)
+        check_count("SolverSettings.max_iter", self.max_iter, 1, 10**8)
+        if not (math.isfinite(self.damping) and self.damping >= 0.0):
+            # A NaN made every tick's objective NaN: every tick a fall-back.
+            raise ConfigError(f"SolverSettings.damping must be >= 0, got {self.damping!r}")
         if self.solver not in ("osqp", "daqp"):
             self._check_backend_options()
 

@@ -328,3 +328,12 @@ def test_the_delay_window_is_the_largest_age_and_never_less_when_it_is_full(peri
     assert (larger > 0) == (period < 1e-3)
     with pytest.raises(ConfigError):
         tracker.delay(1.0, window=-0.1)
+
+
+@pytest.mark.parametrize("field", ["noise_window", "max_rejections"])
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), 2.0, 10**9, True])
+def test_the_counts_must_be_sane_integers(field, value):
+    """A NaN max_rejections never restarted a track (no count reaches NaN); a float or
+    huge noise window failed when the tracker allocated it."""
+    with pytest.raises(ConfigError, match=field):
+        TrackerConfig(**{field: value})

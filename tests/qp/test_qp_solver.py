@@ -265,3 +265,23 @@ def test_a_refused_osqp_update_is_no_answer_not_the_last_ticks(scene, ready):
     qp.lower[:], qp.upper[:] = good_lower, good_upper
     x, status, _ = hard.solve()
     assert x is not None and status.startswith("solved")
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("check_termination", 5.0),
+        ("check_termination", float("nan")),
+        ("scaling", 0.0),
+        ("max_iter", float("inf")),
+        ("max_iter", 10**9),
+        ("damping", float("nan")),
+        ("damping", -1e-9),
+    ],
+)
+def test_settings_osqp_would_reject_or_misread_fail_at_construction(field, value):
+    """OSQP takes its counts as integers (a float failed at its setup, inside the
+    controller's constructor, as a TypeError), and a NaN damping made every tick's
+    objective NaN: every tick a fall-back."""
+    with pytest.raises(ConfigError, match=field):
+        SolverSettings(**{field: value})
