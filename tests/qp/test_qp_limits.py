@@ -280,3 +280,28 @@ def test_arm_inside_the_table_clearance_does_not_lift_the_psychological_limits(s
         dq = command.q_target - q
         assert np.all(limit.G[table_rows] @ dq <= limit.h[table_rows] + 1e-4)
         q = command.q_target
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.01, math.nan, math.inf])
+def test_every_limit_refuses_a_period_that_is_no_period_at_its_mink_entry(scene, ready, dt):
+    """``compute_qp_inequalities`` is mink's entry point, open to anyone: a zero period
+    divided by zero, a negative or NaN one gave rows that meant nothing (or, for the
+    end-effector bound, silently none)."""
+    from qp_psdapf import DataError
+
+    configuration = mink.Configuration(scene)
+    configuration.update(ready)
+    separation = HumanSeparationLimit(scene)
+    separation.update(HumanBodies.hand(gripper(scene, ready) + np.array([0.1, 0.0, 0.0])))
+    ee = EndEffectorMotionLimit(scene)
+    ee.set_bounds(speed=0.2, step_rate=0.2)
+    limits = [
+        separation,
+        EnvironmentClearanceLimit(scene, clearance=0.02),
+        ScaledVelocityLimit(scene),
+        ee,
+    ]
+    for limit in limits:
+        with pytest.raises(DataError, match="dt"):
+            limit.compute_qp_inequalities(configuration, dt)
+        assert np.all(np.isfinite(limit.compute_qp_inequalities(configuration, 0.01).h))

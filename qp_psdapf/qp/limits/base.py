@@ -12,11 +12,13 @@ block's type.
 from __future__ import annotations
 
 import abc
+import math
 
 import mink
 import numpy as np
 import numpy.typing as npt
 
+from ...core.exceptions import DataError
 from ...human.bodies import PART_KINDS
 
 #: "No bound" in a row's right-hand side, for solvers that dislike ``inf``.
@@ -26,6 +28,22 @@ NO_BOUND = 1e30
 #: kinds, with the same codes), the environment.
 ROW_KINDS = (*PART_KINDS, "environment")
 ENVIRONMENT = ROW_KINDS.index("environment")
+
+
+def checked_period(dt: float) -> float:
+    """``dt`` [s] as a float, refused unless finite and > 0.
+
+    For the mink entry points (``compute_qp_inequalities``), which anyone may call:
+    a zero period divided by zero, a negative or NaN one gave rows that meant nothing,
+    or none.
+
+    Raises:
+        DataError: ``dt`` is no finite period > 0.
+    """
+    period = float(dt)
+    if not (math.isfinite(period) and period > 0.0):
+        raise DataError(f"dt must be a finite period > 0 s, got {dt!r}")
+    return period
 
 
 class RowBlock(mink.Limit):
@@ -64,10 +82,10 @@ class RowBlock(mink.Limit):
         self, configuration: mink.Configuration, dt: float
     ) -> mink.Constraint:
         """The active rows as a mink constraint (inactive when there are none)."""
-        count = self.compute_rows(configuration, dt)
+        count = self.compute_rows(configuration, checked_period(dt))
         if not count:
             return mink.Constraint()
         return mink.Constraint(G=self.G[:count].copy(), h=self.h[:count].copy())
 
 
-__all__ = ["ENVIRONMENT", "NO_BOUND", "ROW_KINDS", "RowBlock"]
+__all__ = ["ENVIRONMENT", "NO_BOUND", "ROW_KINDS", "RowBlock", "checked_period"]

@@ -12,7 +12,7 @@ import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
 from ...core.names import GRIPPER_SITE
-from .base import NO_BOUND
+from .base import NO_BOUND, checked_period
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -107,7 +107,7 @@ class EndEffectorMotionLimit(mink.Limit):
         self, configuration: mink.Configuration, dt: float
     ) -> mink.Constraint:
         r"""Rows :math:`U J_p \Delta q \le b`; inactive while no bound is set."""
-        b = self.bound(dt)
+        b = self.bound(checked_period(dt))
         if not math.isfinite(b):
             return mink.Constraint()
         jacp = np.zeros((3, self.model.nv))

@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
+from .base import checked_period
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -64,7 +65,7 @@ class ScaledVelocityLimit(mink.Limit):
         """The box as ``[I; -I] dq <= [b; b]``."""
         del configuration
         nv = self.model.nv
-        b = self.bound(dt)
+        b = self.bound(checked_period(dt))
         return mink.Constraint(G=np.vstack([np.eye(nv), -np.eye(nv)]), h=np.concatenate([b, b]))
 
 
