@@ -196,3 +196,43 @@ def test_in_stock_mink_a_sphere_coming_at_the_arm_is_given_way_to(scene, ready):
         return ours
 
     assert episode(our_limit) >= d_min
+
+
+def _rows_by_name(limit, configuration, centre, velocity):
+    limit.update(HumanBodies.of([BodyPart.sphere(centre, 0.10, velocity, name="head")]))
+    k = limit.compute_rows(configuration, DT)
+    return {
+        name: (h, b)
+        for name, h, b in zip(limit.row_names, limit.h[:k], limit.bound[:k], strict=True)
+    }
+
+
+@pytest.mark.parametrize("speed", [2.01, 5.0, 1e3, 1e300])
+def test_a_part_faster_than_any_person_is_kept_from_as_if_coming_at_the_arm(scene, ready, speed):
+    # A velocity no person has is not believed, whichever way it points: the rows
+    # give no credit for leaving and count an approach at v_max at least.
+    x0 = gripper(scene, ready)
+    limit = HumanSeparationLimit(scene)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    centre = x0 + np.array([0.12, 0.0, 0.0])
+    still = _rows_by_name(limit, configuration, centre, (0.0, 0.0, 0.0))
+    sep = limit.separation
+    v_max = sep.max_human_speed
+    coming_bound = (sep.reaction_time + sep.stopping_time) * v_max + sep.human_uncertainty
+    rng = np.random.default_rng(5)
+    directions = np.vstack((np.eye(3), -np.eye(3), rng.normal(size=(8, 3))))
+    for direction in directions:
+        rows = _rows_by_name(
+            limit, configuration, centre, speed * direction / np.linalg.norm(direction)
+        )
+        assert rows.keys() == still.keys()
+        for name, (h, bound) in rows.items():
+            assert np.isfinite(h)
+            assert h <= still[name][0] - v_max * DT, (direction, name)
+            assert bound >= coming_bound
+    # Up to v_max a velocity is believed: leaving at v_max relaxes every row.
+    leaving = _rows_by_name(limit, configuration, centre, (v_max, 0.0, 0.0))
+    assert all(leaving[name][0] > still[name][0] for name in still)
+    # Faster than v_max and coming: the measured approach counts, up to 10 m/s.
+    slow, fast = (_rows_by_name(limit, configuration, centre, (-s, 0.0, 0.0)) for s in (2.5, 5.0))
+    assert all(fast[name][1] > slow[name][1] for name in still)

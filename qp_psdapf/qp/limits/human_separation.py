@@ -59,8 +59,9 @@ class HumanSeparationLimit(RowBlock):
         \quad (h \ge 0; \text{coefficient } 1 \text{ when } h < 0),
 
     where :math:`S_{static} = \max(v (T_r + T_s) + C + Z_d + Z_r + v^2/(2\eta a_n),\
-    d_{min} + Z_d + Z_r) + u`: :math:`v` the part's approach speed (plus the speed it
-    may have gained unseen, :math:`a_{h,max}` times the perception's extra delay),
+    d_{min} + Z_d + Z_r) + u`: :math:`v` the part's approach speed (at least
+    :math:`v_{max}` for a part said to be faster, :mod:`.separation_rows`; plus the
+    speed it may have gained unseen, :math:`a_{h,max}` times the perception's extra delay),
     :math:`v^2/(2\eta a_n)` the room the arm needs to reach that speed along :math:`n`
     at the acceleration :math:`a_n = \sum_j |\partial d/\partial q_j|\, \ddot q_{max,j}`
     its joints allow (:meth:`~ProtectiveSeparation.evasion_term`), and :math:`u` the
@@ -161,7 +162,7 @@ class HumanSeparationLimit(RowBlock):
         self._chosen_buffer = np.zeros(self.max_rows, dtype=np.intp)
         self._closest_measured = np.full(1, math.inf)
         self._constants_key: tuple[float, float] = (math.nan, math.nan)
-        self._params = np.zeros(10)
+        self._params = np.zeros(11)
         self._detection = 0.0
         self._detection_speed = math.nan
         self._reach_override: float | None = None
@@ -323,6 +324,7 @@ class HumanSeparationLimit(RowBlock):
                     self.gain,
                     self.gain * sep.robot_speed_coefficient / dt,
                     dt,
+                    sep.max_human_speed,
                 )
             )
             self._constants_key = key
@@ -362,9 +364,7 @@ class HumanSeparationLimit(RowBlock):
         records = []
         for row, i in enumerate(self._chosen.tolist()):
             j = int(self._part[i])
-            n = self._normal[i].copy()
-            p = self._point[i].copy()
-            d = float(self._distance[i])
+            n, p, d = self._normal[i].copy(), self._point[i].copy(), float(self._distance[i])
             records.append(
                 HumanSeparationRow(
                     int(self.shapes.geoms[self._shape[i]]),

@@ -4,6 +4,13 @@ r"""The rows of the human-separation limit, compiled, and the record of one row.
 :class:`~qp_psdapf.qp.limits.HumanSeparationLimit` (its docstring has the equation):
 the protective distance from the part's approach speed, the evasion room its witness
 point has along the normal, the part's uncertainty, and the closing-only coefficient.
+
+A part said to move faster than the largest human speed :math:`v_{max}` the limit is
+built for moves in no way a person does: its velocity is not believed, and it is kept
+from as if coming straight at the robot at :math:`\max(v_{max}, -n^\top v_h)` (at most
+:data:`FASTEST_BODY_SPEED`), never as leaving. Believed as given, a velocity of a
+thousand metres a second away from the arm would let the row's gap close by ten
+metres a tick.
 """
 
 from __future__ import annotations
@@ -18,6 +25,11 @@ from ...human.bodies import PREDICTED
 from ..separation import evasion_room
 
 FloatArray = npt.NDArray[np.float64]
+
+#: The approach speed a part whose velocity is not believed is kept from at most [m/s]:
+#: the fastest a person's limb moves (a trained punch, about 10 m/s). It keeps the
+#: rows' numbers in a range the solvers take.
+FASTEST_BODY_SPEED = 10.0
 
 
 class HumanSeparationRow(NamedTuple):
@@ -71,14 +83,16 @@ def separation_rows(
         uncertainty: Uncertainty of each part [m], (P,).
         acceleration: Acceleration limit of each degree of freedom [rad/s², m/s²], (nv,).
         params: ``(T_r + T_s, C + Z_d + Z_r, floor, min human speed, unseen speed,
-            evasion share, evasion cap, gain, gain (T_r + T_s/2)/dt, dt)``.
+            evasion share, evasion cap, gain, gain (T_r + T_s/2)/dt, dt, v_max)``;
+            a part faster than ``v_max`` [m/s] (or of no number speed) is taken as
+            coming at the robot (the module docstring).
         G: Written, (k, nv).
         h: Written, (k,).
         bound: Written: the protective distance of each row [m], (k,).
     """
     k_human, constant, floor, speed_floor = params[0], params[1], params[2], params[3]
     unseen, share, cap, gain = params[4], params[5], params[6], params[7]
-    robot_coefficient, dt = params[8], params[9]
+    robot_coefficient, dt, believable = params[8], params[9], params[10]
     nv = gradient.shape[1]
     for row in range(distance.shape[0]):
         j = part[row]
@@ -87,6 +101,9 @@ def separation_rows(
         if kind[j] != PREDICTED:
             v = velocity[j]
             closing = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
+            if not v[0] * v[0] + v[1] * v[1] + v[2] * v[2] <= believable * believable:
+                coming = -closing if -closing <= FASTEST_BODY_SPEED else FASTEST_BODY_SPEED
+                closing = -coming if coming >= believable else -believable
         approach = max(-closing, speed_floor) + unseen
         reach = 0.0  # the acceleration the witness point can reach along the normal
         for dof in range(nv):
@@ -102,4 +119,4 @@ def separation_rows(
             G[row, dof] = coefficient * gradient[row, dof]
 
 
-__all__ = ["HumanSeparationRow", "separation_rows"]
+__all__ = ["FASTEST_BODY_SPEED", "HumanSeparationRow", "separation_rows"]
