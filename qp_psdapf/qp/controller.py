@@ -328,12 +328,10 @@ class PsdapfController:
         hand = _PARKED if seen is None else seen
         if seen is not None:
             person.see_elbow(observation.elbow, seen, age)
-        head_velocity = person.see_head(observation.head)
+        person.see_head(observation.head)
         predicted = person.predict(face, hand, now) if person.known else None
         radius = self.config.hand_radius if face.valid else self.config.lost_face_radius
-        bodies = person.bodies(
-            seen, head_velocity, None if predicted is None else predicted[0], radius
-        )
+        bodies = person.bodies(seen, None if predicted is None else predicted[0], radius)
         if others is not None:
             bodies = bodies.merged(others)
         self.separation_limit.update(bodies, trusted=True)

@@ -9,7 +9,8 @@ limit keeps from:
   tracker's uncertainty (the reachable set of a lost track, the room a late frame
   leaves, what a noisier camera adds beyond :math:`Z_d`);
 * the forearm, a capsule from the hand towards the elbow, moving with the hand;
-* the head, a sphere; the fixed parts, where the scene puts them;
+* the head, a sphere, tracked like the hand (:class:`~.perceived_head.PerceivedHead`);
+  the fixed parts, where the scene puts them;
 * the predicted hand (:math:`P_{pre}`), a still sphere whose rows may yield;
 * the hand's path, a capsule from the hand as far as it may go over
   ``path_horizon`` (speeding up at ``path_acceleration``), kept from by the arm; while
@@ -35,6 +36,7 @@ from . import person_parts as pp
 from .config import ControllerConfig
 from .hand_perception import perceive_hand
 from .limits import human_geoms
+from .perceived_head import PerceivedHead
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
@@ -143,6 +145,7 @@ class PerceivedPerson:
         )
         self._sizes, self._constants = self._kernel_constants(config, forearm)
         self._perceived = np.zeros(hp.OUT_SIZE)
+        self.head = PerceivedHead(config, self._constants, self._default_head)
         self.reset()
 
     def _kernel_constants(
@@ -167,6 +170,7 @@ class PerceivedPerson:
         """Forget the person."""
         if self.tracker is not None:
             self.tracker.reset()
+        self.head.reset()
         self._hand_prev: tuple[float, FloatArray] | None = None
         self.hand_velocity = np.zeros(3)
         self.hand_state = "none"
@@ -175,7 +179,6 @@ class PerceivedPerson:
         self._heading = np.zeros(3)
         self._lost_for = 0.0
         self._forearm_direction = (1.0, 0.0, 0.0)
-        self._head = self._default_head
         self.extra_delay = 0.0
         self._now = 0.0
         self._located: FloatArray | None = None
@@ -270,15 +273,9 @@ class PerceivedPerson:
         if norm >= 1e-9:
             self._forearm_direction = (dx / norm, dy / norm, dz / norm)
 
-    def see_head(self, head: TrackedPoint | None) -> FloatArray:
-        """Take a head measurement; return the head's velocity (zero when unknown) [m/s]."""
-        if head is None:
-            return np.zeros(3)
-        position = _vector3(head.position)
-        if position is not None:
-            self._head = position
-        velocity = _vector3(head.velocity) if head.velocity is not None else None
-        return np.zeros(3) if velocity is None else velocity
+    def see_head(self, head: TrackedPoint | None) -> None:
+        """Take this tick's head measurement (``None``: none), at the last :meth:`update_hand`."""
+        self.head.see(head, self._now)
 
     # -- the prediction ----------------------------------------------------------
 
@@ -318,13 +315,12 @@ class PerceivedPerson:
     def bodies(
         self,
         hand: FloatArray | None,
-        head_velocity: FloatArray,
         predicted: FloatArray | None,
         predicted_radius: float,
     ) -> HumanBodies:
         """The parts for this tick's rows (see the module docstring)."""
         present = 0
-        head = self._head
+        head = self.head.position
         if head is not None:
             present |= pp.HEAD
         if hand is not None:
@@ -339,7 +335,7 @@ class PerceivedPerson:
                 z if head is None else head,
                 z if hand is None else hand,
                 z if predicted is None else predicted,
-                head_velocity,
+                self.head.velocity,
                 self.hand_velocity,
                 self._forearm_direction,
                 self._heading,
@@ -349,6 +345,7 @@ class PerceivedPerson:
         cfg, sizes = self.config, self._sizes
         sizes[pp.PREDICTED_RADIUS] = predicted_radius
         sizes[pp.HAND_UNCERTAINTY] = self.hand_uncertainty
+        sizes[pp.HEAD_UNCERTAINTY] = self.head.uncertainty
         sizes[pp.PATH_UNCERTAINTY] = max(self._path_uncertainty, 0.0)
         # No path for a hand never seen (no track), or while lost, along the heading.
         tracked = cfg.path_horizon > 0.0 and self.hand_state != "none"

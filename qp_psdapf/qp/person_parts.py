@@ -44,7 +44,7 @@ VECTORS = (
 #: The entries of ``sizes``: the parts' radii [m] and uncertainties [m]; the path's
 #: horizon [s] (0: no path), the speed-up it allows for [m/s²], the speed below which
 #: there is none [m/s], whether the track is lost (1.0) and the largest hand speed
-#: along which a lost track's path reaches [m/s].
+#: along which a lost track's path reaches [m/s], and the head's uncertainty [m].
 SIZES = (
     "head_radius",
     "hand_radius",
@@ -58,6 +58,7 @@ SIZES = (
     "path_min_speed",
     "lost",
     "max_speed",
+    "head_uncertainty",
 )
 (
     HEAD_RADIUS,
@@ -72,6 +73,7 @@ SIZES = (
     PATH_MIN_SPEED,
     LOST,
     MAX_SPEED,
+    HEAD_UNCERTAINTY,
 ) = range(len(SIZES))
 #: The most rows :func:`person_parts` adds to the fixed parts'.
 MAX_TRACKED = 5
@@ -191,7 +193,7 @@ def person_parts(
     head_velocity, hand_velocity, direction = vectors[3], vectors[4], vectors[5]
     if present & HEAD:
         start[r], end[r], velocity[r] = head, head, head_velocity
-        radius[r], uncertainty[r] = sizes[HEAD_RADIUS], 0.0
+        radius[r], uncertainty[r] = sizes[HEAD_RADIUS], sizes[HEAD_UNCERTAINTY]
         r += 1
     if present & HAND:
         start[r], end[r], velocity[r] = hand, hand, hand_velocity

@@ -22,7 +22,8 @@ class TrackedPoint(NamedTuple):
         t: Time of the measurement [s] (the controller's clock).
         position: World position [m], shape (3,).
         velocity: World velocity [m/s], shape (3,); ``None``: the controller
-            differentiates successive positions.
+            differentiates successive positions. With a tracker (the default) the
+            hand's and the head's velocities are their tracks', and this is not used.
     """
 
     t: float
@@ -185,7 +186,7 @@ def checked_observation(
         ObservationError: Not an :class:`Observation`; a time that is no number, not
             finite or not after ``previous_t``; ``q`` or ``goal`` of the wrong size or
             not finite; ``hand`` not a :class:`TrackedPoint` (``elbow``, ``head`` one or
-            ``None``), its time no number or its position not 3 numbers; ``face`` of
+            ``None``), its time (or theirs) no number or its position not 3 numbers; ``face`` of
             another type; ``others`` not a valid
             :class:`~qp_psdapf.human.bodies.HumanBodies` (it is returned with the
             arrays' types the compiled rows read).
@@ -215,6 +216,9 @@ def checked_observation(
         raise ObservationError(
             f"observation.elbow and .head must be TrackedPoints or None, got {elbow!r}, {head!r}"
         )
+    for name, point in (("elbow", elbow), ("head", head)):
+        if point is not None:
+            checked_time(f"{name}.t", point.t)
     face = observation.face
     if face is not None and not isinstance(face, (FaceState, OpenFaceFrame)):
         raise ObservationError(

@@ -30,12 +30,15 @@ def reference_path(vectors, sizes):
 
 
 def reference(fixed, forearm, vectors, sizes, present):
-    """The rows built one by one with numpy, as the controller built them before the kernel."""
+    """The rows built one by one with numpy, as the controller built them before the kernel.
+
+    The head's uncertainty came later (the head got a tracker of its own).
+    """
     head, hand, predicted, head_v, hand_v, direction, _ = vectors
     s = sizes
     rows = [(a, b, r, v, u, MEASURED) for a, b, v, r, u in zip(*fixed[0], *fixed[1], strict=True)]
     if present & pp.HEAD:
-        rows.append((head, head, s[pp.HEAD_RADIUS], head_v, 0.0, MEASURED))
+        rows.append((head, head, s[pp.HEAD_RADIUS], head_v, s[pp.HEAD_UNCERTAINTY], MEASURED))
     if present & pp.HAND:
         rows.append((hand, hand, s[pp.HAND_RADIUS], hand_v, s[pp.HAND_UNCERTAINTY], MEASURED))
     if present & pp.FOREARM:

@@ -1,0 +1,92 @@
+"""The head as the controller perceives it (qp/perceived_head.py): tracked like the hand."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _qp_helpers import gripper, observation
+
+from qp_psdapf.qp import ControllerConfig, PsdapfController, TrackedPoint
+
+
+def _head(controller):
+    """The head part the controller handed its separation limit: position, velocity, room."""
+    bodies = controller.separation_limit.bodies
+    i = bodies.names.index("head")
+    return bodies.start[i], bodies.velocity[i], float(bodies.uncertainty[i])
+
+
+def _setup(scene, ready, config=None):
+    controller = PsdapfController(scene, config)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+    hand = x0 + np.array([0.7, 0.0, 0.0])
+    head = x0 + np.array([0.35, 0.0, 0.25])
+
+    def tick(t, head_point):
+        return controller.step(observation(t, ready, hand, goal=x0)._replace(head=head_point))
+
+    return controller, head, tick
+
+
+def test_a_still_head_said_to_leave_at_a_kilometre_a_second_is_kept_still(scene, ready):
+    controller, head, tick = _setup(scene, ready)
+    for k in range(30):
+        t = k * 0.01
+        command = tick(t, TrackedPoint(t, head, np.array([1e3, 0.0, 0.0])))
+        assert command.fallback is None
+    position, velocity, _ = _head(controller)
+    assert np.linalg.norm(velocity) < 0.05  # its own track: the head is still
+    assert np.linalg.norm(position - head) < 0.005
+
+
+def test_a_phantom_head_is_an_outlier_and_a_head_no_longer_seen_may_be_anywhere(scene, ready):
+    controller, head, tick = _setup(scene, ready)
+    for k in range(30):
+        tick(k * 0.01, TrackedPoint(k * 0.01, head))
+    # One frame 0.6 m off, away from the arm: no head gets there in 10 ms.
+    tick(0.30, TrackedPoint(0.30, head + np.array([0.6, 0.0, 0.0])))
+    position, _, room = _head(controller)
+    assert np.linalg.norm(position - head) < 0.01  # the head is still kept where it is
+    # No head for half a second: it may be anywhere within 2 m/s of where it was.
+    for k in range(31, 81):
+        tick(k * 0.01, None)
+    position, velocity, room = _head(controller)
+    tracker = controller.config.tracker
+    assert tracker is not None
+    lost_for = 0.80 - 0.29 - tracker.lost_after
+    assert room >= tracker.max_speed * lost_for
+    assert np.all(velocity == 0.0)
+    # The rows keep the whole set from the arm.
+    limit = controller.separation_limit
+    rows = [r for r in limit.rows if limit.bodies.names[r.part] == "head"]
+    assert rows and min(r.bound for r in rows) >= room
+
+
+def test_a_head_measurement_from_the_future_or_not_finite_is_not_believed(scene, ready):
+    controller, head, tick = _setup(scene, ready)
+    for k in range(10):
+        tick(k * 0.01, TrackedPoint(k * 0.01, head))
+    for k, point in enumerate(
+        (
+            TrackedPoint(0.5, head + 0.3),  # captured after the tick
+            TrackedPoint(0.11, np.full(3, np.nan)),
+            TrackedPoint(float("nan"), head + 0.3),
+        ),
+        start=10,
+    ):
+        command = tick(k * 0.01, point)
+        assert command.fallback is None
+        assert np.linalg.norm(_head(controller)[0] - head) < 0.005
+
+
+@pytest.mark.parametrize("given", [None, (np.nan, 0.0, 0.0)])
+def test_without_tracker_a_head_velocity_not_given_is_the_positions(scene, ready, given):
+    controller, head, tick = _setup(scene, ready, ControllerConfig(tracker=None))
+    v = np.array([0.0, -0.4, 0.1])
+    for k in range(5):
+        t = k * 0.01
+        tick(t, TrackedPoint(t, head + v * t, None if given is None else np.array(given)))
+    _, velocity, room = _head(controller)
+    assert np.allclose(velocity, v, atol=1e-9)
+    assert room == 0.0  # believed as given
