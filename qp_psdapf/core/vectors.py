@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from numbers import Real
 
@@ -49,7 +50,12 @@ def three_floats(value: object) -> tuple[float, float, float] | None:
     return x, y, z
 
 
-__all__ = ["Vec3Like", "three_floats", "vec3"]
+def finite_three_floats(value: object) -> tuple[float, float, float] | None:
+    """``value`` as three finite plain floats, or ``None`` (not three numbers, or not finite)."""
+    floats = three_floats(value)
+    if floats is None or not math.isfinite(floats[0] + floats[1] + floats[2]):
+        return None
+    return floats
 
 
 _NUMBERS = (float, int, np.floating, np.integer)  # concrete types: faster than the ABC
@@ -77,3 +83,13 @@ def check_count(name: str, value: object, low: int, high: int) -> None:
         raise ConfigError(f"{name} must be an integer, got {value!r}")
     if not low <= int(value) <= high:
         raise ConfigError(f"{name} must be in [{low}, {high}], got {value!r}")
+
+
+__all__ = [
+    "Vec3Like",
+    "check_count",
+    "finite_three_floats",
+    "real_number",
+    "three_floats",
+    "vec3",
+]

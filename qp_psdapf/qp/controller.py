@@ -326,8 +326,7 @@ class PsdapfController:
         person = self.person
         seen, age = person.locate_hand()
         hand = _PARKED if seen is None else seen
-        if seen is not None:
-            person.see_elbow(observation.elbow, seen, age)
+        person.see_elbow(observation.elbow, seen, age)
         person.see_head(observation.head)
         predicted = person.predict(face, hand, now) if person.known else None
         radius = self.config.hand_radius if face.valid else self.config.lost_face_radius

@@ -8,9 +8,10 @@ limit keeps from:
 * the hand, a sphere at the tracked position, with the tracked velocity and the
   tracker's uncertainty (the reachable set of a lost track, the room a late frame
   leaves, what a noisier camera adds beyond :math:`Z_d`);
-* the forearm, a capsule from the hand towards the elbow, moving with the hand;
-* the head, a sphere, tracked like the hand (:class:`~.perceived_head.PerceivedHead`);
-  the fixed parts, where the scene puts them;
+* the forearm, a capsule from the hand towards the elbow, moving with the hand; the
+  elbow is tracked like the hand (:class:`~.perceived_point.PerceivedPoint`), and its
+  uncertainty, up to the forearm's length, widens the forearm's;
+* the head, a sphere, tracked like the hand; the fixed parts, where the scene puts them;
 * the predicted hand (:math:`P_{pre}`), a still sphere whose rows may yield;
 * the hand's path, a capsule from the hand as far as it may go over
   ``path_horizon`` (speeding up at ``path_acceleration``), kept from by the arm; while
@@ -27,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.names import HAND_BODY, HEAD_BODY, HUMAN_PREFIX
-from ..core.vectors import three_floats
+from ..core.vectors import finite_three_floats
 from ..human import FaceState, HandState, hand_filter
 from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
 from ..human.tracking import DELAY_WINDOW, TRACK_STATES, HandTracker
@@ -36,7 +37,7 @@ from . import person_parts as pp
 from .config import ControllerConfig
 from .hand_perception import perceive_hand
 from .limits import human_geoms
-from .perceived_head import PerceivedHead
+from .perceived_point import PerceivedPoint
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
@@ -54,25 +55,6 @@ _PART_NAMES = (
 
 #: Forearm of a scene without one: from 6 to 28 cm behind the hand, 3.5 cm thick [m].
 _FOREARM = (0.06, 0.28, 0.035)
-
-
-def _floats3(value: object) -> tuple[float, float, float] | None:
-    """``value`` as 3 finite plain floats, or ``None``."""
-    floats = three_floats(value)
-    if floats is None or not math.isfinite(floats[0] + floats[1] + floats[2]):
-        return None
-    return floats
-
-
-def _vector3(value: npt.ArrayLike) -> FloatArray | None:
-    """``value`` as 3 finite floats, or ``None``."""
-    try:
-        array = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        return None
-    if array.shape != (3,) or not math.isfinite(sum(array.tolist())):
-        return None
-    return array
 
 
 class PerceivedPerson:
@@ -145,7 +127,9 @@ class PerceivedPerson:
         )
         self._sizes, self._constants = self._kernel_constants(config, forearm)
         self._perceived = np.zeros(hp.OUT_SIZE)
-        self.head = PerceivedHead(config, self._constants, self._default_head)
+        self.head = PerceivedPoint(config, self._constants, self._default_head)
+        self.elbow = PerceivedPoint(config, self._constants, None)
+        self._forearm_reach = float(np.linalg.norm(self._forearm_local, axis=1).max())
         self.reset()
 
     def _kernel_constants(
@@ -171,6 +155,8 @@ class PerceivedPerson:
         if self.tracker is not None:
             self.tracker.reset()
         self.head.reset()
+        self.elbow.reset()
+        self._elbow_uncertainty = 0.0
         self._hand_prev: tuple[float, FloatArray] | None = None
         self.hand_velocity = np.zeros(3)
         self.hand_state = "none"
@@ -235,9 +221,9 @@ class PerceivedPerson:
         if previous is not None and t < previous[0]:
             return "hand measurement is older than the previous one: holding still"
         if hand.velocity is not None:
-            velocity = _vector3(hand.velocity)
+            velocity = finite_three_floats(hand.velocity)
             if velocity is not None:
-                self.hand_velocity = velocity
+                self.hand_velocity = np.array(velocity)
         elif previous is not None and t > previous[0]:
             self.hand_velocity = (position - previous[1]) * (1.0 / (t - previous[0]))
         self._hand_prev = (t, position.copy())
@@ -256,15 +242,23 @@ class PerceivedPerson:
         hand = self._hand_prev[1]
         return (hand + self.hand_velocity * age if age > 0.0 else hand), age
 
-    def see_elbow(self, elbow: TrackedPoint | None, hand: FloatArray, age: float) -> None:
-        """Point the forearm from the hand towards a finite elbow measurement."""
-        if elbow is None or self.hand_state == "lost":
-            return
-        position = _floats3(elbow.position)
-        if position is None:
+    def see_elbow(self, elbow: TrackedPoint | None, hand: FloatArray | None, age: float) -> None:
+        """Point the forearm from the ``hand`` (``None``: never seen) towards the elbow.
+
+        With the tracker, towards the tracked elbow, the forearm widened by the elbow's
+        uncertainty (at most the forearm's reach); without, towards a finite elbow
+        measurement. While the hand's track is lost the direction is kept.
+        """
+        if self.tracker is not None:
+            self.elbow.see(elbow, self._now)
+            self._elbow_uncertainty = min(self.elbow.uncertainty, self._forearm_reach)
+            position = None if self.elbow.position is None else self.elbow.position.tolist()
+        else:
+            position = None if elbow is None else finite_three_floats(elbow.position)
+        if position is None or hand is None or self.hand_state == "lost":
             return
         ex, ey, ez = position
-        if age > 0.0:  # the forearm moves with the hand
+        if age > 0.0:  # without the tracker: the forearm moves with the hand
             vx, vy, vz = self.hand_velocity.tolist()
             ex, ey, ez = ex + vx * age, ey + vy * age, ez + vz * age
         hx, hy, hz = hand.tolist()
@@ -346,6 +340,7 @@ class PerceivedPerson:
         sizes[pp.PREDICTED_RADIUS] = predicted_radius
         sizes[pp.HAND_UNCERTAINTY] = self.hand_uncertainty
         sizes[pp.HEAD_UNCERTAINTY] = self.head.uncertainty
+        sizes[pp.ELBOW_UNCERTAINTY] = self._elbow_uncertainty
         sizes[pp.PATH_UNCERTAINTY] = max(self._path_uncertainty, 0.0)
         # No path for a hand never seen (no track), or while lost, along the heading.
         tracked = cfg.path_horizon > 0.0 and self.hand_state != "none"

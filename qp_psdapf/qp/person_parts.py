@@ -44,7 +44,8 @@ VECTORS = (
 #: The entries of ``sizes``: the parts' radii [m] and uncertainties [m]; the path's
 #: horizon [s] (0: no path), the speed-up it allows for [m/s²], the speed below which
 #: there is none [m/s], whether the track is lost (1.0) and the largest hand speed
-#: along which a lost track's path reaches [m/s], and the head's uncertainty [m].
+#: along which a lost track's path reaches [m/s], the head's uncertainty [m] and what
+#: the elbow's adds to the forearm's [m].
 SIZES = (
     "head_radius",
     "hand_radius",
@@ -59,6 +60,7 @@ SIZES = (
     "lost",
     "max_speed",
     "head_uncertainty",
+    "elbow_uncertainty",
 )
 (
     HEAD_RADIUS,
@@ -74,6 +76,7 @@ SIZES = (
     LOST,
     MAX_SPEED,
     HEAD_UNCERTAINTY,
+    ELBOW_UNCERTAINTY,
 ) = range(len(SIZES))
 #: The most rows :func:`person_parts` adds to the fixed parts'.
 MAX_TRACKED = 5
@@ -204,7 +207,8 @@ def person_parts(
         start[r] = hand + np.dot(rot, forearm[0])
         end[r] = hand + np.dot(rot, forearm[1])
         velocity[r] = hand_velocity
-        radius[r], uncertainty[r] = sizes[FOREARM_RADIUS], sizes[HAND_UNCERTAINTY]
+        radius[r] = sizes[FOREARM_RADIUS]
+        uncertainty[r] = sizes[HAND_UNCERTAINTY] + sizes[ELBOW_UNCERTAINTY]
         r += 1
     if present & HAND and hand_path_end(vectors, sizes, end[r]):
         start[r], velocity[r] = hand, hand_velocity

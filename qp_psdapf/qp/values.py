@@ -23,7 +23,8 @@ class TrackedPoint(NamedTuple):
         position: World position [m], shape (3,).
         velocity: World velocity [m/s], shape (3,); ``None``: the controller
             differentiates successive positions. With a tracker (the default) the
-            hand's and the head's velocities are their tracks', and this is not used.
+            hand's, the head's and the elbow's velocities are their tracks', and this
+            is not used.
     """
 
     t: float

@@ -32,7 +32,7 @@ def reference_path(vectors, sizes):
 def reference(fixed, forearm, vectors, sizes, present):
     """The rows built one by one with numpy, as the controller built them before the kernel.
 
-    The head's uncertainty came later (the head got a tracker of its own).
+    The head's and the elbow's uncertainties came later (each got a tracker of its own).
     """
     head, hand, predicted, head_v, hand_v, direction, _ = vectors
     s = sizes
@@ -45,7 +45,14 @@ def reference(fixed, forearm, vectors, sizes, present):
         rot = x_axis_matrix(tuple(direction.tolist()))
         a, b = rot @ forearm[0], rot @ forearm[1]
         rows.append(
-            (hand + a, hand + b, s[pp.FOREARM_RADIUS], hand_v, s[pp.HAND_UNCERTAINTY], MEASURED)
+            (
+                hand + a,
+                hand + b,
+                s[pp.FOREARM_RADIUS],
+                hand_v,
+                s[pp.HAND_UNCERTAINTY] + s[pp.ELBOW_UNCERTAINTY],
+                MEASURED,
+            )
         )
     path = reference_path(vectors, sizes) if present & pp.HAND else None
     if path is not None:

@@ -1,4 +1,4 @@
-"""The head as the controller perceives it (qp/perceived_head.py): tracked like the hand."""
+"""The head and the elbow as the controller perceives them (qp/perceived_point.py)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ from _qp_helpers import gripper, observation
 from qp_psdapf.qp import ControllerConfig, PsdapfController, TrackedPoint
 
 
-def _head(controller):
-    """The head part the controller handed its separation limit: position, velocity, room."""
+def _head(controller, name="head"):
+    """A part the controller handed its separation limit: position, velocity, room."""
     bodies = controller.separation_limit.bodies
-    i = bodies.names.index("head")
+    i = bodies.names.index(name)
     return bodies.start[i], bodies.velocity[i], float(bodies.uncertainty[i])
 
 
@@ -90,3 +90,32 @@ def test_without_tracker_a_head_velocity_not_given_is_the_positions(scene, ready
     _, velocity, room = _head(controller)
     assert np.allclose(velocity, v, atol=1e-9)
     assert room == 0.0  # believed as given
+
+
+def test_a_phantom_elbow_does_not_swing_the_forearm_and_a_lost_one_widens_it(scene, ready):
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+    hand = x0 + np.array([0.5, 0.0, 0.0])
+    elbow = hand + np.array([0.25, 0.0, 0.0])
+
+    def tick(t, elbow_point):
+        obs = observation(t, ready, hand, goal=x0)._replace(elbow=elbow_point)
+        command = controller.step(obs)
+        assert command.fallback is None
+        forearm = next(p for p in controller.separation_limit.bodies.parts if p.name == "forearm")
+        return forearm
+
+    for k in range(30):
+        forearm = tick(k * 0.01, TrackedPoint(k * 0.01, elbow))
+    steady_end, steady_room = forearm.end.copy(), forearm.uncertainty
+    # One elbow frame 0.4 m off, past the gripper: the forearm stays where it is.
+    forearm = tick(0.30, TrackedPoint(0.30, hand + np.array([-0.4, 0.0, 0.0])))
+    assert np.linalg.norm(forearm.end - steady_end) < 0.01
+    # No elbow for a second, the hand still seen: the forearm may have turned any way
+    # about the hand, so its room grows, up to the forearm's reach.
+    rooms = [tick(k * 0.01, None).uncertainty for k in range(31, 131)]
+    assert np.all(np.diff(rooms) >= 0.0) and rooms[-1] > rooms[0]
+    reach = max(np.linalg.norm(forearm.start - hand), np.linalg.norm(forearm.end - hand))
+    assert rooms[-1] <= steady_room + reach + 1e-9
+    assert rooms[-1] >= steady_room + reach - 0.01

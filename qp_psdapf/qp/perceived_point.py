@@ -1,19 +1,21 @@
-r"""The person's head as the controller perceives it: where, how fast, and how unsure.
+r"""A tracked point of the person other than the hand (the head, the elbow), as perceived.
 
-With a tracker configuration the head's measurements go through a tracker of their own,
-the hand's filter (:class:`~qp_psdapf.human.tracking.HandTracker`), so the head is held
-to the same worst plausible case as the hand: a measurement no head could have reached
-is an outlier, a late one leaves room for the speed gained unseen, and a head no longer
-measured (a lost track) may be anywhere in a set growing at :math:`v_{h,max}`:
+With a tracker configuration the point's measurements go through a tracker of their
+own, the hand's filter (:class:`~qp_psdapf.human.tracking.HandTracker`), so the point
+is held to the same worst plausible case as the hand: a measurement no person could
+have moved it to is an outlier, a late one leaves room for the speed gained unseen, and
+a point no longer measured (a lost track) may be anywhere in a set growing at
+:math:`v_{h,max}`:
 
 .. math::
 
-    u_{head} = r + \max(3\sigma - Z_d, 0),
+    u = r + \max(3\sigma - Z_d, 0),
 
 with :math:`r` the track's room and :math:`\sigma` the measured noise, as for the hand
-(:mod:`~qp_psdapf.qp.hand_perception`). Before the first measurement the head is where
-the scene puts it. Without a tracker configuration the head is believed as given: its
-last finite position, its velocity (the successive positions' when none is given).
+(:mod:`~qp_psdapf.qp.hand_perception`). Before the first measurement the point is at
+its default (the scene's head), or unknown. Without a tracker configuration the point is
+believed as given: its last finite position, its velocity (the successive positions'
+when none is given).
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from ..core.vectors import three_floats
+from ..core.vectors import finite_three_floats
 from ..human import hand_filter
 from ..human.tracking import HandTracker
 from . import hand_perception as hp
@@ -34,17 +36,18 @@ from .values import TrackedPoint
 FloatArray = npt.NDArray[np.float64]
 
 
-class PerceivedHead:
-    """Tracks the observed head for the separation rows.
+class PerceivedPoint:
+    """Tracks one observed point of the person (the head, the elbow) for the separation rows.
 
     Args:
         config: The controller's parameters (its tracker configuration).
         constants: :func:`~qp_psdapf.qp.hand_perception.perceive_hand`'s constants
             (the separation's :math:`Z_d`, the tracker's nominal age, the delay window).
-        default: Where the scene puts the head [m], or ``None`` (no head until seen).
+        default: Where the point is before it is seen [m] (the scene's head), or
+            ``None`` (unknown until seen).
 
     Attributes:
-        position: Where the head is at the last :meth:`see` [m], or ``None``.
+        position: Where the point is at the last :meth:`see` [m], or ``None``.
         velocity: Its velocity [m/s] (zero while lost).
         uncertainty: Its uncertainty [m] (the track's room, the reachable set once lost).
     """
@@ -59,7 +62,7 @@ class PerceivedHead:
         self.reset()
 
     def reset(self) -> None:
-        """Forget the head."""
+        """Forget the point."""
         if self.tracker is not None:
             self.tracker.reset()
         self.position = self._default
@@ -67,20 +70,20 @@ class PerceivedHead:
         self.uncertainty = 0.0
         self._previous: tuple[float, FloatArray] | None = None
 
-    def see(self, head: TrackedPoint | None, now: float) -> None:
-        """Take this tick's head measurement (``None``: none) and estimate the head at ``now`` [s].
+    def see(self, point: TrackedPoint | None, now: float) -> None:
+        """Take this tick's measurement (``None``: none) and estimate the point at ``now`` [s].
 
         A measurement whose time or position is not finite, or whose time is after
         ``now``, is not believed.
         """
         t, position = math.inf, None
-        if head is not None:
-            t = float(head.t)
-            position = three_floats(head.position)
-        if position is None or not math.isfinite(position[0] + position[1] + position[2] + t):
+        if point is not None:
+            t = float(point.t)
+            position = finite_three_floats(point.position)
+        if position is None or not math.isfinite(t):
             t, position = math.inf, None  # not believed: the track only ages
         if self.tracker is None:
-            self._believe(head, t, position, now)
+            self._believe(point, t, position, now)
             return
         x, y, z = (math.nan,) * 3 if position is None else position
         out = self._out
@@ -94,7 +97,7 @@ class PerceivedHead:
 
     def _believe(
         self,
-        head: TrackedPoint | None,
+        point: TrackedPoint | None,
         t: float,
         position: tuple[float, float, float] | None,
         now: float,
@@ -104,13 +107,13 @@ class PerceivedHead:
         A velocity that is not given or not finite is the successive positions'.
         """
         previous = self._previous
-        if head is None or position is None or t > now + 1e-9:
+        if point is None or position is None or t > now + 1e-9:
             return
         if previous is not None and t < previous[0]:
             return  # older than the one believed
         at = np.array(position)
-        given = three_floats(head.velocity) if head.velocity is not None else None
-        if given is not None and math.isfinite(given[0] + given[1] + given[2]):
+        given = finite_three_floats(point.velocity) if point.velocity is not None else None
+        if given is not None:
             self.velocity = np.array(given)
         elif previous is not None and t > previous[0]:
             self.velocity = (at - previous[1]) * (1.0 / (t - previous[0]))
@@ -118,4 +121,4 @@ class PerceivedHead:
         self._previous = (t, at)
 
 
-__all__ = ["PerceivedHead"]
+__all__ = ["PerceivedPoint"]
