@@ -38,6 +38,7 @@ from .config import ControllerConfig
 from .hand_perception import perceive_hand
 from .limits import human_geoms
 from .perceived_point import PerceivedPoint
+from .tick_lateness import TickLateness
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
@@ -129,6 +130,7 @@ class PerceivedPerson:
         self._perceived = np.zeros(hp.OUT_SIZE)
         self.head = PerceivedPoint(config, self._constants, self._default_head)
         self.elbow = PerceivedPoint(config, self._constants, None)
+        self.ticks = TickLateness(config.dt)
         self._forearm_reach = float(np.linalg.norm(self._forearm_local, axis=1).max())
         self.reset()
 
@@ -156,6 +158,7 @@ class PerceivedPerson:
             self.tracker.reset()
         self.head.reset()
         self.elbow.reset()
+        self.ticks.reset()
         self._elbow_uncertainty = 0.0
         self._hand_prev: tuple[float, FloatArray] | None = None
         self.hand_velocity = np.zeros(3)
@@ -177,6 +180,11 @@ class PerceivedPerson:
             return self.hand_state != "none"
         return self._hand_prev is not None
 
+    @property
+    def delay(self) -> float:
+        """What lengthens the reaction time: the perception's and the ticks' lateness [s]."""
+        return self.extra_delay + self.ticks.lateness
+
     # -- measurements ----------------------------------------------------------------
 
     def update_hand(self, hand: TrackedPoint, position: FloatArray, now: float) -> str | None:
@@ -189,6 +197,7 @@ class PerceivedPerson:
         """
         t = float(hand.t)
         self._now = now
+        self.ticks.see(now)
         if self.tracker is not None:
             out = self._perceived
             x, y, z = position.tolist()
@@ -322,7 +331,7 @@ class PerceivedPerson:
         if predicted is not None:
             present |= pp.PREDICTED_HAND
         if present == 0 and not self.fixed_parts:
-            return HumanBodies(extra_delay=self.extra_delay)
+            return HumanBodies(extra_delay=self.delay)
         z = _ZERO3
         vectors = np.array(
             (
@@ -363,7 +372,7 @@ class PerceivedPerson:
             kinds.copy(),
             np.zeros(n, dtype=np.intp),
             names,
-            self.extra_delay,
+            self.delay,
         )
 
     def _layout(self, present: int) -> tuple[tuple[str, ...], npt.NDArray[np.intp]]:
