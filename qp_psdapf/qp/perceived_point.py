@@ -69,6 +69,7 @@ class PerceivedPoint:
         self.velocity = np.zeros(3)
         self.uncertainty = 0.0
         self._previous: tuple[float, FloatArray] | None = None
+        self._seen = False
 
     def see(self, point: TrackedPoint | None, now: float) -> None:
         """Take this tick's measurement (``None``: none) and estimate the point at ``now`` [s].
@@ -77,6 +78,8 @@ class PerceivedPoint:
         ``now``, is not believed.
         """
         t, position = math.inf, None
+        if point is None and not self._seen:
+            return  # never measured: nothing to age
         if point is not None:
             t = float(point.t)
             position = finite_three_floats(point.position)
@@ -90,6 +93,7 @@ class PerceivedPoint:
         code = perceive_hand(*self.tracker.arrays, t, x, y, z, now, self._constants, out)
         if code == hand_filter.NONE:
             return
+        self._seen = True
         values = out.tolist()
         self.position = np.array(values[0:3])
         self.velocity = np.array(values[3:6])
@@ -119,6 +123,7 @@ class PerceivedPoint:
             self.velocity = (at - previous[1]) * (1.0 / (t - previous[0]))
         self.position = at
         self._previous = (t, at)
+        self._seen = True
 
 
 __all__ = ["PerceivedPoint"]
