@@ -66,8 +66,8 @@ class ControllerConfig:
             Kalman filter on the measured positions, outliers gated, a reachable set
             growing at 2 m/s when the track is lost); the head and the elbow each get
             a tracker of their own with the same parameters. ``None`` believes the
-            observation's positions and velocities as given (and holds still on a
-            stale or non-finite hand).
+            observation's positions and velocities as given (a velocity not given or
+            not finite: the positions'), and holds still on a stale or non-finite hand.
         path_horizon: How far ahead the hand's path capsule reaches, at the tracked
             velocity [s]; 0: no path rows. 0.3 s: about the time the arm needs to
             clear a hand's way at full speed (0.17 m sideways at 1 m/s) plus the

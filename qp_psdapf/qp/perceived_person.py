@@ -229,10 +229,10 @@ class PerceivedPerson:
         previous = self._hand_prev
         if previous is not None and t < previous[0]:
             return "hand measurement is older than the previous one: holding still"
-        if hand.velocity is not None:
-            velocity = finite_three_floats(hand.velocity)
-            if velocity is not None:
-                self.hand_velocity = np.array(velocity)
+        # A velocity not given, or not finite, is the successive positions'.
+        velocity = finite_three_floats(hand.velocity) if hand.velocity is not None else None
+        if velocity is not None:
+            self.hand_velocity = np.array(velocity)
         elif previous is not None and t > previous[0]:
             self.hand_velocity = (position - previous[1]) * (1.0 / (t - previous[0]))
         self._hand_prev = (t, position.copy())

@@ -145,3 +145,17 @@ def test_a_second_hand_is_guarded_like_the_first(scene, ready):
         closest = min(closest, float(distance.min()))
     assert closest >= 0.05
     assert "left_hand" in controller.separation_limit.bodies.names
+
+
+@pytest.mark.parametrize("given", [None, (np.nan, 0.0, 0.0), (0.0, np.inf, 0.0)])
+def test_without_tracker_a_hand_velocity_not_given_is_the_positions(scene, ready, given):
+    # A velocity that is no number is no "still": the positions say how fast it comes.
+    controller = PsdapfController(scene, ControllerConfig(tracker=None))
+    controller.reset(ready)
+    p0, v = GOAL + np.array([0.4, 0.0, 0.0]), np.array([-0.5, 0.2, 0.0])
+    for k in range(5):
+        t = k * 0.01
+        velocity = None if given is None or k == 0 else np.array(given)
+        hand = TrackedPoint(t, p0 + v * t, velocity)
+        controller.step(Observation(t=t, q=ready, goal=GOAL, hand=hand))
+    assert np.allclose(_handed(controller, "hand").velocity, v, atol=1e-9)
