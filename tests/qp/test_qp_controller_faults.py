@@ -264,3 +264,21 @@ def test_row_counts_at_their_bounds_are_accepted():
 
     ControllerConfig(max_separation_rows=MAX_ROWS, environment_rows=0)
     ControllerConfig(max_separation_rows=np.int64(1), environment_rows=np.int32(MAX_ROWS))
+
+
+@pytest.mark.parametrize("far", [3.0, 1e3])
+def test_a_track_started_on_a_far_phantom_still_keeps_the_arm_from_the_hand(scene, ready, far):
+    # The first frame is a phantom far off; the hand is at the gripper. Until the track
+    # restarts on it, the hand is an outlier the track's doubt must cover: the arm
+    # may not move towards it (it did, for two frames, while the doubt was > 1.5 m).
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+    controller.step(observation(0.0, ready, x0 + np.array([far, 0.0, 0.0]), goal=x0))
+    hand = x0 + np.array([0.12, 0.0, 0.0])
+    q = ready
+    for k in range(1, 4):
+        command = controller.step(observation(k * 0.01, q, hand, goal=hand))
+        assert command.fallback is None
+        q = command.q_target
+        assert gripper(scene, q)[0] - x0[0] <= 0.0  # towards the hand, never

@@ -15,6 +15,7 @@ from qp_psdapf.qp.limits import (
     arm_geoms,
     robot_collision_geoms,
 )
+from qp_psdapf.qp.limits.human_separation import MAX_UNCERTAINTY
 
 DT = 0.01
 
@@ -236,3 +237,26 @@ def test_a_part_faster_than_any_person_is_kept_from_as_if_coming_at_the_arm(scen
     # Faster than v_max and coming: the measured approach counts, up to 10 m/s.
     slow, fast = (_rows_by_name(limit, configuration, centre, (-s, 0.0, 0.0)) for s in (2.5, 5.0))
     assert all(fast[name][1] > slow[name][1] for name in still)
+
+
+@pytest.mark.parametrize("far", [3.0, 100.0, 1e9])
+def test_a_far_set_that_reaches_the_arm_is_kept_from_however_far_its_centre(scene, ready, far):
+    # A track started on a phantom far off may be wrong: its set reaches the arm, and
+    # the rows must say so as they do for a set of the same reach centred nearby (they
+    # made none while the set was wider than 1.5 m).
+    x0 = gripper(scene, ready)
+    limit = HumanSeparationLimit(scene)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    tightest = {}
+    for label, centre_at in (("near", 0.3), ("far", far)):
+        centre = x0 + np.array([centre_at, 0.0, 0.0])
+        limit.update(HumanBodies.hand(centre, uncertainty=centre_at - 0.05))
+        k = limit.compute_rows(configuration, DT)
+        assert k == limit.max_rows
+        h, bound = limit.h[:k], limit.bound[:k]
+        assert np.all(np.isfinite(h))
+        distances = np.array([row.distance for row in limit.rows])
+        assert np.all(bound <= distances.min() + MAX_UNCERTAINTY + 1.0)  # numbers in range
+        tightest[label] = h.min()
+    assert tightest["near"] < 0.0  # the arm must leave
+    assert tightest["far"] == pytest.approx(tightest["near"], abs=2e-3)

@@ -27,6 +27,9 @@ FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 BoolArray = npt.NDArray[np.bool_]
 
+#: The farthest a part's uncertainty takes its reach [m] (a finite number for any).
+_FARTHEST = 1e300
+
 
 @numba.njit(cache=True)
 def relax(G: FloatArray, h: FloatArray, first: int) -> None:
@@ -117,8 +120,9 @@ def human_rows(
     Arguments are those of :func:`~qp_psdapf.qp.geometry.pair_distances`,
     :func:`~qp_psdapf.qp.gradients.distance_gradients` and
     :func:`~qp_psdapf.qp.limits.separation_rows.separation_rows`, but for the part
-    uncertainty, capped here at ``max_uncertainty`` [m], and each part's reach, the
-    ``detection`` distance [m] plus its capped uncertainty; ``chosen`` receives the
+    uncertainty, capped here at ``max_uncertainty`` [m] past the part's nearest pair
+    distance, and each part's reach, the ``detection`` distance [m] plus its
+    uncertainty; ``chosen`` receives the
     chosen pairs' indices in the pair buffers (its length is the most rows), ``kinds``
     each row's part kind, ``closest_measured[0]`` the smallest distance among the rows
     of measured parts (``inf``: none). Their tuples come spread (``shape_*``: the
@@ -138,13 +142,20 @@ def human_rows(
     distance, point, normal, shape, part = buffers
     closest_measured[0] = np.inf
     relax(G, h, 0)
-    uncertainty = np.minimum(part_uncertainty, max_uncertainty)
-    reach = detection + uncertainty
+    # Every pair a part's set may reach is in reach, however far its centre is.
+    reach = detection + np.minimum(part_uncertainty, _FARTHEST)
     found = pair_distances(
         shapes, geom_pos, geom_mat, part_start, part_end, part_radius, allowed, reach, buffers
     )
     if found == 0:
         return 0
+    # A set reaching more than max_uncertainty past the robot counts as reaching just
+    # that far past its nearest point: the rows are as violated, in numbers that the
+    # solvers take.
+    nearest = np.full(part_uncertainty.shape[0], np.inf)
+    for i in range(found):
+        nearest[part[i]] = min(nearest[part[i]], max(distance[i], 0.0))
+    uncertainty = np.minimum(part_uncertainty, nearest + max_uncertainty)
     key = np.empty(found)
     for i in range(found):
         key[i] = distance[i] - uncertainty[part[i]]

@@ -34,8 +34,9 @@ from .separation_rows import HumanSeparationRow
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Largest uncertainty radius a part's rows take [m]: beyond it every pair is in reach
-#: anyway, and the detection distance stays finite.
+#: How far past the robot a part's uncertainty counts in its rows [m]: a set reaching
+#: farther past the nearest robot point counts as reaching this far (every pair is in
+#: reach anyway, and the rows' numbers stay in range).
 MAX_UNCERTAINTY = 1.5
 
 
