@@ -40,6 +40,9 @@ fire at that tick and ``fire_delays`` after it (never after the event began). An
 event at the very first tick, or with no sign before it, is unavoidable: nothing
 seen could have prompted an escape.
 
+**Two hands.** Each hand's approach is judged on its own (a sign when either comes),
+and the escapes are replayed against both hands' true motion.
+
 **What counts as kept.** The separation stays at or above ``d_min`` from the fire
 tick to ``settle`` after the event's last tick (the escape holds its end pose).
 """
@@ -55,7 +58,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.exceptions import ConfigError
-from ..core.names import HAND_BODY, HEAD_BODY
+from ..core.names import HAND_BODY, HEAD_BODY, SECOND_HAND_BODY
 from ..core.rotations import x_axis_quaternion
 from ..robot.servo import ServoReference
 from .escapes import EscapeMotion, escape_library
@@ -78,6 +81,8 @@ class EpisodeRecord(Protocol):
     separation: FloatArray
     hand_measured: FloatArray
     hand_measured_t: FloatArray
+    second_hand: FloatArray
+    second_hand_measured: FloatArray
     meta: dict[str, Any]
 
 
@@ -103,7 +108,8 @@ class OracleVerdict:
 
     Attributes:
         avoidable: ``True`` if some escape kept ``d_min`` for some violation event,
-            ``False`` if none did, ``None`` if the floor held or there were two hands.
+            ``False`` if none did, ``None`` if the floor held or the log lacks the
+            second hand its episode had (a log older than that series).
         escape: The escape that kept it (first avoidable event), or ``None``.
         fire_time: When that escape fired [s], or ``None``.
         events: Violation events found.
@@ -178,6 +184,8 @@ class EvasionOracle:
         self._scratch = mujoco.MjData(model)  # the escapes' kinematics
         self._hand_mocap = int(model.body_mocapid[model.body(HAND_BODY).id])
         self._head_mocap = int(model.body_mocapid[model.body(HEAD_BODY).id])
+        second = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, SECOND_HAND_BODY)
+        self._second_mocap = int(model.body_mocapid[second]) if second >= 0 else -1
 
     # -- the verdict ------------------------------------------------------------------
 
@@ -198,8 +206,8 @@ class EvasionOracle:
         below = separation < d_min
         if not below.any():
             return OracleVerdict(None, reason="the floor held")
-        if int(record.meta.get("hands", 1)) > 1:  # the escapes are judged against one hand
-            return OracleVerdict(None, reason="two hands: the oracle judges one-handed episodes")
+        if int(record.meta.get("hands", 1)) > 1 and not self._knows_second_hand(record):
+            return OracleVerdict(None, reason="two hands: the log has no second hand to judge")
         events = _runs(below)
         dt = float(record.meta.get("dt", 0.01))
         threat = self.threats(record)
@@ -246,8 +254,26 @@ class EvasionOracle:
 
     # -- pieces -----------------------------------------------------------------------
 
+    def _knows_second_hand(self, record: EpisodeRecord) -> bool:
+        """Whether the scene and the log have the second hand the episode had."""
+        second = getattr(record, "second_hand", None)
+        return self._second_mocap >= 0 and second is not None and bool(np.isfinite(second).any())
+
     def threats(self, record: EpisodeRecord) -> npt.NDArray[np.bool_]:
-        """Whether the perceived hand was a threat at each tick (module docstring)."""
+        """Whether a perceived hand was a threat at each tick (module docstring).
+
+        With two hands, each is judged on its own (the other parked), and a tick is a
+        threat when either hand is.
+        """
+        out = self._hand_threats(record, record.hand_measured, self._hand_mocap)
+        if self._knows_second_hand(record):
+            out |= self._hand_threats(record, record.second_hand_measured, self._second_mocap)
+        return out
+
+    def _hand_threats(
+        self, record: EpisodeRecord, measured: FloatArray, mocap: int
+    ) -> npt.NDArray[np.bool_]:
+        """Whether the hand perceived at ``measured`` (its mocap ``mocap``) was a threat."""
         model = self.model
         n = len(record.t)
         out = np.zeros(n, dtype=bool)
@@ -258,7 +284,7 @@ class EvasionOracle:
         qvel = np.zeros(model.nv)
         seen = perceive_hand(
             record.t,
-            record.hand_measured,
+            measured,
             record.hand_measured_t,
             self.max_hand_speed,
             self.jump_tolerance,
@@ -268,8 +294,9 @@ class EvasionOracle:
             if not seen.believed[k]:
                 continue
             hand_velocity = seen.velocities[k]
-            mocap_pos[self._hand_mocap] = seen.positions[k]
-            mocap_quat[self._hand_mocap] = x_axis_quaternion(record.elbow[k] - record.hand[k])
+            mocap_pos[mocap] = seen.positions[k]
+            if mocap == self._hand_mocap:
+                mocap_quat[mocap] = x_axis_quaternion(record.elbow[k] - record.hand[k])
             mocap_pos[self._head_mocap] = record.head[k]
             qpos[: record.q.shape[1]] = record.q[k]
             qvel[: record.q.shape[1]] = record.qvel[k]
@@ -328,8 +355,13 @@ class EvasionOracle:
             self._scratch,
         )
         lowest = math.inf
+        second = self._second_mocap if self._knows_second_hand(record) else -1
+        if self._second_mocap >= 0:
+            data.mocap_pos[self._second_mocap] = (0.0, 0.0, -100.0)
         for i in range(ticks):
             k = fire + i
+            if second >= 0:
+                data.mocap_pos[second] = record.second_hand[k]
             data.mocap_pos[self._hand_mocap] = record.hand[k]
             data.mocap_quat[self._hand_mocap] = x_axis_quaternion(record.elbow[k] - record.hand[k])
             data.mocap_pos[self._head_mocap] = record.head[k]

@@ -25,6 +25,10 @@ IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
 
 
+#: The default of the second hand's series: none (filled with NaN to the log's length).
+_ONE_HAND = np.zeros((0, 3))
+
+
 @dataclass
 class EpisodeLog:
     """Time series of one episode, all of length ``N`` (the number of control ticks).
@@ -68,6 +72,10 @@ class EpisodeLog:
         hand_velocity_measured: Hand velocity as the perception delivered it [m/s], (N, 3).
         closing_speed: The robot's speed towards the person at the closest pair,
             along its unit normal (positive = closing) [m/s], (N,).
+        second_hand: A second hand's true centre [m], NaN with one hand, (N, 3)
+            (default: one hand).
+        second_hand_measured: The second hand as the robot perceived it (the same
+            capture times as ``hand_measured``) [m], NaN with one hand, (N, 3).
         meta: Scenario, seed, method, ``dt``, ``d_min`` and anything else worth
             keeping (JSON-serialisable).
     """
@@ -103,7 +111,16 @@ class EpisodeLog:
     hand_measured_t: FloatArray
     hand_velocity_measured: FloatArray
     closing_speed: FloatArray
+    second_hand: FloatArray = field(default_factory=lambda: _ONE_HAND)
+    second_hand_measured: FloatArray = field(default_factory=lambda: _ONE_HAND)
     meta: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = len(self.t)
+        if self.second_hand is _ONE_HAND:
+            self.second_hand = np.full((n, 3), np.nan)
+        if self.second_hand_measured is _ONE_HAND:
+            self.second_hand_measured = np.full((n, 3), np.nan)
 
     @property
     def dt(self) -> float:
@@ -138,6 +155,8 @@ class EpisodeLog:
             "hand_measured": 3,
             "predicted_hand": 3,
             "head": 3,
+            "second_hand": 3,
+            "second_hand_measured": 3,
         }
         for name in self.array_fields():
             value = np.asarray(getattr(self, name))
@@ -193,6 +212,8 @@ _ADDED_FIELDS: dict[str, tuple[int, ...]] = {
     "hand_measured_t": (),
     "hand_velocity_measured": (3,),
     "closing_speed": (),
+    "second_hand": (3,),
+    "second_hand_measured": (3,),
 }
 
 

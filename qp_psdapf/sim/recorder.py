@@ -33,6 +33,8 @@ _VECTORS = (
     ("hand_velocity_measured", 3),
     ("predicted_hand", 3),
     ("head", 3),
+    ("second_hand", 3),
+    ("second_hand_measured", 3),
 )
 #: The scalar columns, in their order in a row: name and the log's dtype.
 _SCALARS = (
@@ -57,8 +59,9 @@ _SCALARS = (
     ("fallback", np.bool_),
     ("tick_us", np.float64),
 )
-_NO_PREDICTION = np.full(3, np.nan)
-_NO_PREDICTION.setflags(write=False)
+#: A vector the tick does not have (no prediction, no second hand).
+_NONE = np.full(3, np.nan)
+_NONE.setflags(write=False)
 
 
 class EpisodeRecorder:
@@ -115,7 +118,9 @@ class EpisodeRecorder:
             (
                 data.qpos[:8], data.qvel[:8], reference, ee, goal, truth.hand, truth.elbow,
                 measured["hand"], velocity["hand"],
-                _NO_PREDICTION if predicted is None else predicted, truth.head,
+                _NONE if predicted is None else predicted, truth.head,
+                _NONE if truth.second_hand is None else truth.second_hand,
+                measured.get("hand2", _NONE),
             ),
             out=self._vectors[k],
         )  # fmt: skip

@@ -199,11 +199,31 @@ def test_two_hands_at_once_are_both_kept_from():
     assert blind.separation.min() < 0.05
     stock = run_episode(model, build_scenario("strike", 0, options), make_method(model, "mink_ca"))
     assert stock.separation.min() < 0.05
-    # The oracle judges one-handed episodes only: a two-handed one below d_min is unknown.
+    # The oracle judges the two-handed episode against both hands: the blind QP's
+    # contact was avoidable (the QP that saw both hands kept d_min).
+    import dataclasses
+
     from qp_psdapf.safety import EvasionOracle
 
-    verdict = EvasionOracle(model).evaluate(blind)
-    assert verdict.avoidable is None and "two hands" in verdict.reason
+    assert np.isfinite(blind.second_hand).all() and np.isfinite(blind.second_hand_measured).all()
+    oracle = EvasionOracle(model)
+    verdict = oracle.evaluate(blind)
+    assert verdict.avoidable is True
+    # Its escapes were replayed against the second hand too: without it they keep more.
+    one_handed = dataclasses.replace(
+        blind,
+        second_hand=np.full_like(blind.second_hand, np.nan),
+        second_hand_measured=np.full_like(blind.second_hand, np.nan),
+        meta={**blind.meta, "hands": 1},
+    )
+    alone = oracle.evaluate(one_handed)
+    with_both = {(t.escape, t.fire_time): t.min_separation for t in verdict.trials}
+    without = {(t.escape, t.fire_time): t.min_separation for t in alone.trials}
+    shared = with_both.keys() & without.keys()
+    assert shared and any(without[key] > with_both[key] + 1e-6 for key in shared)
+    # An old log of a two-handed episode (no second hand in it) cannot be judged.
+    old = dataclasses.replace(one_handed, meta=blind.meta)
+    assert oracle.evaluate(old).avoidable is None
 
 
 def test_a_second_hand_is_tracked_through_a_dropout_and_kept_in_its_room():
