@@ -54,6 +54,7 @@ from .limits import (
     RowBlock,
     ScaledVelocityLimit,
 )
+from .part_paths import with_paths
 from .perceived_person import PerceivedPerson
 from .psychological_limits import MotionBounds, PsychologicalLimits
 from .retreat import retreat
@@ -332,7 +333,7 @@ class PsdapfController:
         radius = self.config.hand_radius if face.valid else self.config.lost_face_radius
         bodies = person.bodies(seen, None if predicted is None else predicted[0], radius)
         if others is not None:
-            bodies = bodies.merged(others)
+            bodies = bodies.merged(with_paths(others, self.config))
         self.separation_limit.update(bodies, trusted=True)
         return hand, predicted
 

@@ -226,6 +226,23 @@ def test_two_hands_at_once_are_both_kept_from():
     assert oracle.evaluate(old).avoidable is None
 
 
+@pytest.mark.parametrize(
+    ("first", "second", "speed"), [("right", "behind_above", 1.0), ("left", "behind_above", 2.0)]
+)
+def test_giving_way_to_one_hand_does_not_drive_the_arm_into_the_other(first, second, speed):
+    """Two strikes the oracle judged avoidable (seed 0): the arm escaping the first hand
+    ran into the second, whose rows the first hand's had crowded out (8 rows) and whose
+    path was not drawn. Both hands are now guarded alike, and d_min holds."""
+    from qp_psdapf.sim.methods import QpMethod
+    from qp_psdapf.sim.runner import run_episode
+    from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
+
+    model = scenario_model()
+    options = ScenarioOptions(direction=first, hand_speed=speed, second_hand=second)
+    log = run_episode(model, build_scenario("strike", 0, options), QpMethod(model, "qp_psdapf"))
+    assert log.separation.min() >= 0.05
+
+
 def test_a_second_hand_is_tracked_through_a_dropout_and_kept_in_its_room():
     """The second hand reaches the controller tracked as the first is: through a 0.3 s
     dropout during its 2 m/s strike its part's room grows (the reachable set), so the
