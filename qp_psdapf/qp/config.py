@@ -36,8 +36,9 @@ class ControllerConfig:
         separation: ISO/TS 15066 protective separation parameters.
         damper_gain: :math:`\xi`, fraction of the excess separation that may close per tick [-].
         max_separation_rows: Robot–human pairs kept as rows each tick (the closest).
-            16: with two hands, 8 went to the first hand, its forearm and path, and
-            the arm escaping them was driven into the second.
+            As many again when ``Observation.others`` has parts: with 8 for two
+            hands, the first hand, its forearm and path took them all, and the arm
+            escaping them was driven into the second.
         environment_clearance: Distance kept from the table and the floor [m].
         environment_rows: Robot–environment pairs kept as rows each tick (0: none).
         max_robot_point_speed: Largest speed of any robot point [m/s], for the
@@ -110,7 +111,7 @@ class ControllerConfig:
     psdapf: PsdapfConfig = dc_field(default_factory=PsdapfConfig)
     separation: ProtectiveSeparation = dc_field(default_factory=ProtectiveSeparation)
     damper_gain: float = 0.4
-    max_separation_rows: int = 16
+    max_separation_rows: int = 8
     environment_clearance: float = 0.02
     environment_rows: int = 4
     max_robot_point_speed: float = 1.0

@@ -143,7 +143,7 @@ class PsdapfController:
             model,
             separation=cfg.separation,
             gain=cfg.damper_gain,
-            max_rows=cfg.max_separation_rows,
+            max_rows=2 * cfg.max_separation_rows,  # as many again for Observation.others
             max_robot_speed=cfg.max_robot_point_speed,
             human_acceleration=(cfg.tracker.max_acceleration if cfg.tracker is not None else 10.0),
         )
@@ -332,9 +332,10 @@ class PsdapfController:
         predicted = person.predict(face, hand, now) if person.known else None
         radius = self.config.hand_radius if face.valid else self.config.lost_face_radius
         bodies = person.bodies(seen, None if predicted is None else predicted[0], radius)
+        rows = self.config.max_separation_rows
         if others is not None:
-            bodies = bodies.merged(with_paths(others, self.config))
-        self.separation_limit.update(bodies, trusted=True)
+            bodies, rows = bodies.merged(with_paths(others, self.config)), 2 * rows
+        self.separation_limit.update(bodies, trusted=True, rows=rows)
         return hand, predicted
 
     def _set_costs_and_bounds(

@@ -260,3 +260,16 @@ def test_a_far_set_that_reaches_the_arm_is_kept_from_however_far_its_centre(scen
         tightest[label] = h.min()
     assert tightest["near"] < 0.0  # the arm must leave
     assert tightest["far"] == pytest.approx(tightest["near"], abs=2e-3)
+
+
+def test_the_rows_a_tick_may_use_are_a_value_of_the_update(scene, ready):
+    x0 = gripper(scene, ready)
+    limit = HumanSeparationLimit(scene, max_rows=12)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    near = HumanBodies.hand(x0 + np.array([0.1, 0.0, 0.0]), uncertainty=0.3)
+    counts = []
+    for rows in (3, None, 20, 0):
+        limit.update(near, rows=rows)
+        counts.append(limit.compute_rows(configuration, DT))
+        assert np.all(limit.h[counts[-1] :] == limit.h.max())  # the rest relaxed
+    assert counts == [3, 12, 12, 1]

@@ -190,7 +190,9 @@ def test_a_late_perception_lengthens_the_reaction_time(scene, ready):
     rows.compute_rows(controller.configuration, DT)
     on_time = PsdapfController(scene)
     on_time.reset(ready)
-    on_time.separation_limit.update(rows.bodies._replace(extra_delay=0.0))
+    on_time.separation_limit.update(
+        rows.bodies._replace(extra_delay=0.0), rows=controller.config.max_separation_rows
+    )
     on_time.configuration.update(ready)
     on_time.separation_limit.compute_rows(on_time.configuration, DT)
     # The same person seen late: every row's protective distance is larger.

@@ -161,6 +161,7 @@ class HumanSeparationLimit(RowBlock):
         self._reserve(0)
         self._chosen = np.zeros(0, dtype=np.intp)
         self._chosen_buffer = np.zeros(self.max_rows, dtype=np.intp)
+        self._budget = self.max_rows
         self._closest_measured = np.full(1, math.inf)
         self._constants_key: tuple[float, float] = (math.nan, math.nan)
         self._params = np.zeros(11)
@@ -184,13 +185,16 @@ class HumanSeparationLimit(RowBlock):
 
     # -- the person ----------------------------------------------------------------
 
-    def update(self, bodies: HumanBodies, *, trusted: bool = False) -> None:
+    def update(
+        self, bodies: HumanBodies, *, trusted: bool = False, rows: int | None = None
+    ) -> None:
         """Take the people's body parts for the next rows.
 
         Args:
             bodies: Everybody's parts at this tick.
             trusted: Skip :meth:`HumanBodies.checked` (the controller's own parts,
                 built by its compiled code, and ``others`` it checked already).
+            rows: How many of the ``max_rows`` rows these parts may use (default all).
 
         Raises:
             DataError: Malformed parts (:meth:`HumanBodies.check`): the compiled
@@ -199,6 +203,9 @@ class HumanSeparationLimit(RowBlock):
         if not trusted:
             bodies = bodies.checked()
         self.bodies = bodies
+        budget = self.max_rows if rows is None else min(max(int(rows), 1), self.max_rows)
+        if budget != self._budget:
+            self._budget, self._arguments_data = budget, None  # the kernel's chosen rows
         layout = (bodies.names, bodies.kind.tobytes(), bodies.person.tobytes())
         if layout == self._layout:
             return  # the same parts as last tick: names, pairs and buffers hold
@@ -296,8 +303,8 @@ class HumanSeparationLimit(RowBlock):
                 (*shapes.geometry, shapes.bodies, data.geom_xpos, data.geom_xmat),
                 (chains.chain, *chains.joints(data), self.acceleration),
                 (
-                    *self._buffers, self._chosen_buffer, self.G, self.h, self.bound, self.kinds,
-                    self._closest_measured,
+                    *self._buffers, self._chosen_buffer[: self._budget], self.G, self.h,
+                    self.bound, self.kinds, self._closest_measured,
                 ),
             )  # fmt: skip
             self._arguments_data = data
@@ -366,17 +373,9 @@ class HumanSeparationLimit(RowBlock):
         for row, i in enumerate(self._chosen.tolist()):
             j = int(self._part[i])
             n, p, d = self._normal[i].copy(), self._point[i].copy(), float(self._distance[i])
+            geom, kind = int(self.shapes.geoms[self._shape[i]]), PART_KINDS[self.bodies.kind[j]]
             records.append(
-                HumanSeparationRow(
-                    int(self.shapes.geoms[self._shape[i]]),
-                    j,
-                    PART_KINDS[self.bodies.kind[j]],
-                    d,
-                    float(self.bound[row]),
-                    p,
-                    p + n * d,
-                    n,
-                )
+                HumanSeparationRow(geom, j, kind, d, float(self.bound[row]), p, p + n * d, n)
             )
         return records
 
