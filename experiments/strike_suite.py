@@ -9,6 +9,11 @@ oracle (avoidable or not), and its contact closing speed recorded.
 
     python experiments/strike_suite.py --out results/strike_suite [--seeds 5] [--jobs 2]
     python experiments/strike_suite.py --methods qp_psdapf --variant damper_gain=0.1 ...
+    python experiments/strike_suite.py --methods qp_psdapf --second-hands all --faults none
+
+``--second-hands`` adds two-handed strikes: with each listed direction (``all``: every
+other direction) a second hand strikes the gripper at the same time and speed
+(``ScenarioOptions.second_hand``); the oracle judges them against both hands.
 
 Writes metrics.csv (the contract's columns plus direction, aim, speed, fault), a
 summary per method and fault (summary.json), a table on stdout and a figure
@@ -50,15 +55,33 @@ METHODS = ("qp_psdapf", "mink_ca")
 FIXED_AIM = ("headon", "chase")  # always at the path
 
 
-def cases(seeds: list[int], faults: list[str], speeds: list[float], directions: list[str]) -> list:
+def cases(
+    seeds: list[int],
+    faults: list[str],
+    speeds: list[float],
+    directions: list[str],
+    seconds: list[str] | None = None,
+) -> list:
+    """Every (direction, aim, speed, seed, fault, second hand) of the suite.
+
+    ``seconds``: the second hands' directions (``["all"]``: every other direction);
+    ``None`` or empty: one hand (second hand ``None``).
+    """
     out = []
     for direction in directions:
         aims = ("path",) if direction in FIXED_AIM else ("gripper", "path")
+        if not seconds:
+            others: list[str | None] = [None]
+        elif seconds == ["all"]:
+            others = [d for d in STRIKE_DIRECTIONS if d != direction]
+        else:
+            others = [d for d in seconds if d != direction]
         for aim in aims:
             for speed in speeds:
                 for seed in seeds:
                     for fault in faults:
-                        out.append((direction, aim, speed, seed, fault))
+                        for second in others:
+                            out.append((direction, aim, speed, seed, fault, second))
     return out
 
 
@@ -77,13 +100,13 @@ def controller_config(variant: dict[str, Any]) -> ControllerConfig:
 
 
 def run_case(
-    case: tuple[str, str, float, int, str],
+    case: tuple[str, str, float, int, str, str | None],
     methods: tuple[str, ...],
     variant: dict[str, Any] | None = None,
 ) -> list[dict]:
-    direction, aim, speed, seed, fault = case
+    direction, aim, speed, seed, fault, second = case
     model = scenario_model()
-    options = ScenarioOptions(direction=direction, aim=aim, hand_speed=speed)
+    options = ScenarioOptions(direction=direction, aim=aim, hand_speed=speed, second_hand=second)
     sim = dataclasses.replace(SimConfig(), **FAULTS[fault])
     config = controller_config(variant or {})
     rows = []
@@ -95,6 +118,7 @@ def run_case(
             aim=aim,
             speed=speed,
             fault=fault,
+            second_hand=second or "",
             escape=None if verdict is None else verdict.escape,
             reason="" if verdict is None else verdict.reason,
         )
@@ -191,8 +215,8 @@ def run_all(todo: list, methods: tuple[str, ...], variant: dict[str, Any], jobs:
 
 
 def write_csv(rows: list[dict], path: Path) -> None:
-    """The contract's columns plus the suite's (direction, aim, speed, fault, escape, reason)."""
-    extra = ("direction", "aim", "speed", "fault", "escape", "reason")
+    """The contract's columns plus the suite's (direction, aim, speed, fault, second hand, ...)."""
+    extra = ("direction", "aim", "speed", "fault", "second_hand", "escape", "reason")
     header = list(METRICS_COLUMNS) + list(extra)
     lines = [",".join(header)]
     for r in rows:
@@ -226,6 +250,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--seed-list", default=None, help="comma-separated seeds instead of 0..--seeds-1"
     )
+    parser.add_argument(
+        "--second-hands",
+        default="",
+        help="two-handed strikes: the second hand's directions, comma-separated, or 'all'",
+    )
     args = parser.parse_args(argv)
     variant = {}
     for item in args.variant:
@@ -240,6 +269,7 @@ def main(argv: list[str] | None = None) -> int:
         [f for f in args.faults.split(",") if f],
         [float(s) for s in args.speeds.split(",") if s],
         [d for d in args.directions.split(",") if d],
+        [d for d in args.second_hands.split(",") if d],
     )
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -258,7 +288,8 @@ def main(argv: list[str] | None = None) -> int:
     for r in avoidable[:40]:
         print(
             f"  avoidable: {r['direction']} {r['aim']} {r['speed']} seed {r['seed']} "
-            f"{r['fault']}: {100 * r['min_separation_m']:.1f} cm ({r['reason']})"
+            f"{r['fault']}{' + ' + r['second_hand'] if r['second_hand'] else ''}: "
+            f"{100 * r['min_separation_m']:.1f} cm ({r['reason']})"
         )
     return 0
 
