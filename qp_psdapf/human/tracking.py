@@ -203,6 +203,11 @@ class HandTracker:
         self._ordered = np.zeros(cfg.noise_window)
         self._out = np.zeros(hand_filter.OUT_SIZE)
         self._ages = np.zeros((hand_delay.DELAY_CAPACITY, 2))
+        # Load the kernels of update and estimate now, on scratch copies, not at the
+        # first frame (a second hand's tracker first measures inside the loop).
+        scratch = self._state.copy(), self._ring.copy(), self._ordered.copy()
+        hand_filter.filter_update(*scratch, params, 0.0, 0.0, 0.0, 0.0, 0.0)
+        hand_filter.filter_estimate(scratch[0], params, 0.0, self._out.copy())
         self.reset()
 
     def reset(self) -> None:

@@ -191,7 +191,8 @@ class PsdapfController:
         self.configuration.update(q)
         x = self.configuration.data.site_xpos[self._site].copy()
         far = x + np.array([0.0, 0.0, 100.0])
-        self.step(Observation(t=0.0, q=q, goal=x, hand=TrackedPoint(0.0, far)))
+        others = HumanBodies.hand(far + 1.0, (1.0, 0.0, 0.0))  # their paths' kernel too
+        self.step(Observation(t=0.0, q=q, goal=x, hand=TrackedPoint(0.0, far), others=others))
         self.reset()
         if self.posture is not None:
             self.posture.target_q = None

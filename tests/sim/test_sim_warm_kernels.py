@@ -37,8 +37,14 @@ ServoReference(model)
 built = signatures()
 faults = SimConfig(dropout=0.3, outlier_rate=0.2)
 elastic = 0
-for name, config in (("strike", None), ("strike", faults), ("head_turn", None)):
-    log = run_episode(model, build_scenario(name, 1, ScenarioOptions()), method, config)
+two_hands = ScenarioOptions(second_hand="right")
+for name, config, options in (
+    ("strike", None, ScenarioOptions()),
+    ("strike", faults, ScenarioOptions()),
+    ("head_turn", None, ScenarioOptions()),
+    ("strike", None, two_hands),
+):
+    log = run_episode(model, build_scenario(name, 1, options), method, config)
     elastic += int(log.elastic.sum())
 grew = {k: [built.get(k, 0), n] for k, n in signatures().items() if n > built.get(k, 0)}
 print(json.dumps({"elastic": elastic, "grew": grew}))
