@@ -228,12 +228,16 @@ class HumanBodies(NamedTuple):
         )
         if not shapes:
             return f"body part arrays do not all have {count} rows"
-        numbers = (self.start, self.end, self.velocity, self.radius, self.uncertainty)
-        if not all(np.all(np.isfinite(a)) for a in numbers):
+        # Few numpy calls: the controller checks the parts in ``others`` every tick.
+        sizes = np.concatenate((self.radius, self.uncertainty))
+        numbers = np.concatenate(
+            (self.start.ravel(), self.end.ravel(), self.velocity.ravel(), sizes)
+        )
+        if not np.isfinite(numbers).all():
             return "body parts must be finite"
-        if np.any(self.radius < 0.0) or np.any(self.uncertainty < 0.0):
+        if count and sizes.min() < 0.0:
             return "body part radii and uncertainties must be >= 0"
-        if np.any((self.kind < 0) | (self.kind >= len(PART_KINDS))):
+        if count and (self.kind.min() < 0 or self.kind.max() >= len(PART_KINDS)):
             return f"body part kinds must index {PART_KINDS}"
         if not (math.isfinite(self.extra_delay) and self.extra_delay >= 0.0):
             return "extra_delay must be >= 0 s"
