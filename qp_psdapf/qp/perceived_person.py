@@ -37,7 +37,7 @@ from . import person_parts as pp
 from .config import ControllerConfig
 from .hand_perception import perceive_hand
 from .limits import human_geoms
-from .perceived_point import PerceivedPoint
+from .perceived_point import PerceivedPoint, believed_velocity
 from .tick_lateness import TickLateness
 from .values import TrackedPoint
 
@@ -229,12 +229,7 @@ class PerceivedPerson:
         previous = self._hand_prev
         if previous is not None and t < previous[0]:
             return "hand measurement is older than the previous one: holding still"
-        # A velocity not given, or not finite, is the successive positions'.
-        velocity = finite_three_floats(hand.velocity) if hand.velocity is not None else None
-        if velocity is not None:
-            self.hand_velocity = np.array(velocity)
-        elif previous is not None and t > previous[0]:
-            self.hand_velocity = (position - previous[1]) * (1.0 / (t - previous[0]))
+        self.hand_velocity = believed_velocity(hand, t, position, previous, self.hand_velocity)
         self._hand_prev = (t, position.copy())
         return None
 

@@ -116,14 +116,30 @@ class PerceivedPoint:
         if previous is not None and t < previous[0]:
             return  # older than the one believed
         at = np.array(position)
-        given = finite_three_floats(point.velocity) if point.velocity is not None else None
-        if given is not None:
-            self.velocity = np.array(given)
-        elif previous is not None and t > previous[0]:
-            self.velocity = (at - previous[1]) * (1.0 / (t - previous[0]))
+        self.velocity = believed_velocity(point, t, at, previous, self.velocity)
         self.position = at
         self._previous = (t, at)
         self._seen = True
 
 
-__all__ = ["PerceivedPoint"]
+def believed_velocity(
+    point: TrackedPoint,
+    t: float,
+    position: FloatArray,
+    previous: tuple[float, FloatArray] | None,
+    last: FloatArray,
+) -> FloatArray:
+    """A point's velocity without a tracker [m/s].
+
+    The given one when it is finite, else the successive positions' (``previous``: the
+    last believed ``(t, position)``), else ``last``.
+    """
+    given = finite_three_floats(point.velocity) if point.velocity is not None else None
+    if given is not None:
+        return np.array(given)
+    if previous is not None and t > previous[0]:
+        return (position - previous[1]) * (1.0 / (t - previous[0]))
+    return last
+
+
+__all__ = ["PerceivedPoint", "believed_velocity"]
