@@ -76,7 +76,10 @@ class ControllerConfig:
             clear a hand's way at full speed (0.17 m sideways at 1 m/s) plus the
             perception latency.
         path_min_speed: Below this tracked hand speed there is no path capsule [m/s];
-            above the tracker's velocity noise for a still hand (about 0.07 m/s).
+            a resting hand is tracked faster in about 5 % of the ticks at 3 mm noise
+            (the arm then steps aside from a path that is not there), but a hand
+            starting from rest beside the arm is tracked at half its speed or less,
+            and 0.25 m/s drew its path too late (docs/qp_controller.md).
         path_acceleration: The capsule reaches as far as a hand speeding up at this
             rate goes over the horizon [m/s²]: at the start of a fast strike the hand
             accelerates at up to 11 m/s² and the tracker's velocity lags it.
@@ -131,7 +134,7 @@ class ControllerConfig:
     hand_radius: float = 0.045
     tracker: TrackerConfig | None = dc_field(default_factory=TrackerConfig)
     path_horizon: float = 0.3
-    path_min_speed: float = 0.25
+    path_min_speed: float = 0.15
     path_acceleration: float = 5.0
     max_hand_age: float = 0.25
     extrapolate_hand: bool = True

@@ -243,6 +243,36 @@ def test_giving_way_to_one_hand_does_not_drive_the_arm_into_the_other(first, sec
     assert log.separation.min() >= 0.05
 
 
+def test_a_hand_starting_from_rest_beside_the_arm_gets_its_path_in_time():
+    """The two strikes that set ``path_min_speed``. A second hand 10 cm from the parked
+    arm starts from rest and chases along it at 1.5 m/s (seed 1); while it speeds up the
+    tracker has it at half its speed or less. With paths drawn from 0.25 m/s it came to
+    4.8 cm, where an escape would have kept 5.1 cm (the oracle); from 0.15 m/s (the
+    default) a path is drawn at its first tracked motion and the arm steps aside in
+    time. A floor deeper in the tracker's noise (0.1 m/s) draws paths from a hand resting
+    under the gripper, and the arm jumping out of them meets it when it rises at 1 m/s."""
+    import dataclasses
+
+    from qp_psdapf.qp import ControllerConfig
+    from qp_psdapf.sim.methods import QpMethod
+    from qp_psdapf.sim.runner import run_episode
+    from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
+
+    model = scenario_model()
+    chase = ScenarioOptions(direction="person", hand_speed=1.5, second_hand="chase")
+    rising = ScenarioOptions(direction="below", hand_speed=1.0)
+
+    def closest(options: ScenarioOptions, config: ControllerConfig) -> float:
+        spec = build_scenario("strike", 1, options)
+        return float(run_episode(model, spec, QpMethod(model, config=config)).separation.min())
+
+    default = ControllerConfig()
+    assert closest(chase, default) >= 0.05
+    assert closest(chase, dataclasses.replace(default, path_min_speed=0.25)) < 0.05
+    assert closest(rising, default) >= 0.05
+    assert closest(rising, dataclasses.replace(default, path_min_speed=0.1)) < 0.05
+
+
 def test_a_second_hand_is_tracked_through_a_dropout_and_kept_in_its_room():
     """The second hand reaches the controller tracked as the first is: through a 0.3 s
     dropout during its 2 m/s strike its part's room grows (the reachable set), so the
