@@ -126,7 +126,7 @@ def hand_path(x0: FloatArray) -> Callable[[float], FloatArray]:
     return hand_at
 
 
-def _goal(x0: FloatArray, t: float) -> FloatArray:
+def goal_at(x0: FloatArray, t: float) -> FloatArray:
     """Goals alternating every 2 s between two points 15 cm apart, so nobody idles."""
     return x0 + (np.array([0.12, 0.08, -0.10]) if int(t // 2.0) % 2 == 0 else np.zeros(3))
 
@@ -292,7 +292,7 @@ def _first_tick_us(
     start = time.perf_counter()
     first.step(
         Observation(
-            t=0.0, q=q0, goal=_goal(x0, 0.0), hand=TrackedPoint(0.0, hand0), face=FaceState(t=0.0)
+            t=0.0, q=q0, goal=goal_at(x0, 0.0), hand=TrackedPoint(0.0, hand0), face=FaceState(t=0.0)
         )
     )
     return (time.perf_counter() - start) * 1e6
@@ -323,7 +323,7 @@ class _Loop:
         hand = hand_at(t)
         velocity = (hand - self.previous) / DT
         self.previous = hand
-        goal = _goal(x0, t)
+        goal = goal_at(x0, t)
         face = FaceState(t=t)
         # The scaling runs follow the one-hand run's joints: only the parts they guard differ.
         for name in _SCALED:

@@ -247,10 +247,11 @@ def test_a_hand_starting_from_rest_beside_the_arm_gets_its_path_in_time():
     """The two strikes that set ``path_min_speed``. A second hand 10 cm from the parked
     arm starts from rest and chases along it at 1.5 m/s (seed 1); while it speeds up the
     tracker has it at half its speed or less. With paths drawn from 0.25 m/s it came to
-    4.8 cm, where an escape would have kept 5.1 cm (the oracle); from 0.15 m/s (the
-    default) a path is drawn at its first tracked motion and the arm steps aside in
-    time. A floor deeper in the tracker's noise (0.1 m/s) draws paths from a hand resting
-    under the gripper, and the arm jumping out of them meets it when it rises at 1 m/s."""
+    4.8 cm, where an escape would have kept 5.1 cm (the oracle). From 0.15 m/s (the
+    default) a path is drawn at 0.94 s, when the hand has barely begun to move and the
+    tracked 0.15 m/s is mostly noise, and the arm steps aside in time. A floor deeper in
+    the tracker's noise (0.1 m/s) draws paths from a hand resting under the gripper, and
+    the arm jumping out of them meets it when it rises at 1 m/s."""
     import dataclasses
 
     from qp_psdapf.qp import ControllerConfig
