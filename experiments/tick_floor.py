@@ -48,10 +48,10 @@ import numpy as np
 from _common import RESULTS
 from numba.core.registry import CPUDispatcher
 
-from qp_psdapf.benchmark import DT, goal_at, hand_path
+from qp_psdapf.benchmark import DT, goal_at, hand_path, tracked_observation
 from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.human import FaceState
-from qp_psdapf.qp import Observation, PsdapfController, TrackedPoint
+from qp_psdapf.qp import Observation, PsdapfController
 from qp_psdapf.robot import READY_QPOS, TiagoOptions
 from qp_psdapf.robot.scenes import load_scene
 
@@ -61,23 +61,16 @@ MUJOCO_CALLS = ("mj_kinematics", "mj_comPos", "mj_jacSite", "mj_jac", "mj_collis
 OSQP_CALLS = ("update_data_vec", "update_data_mat", "solve")
 
 
-def observations(ticks: int, x0: np.ndarray) -> Iterator[tuple[float, Observation]]:
+def observations(ticks: int, x0: np.ndarray) -> Iterator[Observation]:
     """The benchmark's one-hand stream (``q`` is filled in by the loop)."""
     hand_at = hand_path(x0)
     previous = hand_at(-DT)
-    elbow = np.array([0.25, 0.0, 0.0])
     for k in range(ticks):
         t = k * DT
         hand = hand_at(t)
         velocity = (hand - previous) / DT
         previous = hand
-        yield (
-            t,
-            Observation(
-                t=t, q=np.zeros(0), goal=goal_at(x0, t), hand=TrackedPoint(t, hand, velocity),
-                elbow=TrackedPoint(t, hand + elbow), face=FaceState(t=t),
-            ),
-        )  # fmt: skip
+        yield tracked_observation(t, np.zeros(0), goal_at(x0, t), hand, velocity, FaceState(t=t))
 
 
 class Stream:
@@ -96,7 +89,7 @@ class Stream:
         gc.freeze()
         try:
             for _ in range(ticks):
-                _, observation = next(self._observations)
+                observation = next(self._observations)
                 start = time.perf_counter()
                 command = self.controller.step(observation._replace(q=self.q))
                 times.append((time.perf_counter() - start) * 1e6)

@@ -30,21 +30,20 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from .core.exceptions import ConfigError
-from .core.names import GRIPPER_SITE, HAND_BODY
-from .human import FaceState
-from .human.bodies import BodyPart, HumanBodies
-from .qp import ControllerConfig, Observation, PsdapfController, SolverSettings, TrackedPoint
-from .qp.limits import human_geoms, robot_collision_geoms
-from .robot import READY_QPOS, TiagoOptions
-from .robot.scenes import load_scene
-from .sim.methods import Method, MethodOutput, QpMethod
-from .sim.runner import run_episode
-from .sim.scenarios import ScenarioOptions, build_scenario, scenario_model
+from ..core.exceptions import ConfigError
+from ..core.names import GRIPPER_SITE, HAND_BODY
+from ..human import FaceState
+from ..qp import ControllerConfig, Observation, PsdapfController, SolverSettings, TrackedPoint
+from ..qp.limits import human_geoms, robot_collision_geoms
+from ..robot import READY_QPOS, TiagoOptions
+from ..robot.scenes import load_scene
+from ..sim.methods import Method, MethodOutput, QpMethod
+from ..sim.runner import run_episode
+from ..sim.scenarios import ScenarioOptions, build_scenario, scenario_model
+from .stream import DT, goal_at, hand_path, other_parts, tracked_observation
 
 FloatArray = npt.NDArray[np.float64]
 
-DT = 0.01
 #: The controllers that guard more parts (``scaling``), with the people they see.
 _SCALED = {"2_hands": 1, "2_people": 2}
 #: The stages of our tick's breakdown (``breakdown_median_us``).
@@ -110,27 +109,6 @@ class BenchResult:
         }
 
 
-def hand_path(x0: FloatArray) -> Callable[[float], FloatArray]:
-    """The benchmark's hand: beside and in front of the gripper, 10–25 cm away."""
-
-    def hand_at(t: float) -> FloatArray:
-        phase = 2.0 * math.pi * 0.5 * t
-        return x0 + np.array(
-            [
-                0.22 - 0.08 * math.sin(phase),
-                0.12 * math.cos(phase),
-                0.04 + 0.05 * math.sin(2 * phase),
-            ]
-        )
-
-    return hand_at
-
-
-def goal_at(x0: FloatArray, t: float) -> FloatArray:
-    """Goals alternating every 2 s between two points 15 cm apart, so nobody idles."""
-    return x0 + (np.array([0.12, 0.08, -0.10]) if int(t // 2.0) % 2 == 0 else np.zeros(3))
-
-
 class _StockMink:
     """Stock mink differential IK with its collision avoidance, as a user would write it."""
 
@@ -168,36 +146,6 @@ class _StockMink:
             self.configuration, [self.task, self.posture], DT, self.solver, limits=self.limits
         )
         self.configuration.integrate_inplace(velocity, DT)
-
-
-def _other_parts(hand: FloatArray, velocity: FloatArray, people: int) -> HumanBodies:
-    """The other parts of the scaling runs.
-
-    The first person's second hand and forearm; with ``people=2`` also a second person
-    beside them: two hands, two forearms and a head.
-    """
-    parts = []
-    offsets = [np.array([0.0, -0.3, 0.0])]
-    if people > 1:
-        offsets += [np.array([0.1, 0.35, 0.05]), np.array([0.1, 0.6, 0.0])]
-    for i, offset in enumerate(offsets):
-        centre = hand + offset
-        person = 0 if i == 0 else 1
-        parts.append(BodyPart.sphere(centre, 0.045, velocity, person=person, name=f"hand{i}"))
-        parts.append(
-            BodyPart.capsule(
-                centre + np.array([0.06, 0.0, 0.0]),
-                centre + np.array([0.28, 0.0, 0.0]),
-                0.035,
-                velocity,
-                person=person,
-                name=f"forearm{i}",
-            )
-        )
-    if people > 1:
-        head = hand + np.array([0.55, 0.45, 0.55])
-        parts.append(BodyPart.sphere(head, 0.10, person=1, name="head"))
-    return HumanBodies.of(parts)
 
 
 class _StandStill(Method):
@@ -337,16 +285,8 @@ class _Loop:
                 self.stock[name].tick(goal, hand)
                 self.times[name].append((time.perf_counter() - start) * 1e6)
                 continue
-            others = _other_parts(hand, velocity, _SCALED[name]) if name in _SCALED else None
-            observation = Observation(
-                t=t,
-                q=self.q[name],
-                goal=goal,
-                hand=TrackedPoint(t, hand, velocity),
-                elbow=TrackedPoint(t, hand + np.array([0.25, 0.0, 0.0])),
-                face=face,
-                others=others,
-            )
+            others = other_parts(hand, velocity, _SCALED[name]) if name in _SCALED else None
+            observation = tracked_observation(t, self.q[name], goal, hand, velocity, face, others)
             self._step(name, observation)
 
     def _step(self, name: str, observation: Observation) -> None:

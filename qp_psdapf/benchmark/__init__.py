@@ -1,0 +1,20 @@
+"""The tick benchmark (``qp-psdapf bench``): the controller against stock mink, in one run.
+
+:mod:`.run` times the controllers; :mod:`.stream` is what they are handed.
+"""
+
+from __future__ import annotations
+
+from .run import BenchResult, realtime_factors, run_benchmark
+from .stream import DT, goal_at, hand_path, other_parts, tracked_observation
+
+__all__ = [
+    "DT",
+    "BenchResult",
+    "goal_at",
+    "hand_path",
+    "other_parts",
+    "realtime_factors",
+    "run_benchmark",
+    "tracked_observation",
+]
