@@ -7,13 +7,14 @@ values through fixed index maps each tick and warm-starts from the last solution
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import Any, Protocol
 
 import numba
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
+from .active_set_polish import RESIDUALS, PolishWork, X, Y, polish
 from .limits import NO_BOUND
 from .solver_settings import SolverSettings
 
@@ -44,11 +45,22 @@ class OsqpWorkspace:
     :math:`\min \tfrac12 z^2 - z` s.t. :math:`z \le 0`: its constraint is always active
     (multiplier 1), so OSQP's solution polishing always has an active set to work
     on. Without it, OSQP prints "Polishing not needed" to stdout from C on every
-    tick at which no constraint is active.
+    tick at which no constraint is active. Its cost and multiplier of one also put a
+    floor under the norms OSQP's relative tolerance is taken of, so ADMM stops
+    sooner (10 against 18 iterations a tick on the benchmark's stream, the same
+    polished answers): polishing is what makes the answer exact.
 
     With ``ahead``, the workspace is built before its first use (its setup, about a
     millisecond, stays out of the loop): the first :meth:`solve` loads the values of
     that moment, as every later one does.
+
+    With ``dense_polish`` (and the settings' ``polish``), OSQP's own polishing is off
+    and the answer is polished on the dense problem instead
+    (:func:`~qp_psdapf.qp.active_set_polish.polish`): the same method without a sparse
+    factorisation, and the multipliers' signs checked too. For the controller's hard
+    problem (8 unknowns) it takes about 7.5 µs inside the tick (3 µs alone), where
+    OSQP's took 9-12 µs. The dense KKT system grows with the active set, so a large
+    problem (the elastic one) keeps OSQP's sparse polishing.
     """
 
     _SOLVED = (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
@@ -62,12 +74,13 @@ class OsqpWorkspace:
         a_mask: npt.NDArray[np.bool_],
         anchor: bool = False,
         ahead: bool = False,
+        dense_polish: bool = False,
     ) -> None:
-        import osqp
-
         self.qp = qp
         self.n = n
         self.m = m
+        s = qp.settings
+        self._dense_polish = dense_polish and bool(s.polish)
         self.anchor = anchor
         extra = 1 if anchor else 0
         self._q = np.zeros(n + extra)
@@ -107,7 +120,23 @@ class OsqpWorkspace:
         self._load()
         p_csc.data = self._px.copy()
         a_csc.data = self._ax.copy()
-        s = qp.settings
+        self.solver = solver = self._setup(p_csc, a_csc)
+        # The raw workspace skips the Python wrapper's per-call bookkeeping (tens of
+        # µs); fall back to the public interface if a future osqp lacks it.
+        raw = getattr(solver, "_solver", None)
+        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
+        self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
+        self._fresh = not ahead
+        self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
+        self._work = PolishWork(n, m)
+        self.refinements = 0
+        self.dual: FloatArray | None = None
+
+    def _setup(self, p_csc: sp.csc_matrix, a_csc: sp.csc_matrix) -> Any:
+        """OSQP set up on this workspace's matrices and current vectors."""
+        import osqp
+
+        s = self.qp.settings
         solver = osqp.OSQP()
         solver.setup(
             P=p_csc,
@@ -118,22 +147,13 @@ class OsqpWorkspace:
             verbose=False,
             eps_abs=s.eps_abs,
             eps_rel=s.eps_rel,
-            polishing=s.polish,
+            polishing=bool(s.polish) and not self._dense_polish,
             warm_starting=True,
             check_termination=s.check_termination,
             max_iter=s.max_iter,
             **{"scaling": s.scaling, **s.osqp_options},
         )
-        self.solver = solver
-        # The raw workspace skips the Python wrapper's per-call bookkeeping (tens of
-        # µs); fall back to the public interface if a future osqp lacks it.
-        raw = getattr(solver, "_solver", None)
-        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
-        self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
-        self._fresh = not ahead
-        self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
-        self.refinements = 0
-        self.dual: FloatArray | None = None
+        return solver
 
     def _load(self) -> None:
         """Copy the qp's current values into this workspace's arrays."""
@@ -195,11 +215,31 @@ class OsqpWorkspace:
             solution = self.solver.solve(raise_error=False)
             info = solution.info
         tol = self._kkt_tolerance
-        exact = info.status_polish == 1 and info.prim_res <= tol and info.dual_res <= tol
-        return (
-            solution.x, solution.y, int(info.status_val), str(info.status), int(info.iter),
-            bool(exact),
+        x, y, status_val = solution.x, solution.y, int(info.status_val)
+        if not self._dense_polish:
+            exact = info.status_polish == 1 and info.prim_res <= tol and info.dual_res <= tol
+        elif status_val in self._SOLVED:
+            x, y, exact = self._polished(x, y)
+        else:
+            exact = False
+        return x, y, status_val, str(info.status), int(info.iter), bool(exact)
+
+    def _polished(self, x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray, bool]:
+        """ADMM's ``(x, y)`` polished on the dense problem, and whether it is a KKT point.
+
+        ADMM's own answer when the polished one is not (within ``kkt_tolerance``).
+        """
+        qp, w = self.qp, self._work
+        active = polish(
+            qp.P, qp.q, qp.A, qp.lower, qp.upper, x, y, self.n, self.m, w.matrices, w.vectors,
+            w.indices,
         )  # fmt: skip
+        vectors = w.vectors
+        primal, dual, wrong_sign = vectors[RESIDUALS, :3].tolist()
+        tol = self._kkt_tolerance
+        if active < 0 or not (primal <= tol and dual <= tol and wrong_sign <= tol):
+            return x, y, False
+        return vectors[X, : self.n].copy(), vectors[Y, : self.m].copy(), True
 
 
 @numba.njit(cache=True)

@@ -311,7 +311,13 @@ class PsdapfQP:
         if not self.elastic:
             if self._hard is None:
                 self._hard = OsqpWorkspace(
-                    self, nv, r0 + k, self._hard_p_mask(), self._hard_a_mask(), anchor=True
+                    self,
+                    nv,
+                    r0 + k,
+                    self._hard_p_mask(),
+                    self._hard_a_mask(),
+                    anchor=True,
+                    dense_polish=True,
                 )
             x, status, iterations = self._hard.solve()
             if x is not None:

@@ -36,8 +36,10 @@ class SolverSettings:
         eps_abs: OSQP absolute tolerance [-]. Loose on purpose: ADMM only has to find
             the active set, which polishing then solves exactly.
         eps_rel: OSQP relative tolerance [-].
-        polish: OSQP solution polishing: solves the KKT system of the guessed active
-            set, giving the exact optimum when the guess is right.
+        polish: Solution polishing. The KKT system of the active set ADMM guessed is
+            solved exactly, giving the exact optimum when the guess is right: on the
+            dense problem for the hard QP (:mod:`~qp_psdapf.qp.active_set_polish`,
+            which also checks the multipliers' signs), by OSQP for the elastic one.
         kkt_tolerance: A polished answer is accepted when its primal and dual
             residuals are below this (the objective is scaled to order one) [-];
             otherwise the ADMM iterations continue to ``refine_eps`` and polish again.

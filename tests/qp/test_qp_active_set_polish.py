@@ -1,0 +1,127 @@
+"""Polishing on the dense problem: exact on the right active set, refused on a wrong one."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _qp_helpers import gripper, run
+
+from qp_psdapf.qp import PsdapfController
+from qp_psdapf.qp.active_set_polish import RESIDUALS, PolishWork, X, Y, polish
+from qp_psdapf.qp.osqp_workspace import OsqpWorkspace
+
+INF = 1e30
+
+
+def _random_qp(rng: np.random.Generator, n: int = 8, m: int = 30):
+    """A strictly convex QP whose optimum leaves some rows active (box rows first)."""
+    root = rng.normal(size=(n, n))
+    P = root @ root.T + 0.1 * np.eye(n)
+    q = rng.normal(size=n) * 5.0
+    A = np.vstack([np.eye(n), rng.normal(size=(m - n, n))])
+    lower = np.concatenate([-np.ones(n), np.full(m - n, -INF)])
+    upper = np.concatenate([np.ones(n), rng.uniform(0.0, 1.0, m - n)])
+    return P, q, A, lower, upper
+
+
+def _exact(P, q, A, lower, upper):
+    """The optimum and its multipliers (OSQP's sign convention), by DAQP."""
+    import daqp
+
+    n = P.shape[0]
+    bounded = np.ascontiguousarray(A[n:])
+    sense = np.zeros(len(upper), dtype=np.intc)
+    x, _, flag, info = daqp.solve(P, q, bounded, upper.copy(), lower.copy(), sense)
+    assert flag == 1
+    x, y = np.asarray(x), np.asarray(info["lam"])  # the box first, as in A
+    assert np.abs(P @ x + q + A.T @ y).max() < 1e-9  # OSQP's sign convention
+    return x, y
+
+
+def _polish(P, q, A, lower, upper, x, y):
+    n, m = A.shape[1], A.shape[0]
+    work = PolishWork(n, m)
+    active = polish(P, q, A, lower, upper, x, y, n, m, work.matrices, work.vectors, work.indices)
+    return (
+        active,
+        work.vectors[X, :n].copy(),
+        work.vectors[Y, :m].copy(),
+        work.vectors[RESIDUALS, :3].copy(),
+    )
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_polishing_a_near_answer_gives_the_exact_optimum(seed):
+    rng = np.random.default_rng(seed)
+    P, q, A, lower, upper = _random_qp(rng)
+    x_star, y_star = _exact(P, q, A, lower, upper)
+    assert np.count_nonzero(np.abs(y_star) > 1e-9) >= 1  # some row binds
+    # What ADMM at a loose tolerance hands over: near the optimum, near its multipliers.
+    x0 = x_star + rng.normal(scale=1e-4, size=x_star.shape)
+    y0 = y_star + rng.normal(scale=1e-4, size=y_star.shape)
+    active, x, y, (primal, dual, wrong_sign) = _polish(P, q, A, lower, upper, x0, y0)
+    assert active == np.count_nonzero(np.abs(y_star) > 1e-9)
+    assert np.abs(x - x_star).max() < 1e-9
+    assert np.abs(y - y_star).max() < 1e-8
+    assert primal < 1e-10 and dual < 1e-10 and wrong_sign == 0.0
+
+
+def test_a_row_guessed_active_that_is_not_is_refused():
+    """Forcing a slack row onto its bound needs a multiplier of the wrong sign."""
+    rng = np.random.default_rng(3)
+    P, q, A, lower, upper = _random_qp(rng)
+    x_star, y_star = _exact(P, q, A, lower, upper)
+    free = [i for i in range(8, 30) if abs(y_star[i]) < 1e-9 and A[i] @ x_star < upper[i] - 0.05]
+    y0 = y_star.copy()
+    y0[free[0]] = 1.0  # ADMM "sees" it at its upper bound
+    _, x, _, (_, dual, wrong_sign) = _polish(P, q, A, lower, upper, x_star, y0)
+    assert dual < 1e-9  # a stationary point of the wrong equality problem...
+    assert wrong_sign > 1e-6  # ...whose multiplier says the row pulls, not pushes
+    assert np.abs(x - x_star).max() > 1e-6
+
+
+def test_an_active_row_missed_is_refused():
+    rng = np.random.default_rng(4)
+    P, q, A, lower, upper = _random_qp(rng)
+    x_star, y_star = _exact(P, q, A, lower, upper)
+    binding = int(np.flatnonzero(np.abs(y_star) > 1e-6)[0])
+    y0 = y_star.copy()
+    y0[binding] = 0.0
+    x0 = x_star.copy()
+    # Strictly inside that bound, so the guess leaves the row out.
+    x0 -= 1e-3 * np.sign(y_star[binding]) * A[binding] / np.linalg.norm(A[binding])
+    _, _, _, (primal, _, _) = _polish(P, q, A, lower, upper, x0, y0)
+    assert primal > 1e-6  # the unconstrained step crosses the row it dropped
+
+
+def test_the_controllers_polish_matches_osqps_on_the_same_problems(scene, ready):
+    """Tick by tick, the hard workspace (dense polish) and OSQP's own polish agree."""
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+
+    def hand_at(t: float) -> np.ndarray:
+        return x0 + np.array([max(0.3 - 0.8 * t, -0.05), 0.25 - 0.4 * t, 0.05])
+
+    qp = controller.qp
+    reference: OsqpWorkspace | None = None
+    compared = active_rows = 0
+    for _t, _q, command in run(controller, ready, hand_at, 120):
+        if qp.elastic_used or command.fallback is not None:
+            continue
+        hard = qp._hard
+        assert hard is not None and hard._dense_polish and hard.anchor
+        if reference is None:
+            reference = OsqpWorkspace(
+                qp, qp.nv, qp.nv + qp.n_ee + qp.n_sep, hard_p := qp._p_mask[: qp.nv, : qp.nv],
+                qp._a_mask[: qp.nv + qp.n_ee + qp.n_sep, : qp.nv], anchor=True,
+            )  # fmt: skip
+            assert not reference._dense_polish and hard_p.any()
+        x_osqp, status, _ = reference.solve()
+        assert x_osqp is not None, status
+        assert np.abs(x_osqp - qp.last_x[: qp.nv]).max() < 1e-8
+        assert hard.dual is not None and reference.dual is not None
+        assert np.array_equal(np.abs(hard.dual) > 1e-9, np.abs(reference.dual) > 1e-9)
+        compared += 1
+        active_rows += int(np.count_nonzero(np.abs(hard.dual) > 1e-9))
+    assert compared >= 60 and active_rows > 0  # rows bind, not only the anchor
