@@ -100,6 +100,30 @@ def polish(
     """
     rows, sides = indices[ROWS], vectors[SIDES]
     active = _guess_active_set(A, lower, upper, x, y, n, m, rows, sides)
+    if not _solve_on_active_set(P, q, A, lower, upper, n, m, active, matrices, vectors, indices):
+        return -1
+    return active
+
+
+@numba.njit(cache=True)
+def _solve_on_active_set(
+    P: FloatArray,
+    q: FloatArray,
+    A: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    n: int,
+    m: int,
+    active: int,
+    matrices: FloatArray,
+    vectors: FloatArray,
+    indices: npt.NDArray[np.intp],
+) -> bool:
+    """The equality problem of the active set in ``indices[ROWS]``, its answer and residuals.
+
+    ``False`` when its KKT matrix is singular.
+    """
+    rows, sides = indices[ROWS], vectors[SIDES]
     size = n + active
     kkt, lu, rhs = matrices[0], matrices[1], vectors[RHS]
     _reduced_kkt(P, q, A, lower, upper, n, rows, sides, active, kkt, rhs)
@@ -108,7 +132,7 @@ def polish(
             lu[a, b] = kkt[a, b]
         lu[a, a] += DELTA if a < n else -DELTA
     if not _factor(lu, indices[PIVOTS], size):
-        return -1
+        return False
     solution, residual = vectors[SOLUTION], vectors[RESIDUAL]
     _refined_solve(kkt, lu, indices[PIVOTS], rhs, solution, residual, size)
     x_out, y_out, residuals = vectors[X], vectors[Y], vectors[RESIDUALS]
@@ -124,7 +148,7 @@ def polish(
             wrong_sign = max(wrong_sign, -value * sides[k])
     residuals[0], residuals[1] = _kkt_residuals(P, q, A, lower, upper, x_out, y_out, n, m)
     residuals[2] = wrong_sign
-    return active
+    return True
 
 
 @numba.njit(cache=True)

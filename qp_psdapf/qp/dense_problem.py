@@ -7,6 +7,9 @@ rows are flipped into ``G x <= h``; the elastic problem keeps its slack variable
 
 from __future__ import annotations
 
+import warnings
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 import qpsolvers
@@ -71,4 +74,24 @@ def as_qpsolvers_problem(
     return qpsolvers.Problem(full, q.copy(), G_all, h_all, None, None, lb, ub)
 
 
-__all__ = ["as_qpsolvers_problem"]
+def solve_with_qpsolvers(
+    problem: qpsolvers.Problem, solver: str, options: dict[str, Any]
+) -> tuple[FloatArray | None, str]:
+    """``problem`` solved from scratch by the qpsolvers back end ``solver``.
+
+    Returns:
+        ``(x, "solved")``, or ``(None, why)`` when the back end found no answer or
+        raised (a back end may, on a degenerate problem).
+    """
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices
+            solution = qpsolvers.solve_problem(problem, solver=solver, **options)
+    except Exception as error:  # each back end fails its own way
+        return None, f"{type(error).__name__}: {error}"
+    if not solution.found or solution.x is None:
+        return None, "not found"
+    return np.asarray(solution.x, dtype=float), "solved"
+
+
+__all__ = ["as_qpsolvers_problem", "solve_with_qpsolvers"]

@@ -64,6 +64,7 @@ class OsqpWorkspace:
     """
 
     _SOLVED = (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
+    _MAX_ITER_REACHED = 7  # OSQP_MAX_ITER_REACHED (osqp >= 1.0; -2 before)
 
     def __init__(
         self,
@@ -75,12 +76,14 @@ class OsqpWorkspace:
         anchor: bool = False,
         ahead: bool = False,
         dense_polish: bool = False,
+        max_iter: int | None = None,
     ) -> None:
         self.qp = qp
         self.n = n
         self.m = m
         s = qp.settings
         self._dense_polish = dense_polish and bool(s.polish)
+        self._max_iter = s.max_iter if max_iter is None else min(int(max_iter), s.max_iter)
         self.anchor = anchor
         extra = 1 if anchor else 0
         self._q = np.zeros(n + extra)
@@ -90,6 +93,36 @@ class OsqpWorkspace:
             self._q[n] = -1.0
             self._lower[m] = -_INF
             self._upper[m] = 0.0
+        p_csc, a_csc = self._index_maps(p_mask, a_mask)
+        self._load()
+        p_csc.data = self._px.copy()
+        a_csc.data = self._ax.copy()
+        self.solver = solver = self._setup(p_csc, a_csc)
+        # The raw workspace skips the Python wrapper's per-call bookkeeping (tens of
+        # µs); fall back to the public interface if a future osqp lacks it.
+        raw = getattr(solver, "_solver", None)
+        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
+        self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
+        self._fresh = not ahead
+        self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
+        self._work = PolishWork(n, m)
+        #: ADMM refinements run (:meth:`refine`).
+        self.refinements = 0
+        #: Answers polishing did not certify.
+        self.uncertified = 0
+        #: Whether the last answer is a KKT point (polishing certified it).
+        self.exact = False
+        #: Whether the last :meth:`solve` ended uncertified or at its own iteration cap
+        #: (``max_iter``, below the settings'): :meth:`refine` goes on.
+        self.unfinished = False
+        self.dual: FloatArray | None = None
+
+    def _index_maps(
+        self, p_mask: npt.NDArray[np.bool_], a_mask: npt.NDArray[np.bool_]
+    ) -> tuple[sp.csc_matrix, sp.csc_matrix]:
+        """The CSC patterns of ``P`` and ``A`` (anchor included) and their index maps."""
+        n, m, qp, anchor = self.n, self.m, self.qp, self.anchor
+        extra = 1 if anchor else 0
         p_full = np.zeros((n + extra, n + extra), dtype=bool)
         p_full[:n, :n] = p_mask
         a_full = np.zeros((m + extra, n + extra), dtype=bool)
@@ -117,20 +150,7 @@ class OsqpWorkspace:
         self._p_flat = (p_rows[keep_p] * nx + p_cols[keep_p]).astype(np.intp)
         self._a_flat = (a_rows[keep_a] * qp.A.shape[1] + a_cols[keep_a]).astype(np.intp)
         self._stored = len(self._p_flat), len(self._a_flat)
-        self._load()
-        p_csc.data = self._px.copy()
-        a_csc.data = self._ax.copy()
-        self.solver = solver = self._setup(p_csc, a_csc)
-        # The raw workspace skips the Python wrapper's per-call bookkeeping (tens of
-        # µs); fall back to the public interface if a future osqp lacks it.
-        raw = getattr(solver, "_solver", None)
-        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
-        self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
-        self._fresh = not ahead
-        self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
-        self._work = PolishWork(n, m)
-        self.refinements = 0
-        self.dual: FloatArray | None = None
+        return p_csc, a_csc
 
     def _setup(self, p_csc: sp.csc_matrix, a_csc: sp.csc_matrix) -> Any:
         """OSQP set up on this workspace's matrices and current vectors."""
@@ -150,7 +170,7 @@ class OsqpWorkspace:
             polishing=bool(s.polish) and not self._dense_polish,
             warm_starting=True,
             check_termination=s.check_termination,
-            max_iter=s.max_iter,
+            max_iter=self._max_iter,
             **{"scaling": s.scaling, **s.osqp_options},
         )
         return solver
@@ -164,8 +184,13 @@ class OsqpWorkspace:
             self.n, self.m,
         )  # fmt: skip
 
-    def solve(self) -> tuple[FloatArray | None, str, int]:
+    def solve(self, refine: bool = True) -> tuple[FloatArray | None, str, int]:
         """Load this tick's values, solve warm, refine when polishing did not certify.
+
+        Args:
+            refine: Whether an answer polishing did not certify goes on to
+                ``refine_eps`` here; if not, :attr:`exact` is ``False`` and
+                :meth:`refine` does it.
 
         Returns:
             ``(x, status, iterations)``; ``x`` is ``None`` unless OSQP solved it.
@@ -185,15 +210,47 @@ class OsqpWorkspace:
                 self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
         self._fresh = False
         x, y, status_val, status, iterations, exact = self._run()
-        if not exact and status_val in self._SOLVED and self._polish:
-            # Polishing did not certify this answer: tighten the tolerances, finish
-            # the ADMM iterations from where they stopped, and restore them.
-            s = self.qp.settings
-            self.solver.update_settings(eps_abs=s.refine_eps, eps_rel=s.refine_eps)
-            x, y, status_val, status, more, exact = self._run()
+        self.exact = exact
+        uncertified = not exact and status_val in self._SOLVED and self._polish
+        self.unfinished = uncertified or (
+            status_val == self._MAX_ITER_REACHED and self._max_iter < self.qp.settings.max_iter
+        )
+        self.uncertified += uncertified
+        if self.unfinished and refine:
+            x, y, status_val, status, more, exact = self._refined()
             iterations += more
-            self.solver.update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel)
-            self.refinements += 1
+        return self._answer(x, y, status_val, status, iterations)
+
+    def refine(self) -> tuple[FloatArray | None, str, int]:
+        """Finish the last :meth:`solve`'s ADMM iterations at ``refine_eps``, polish again.
+
+        For an :attr:`unfinished` solve only; the iteration cap is the settings' then.
+        """
+        x, y, status_val, status, iterations, _ = self._refined()
+        return self._answer(x, y, status_val, status, iterations)
+
+    def warm_start(self, x: FloatArray, y: FloatArray) -> None:
+        """Start the next solve's ADMM from ``(x, y)`` (an exact answer found elsewhere)."""
+        if self.anchor:
+            x, y = np.append(x, 0.0), np.append(y, 1.0)  # the anchor's optimum
+        if self._raw is not None:
+            self._raw.warm_start(x, y)
+        else:
+            self.solver.warm_start(x=x, y=y)
+
+    def _refined(self) -> tuple[FloatArray, FloatArray, int, str, int, bool]:
+        """Tighten the tolerances, go on from where ADMM stopped, and restore them."""
+        s = self.qp.settings
+        self.solver.update_settings(eps_abs=s.refine_eps, eps_rel=s.refine_eps, max_iter=s.max_iter)
+        result = self._run()
+        self.solver.update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=self._max_iter)
+        self.refinements += 1
+        self.exact = result[5]
+        return result
+
+    def _answer(
+        self, x: FloatArray, y: FloatArray, status_val: int, status: str, iterations: int
+    ) -> tuple[FloatArray | None, str, int]:
         if status_val not in self._SOLVED:
             self.dual = None
             return None, status, iterations

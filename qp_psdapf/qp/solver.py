@@ -28,9 +28,7 @@ from __future__ import annotations
 
 import math
 import time
-import warnings
 from collections.abc import Sequence
-from typing import Any
 
 import mink
 import mujoco
@@ -40,7 +38,7 @@ import qpsolvers
 from mink.tasks import BaseTask
 
 from .daqp_problem import DaqpProblem
-from .dense_problem import as_qpsolvers_problem
+from .dense_problem import as_qpsolvers_problem, solve_with_qpsolvers
 from .joint_box import JointBox
 from .limits import NO_BOUND, ROW_KINDS, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
 from .objective import Objective
@@ -140,6 +138,9 @@ class PsdapfQP:
         #: Ticks the chosen back end did not solve and another did: elastic ticks whose
         #: DAQP answer failed (the OSQP workspace then), or a qpsolvers back end's (DAQP).
         self.retries = 0
+        #: Hard ticks OSQP left unfinished (out of its ``admm_budget``, or an answer
+        #: polishing could not certify), solved by DAQP.
+        self.exact_answers = 0
         #: Ticks DAQP solved only at ``daqp_retry_primal_tol``.
         self.daqp_retries = 0
 
@@ -305,24 +306,26 @@ class PsdapfQP:
         so the smaller, better-conditioned hard problem (no slack variables) is
         solved; see :meth:`assemble` for when the elastic one is.
         """
-        nv = self.nv
-        k = self.n_sep
-        r0 = nv + self.n_ee
+        nv, k = self.nv, self.n_sep
         if not self.elastic:
-            if self._hard is None:
-                self._hard = OsqpWorkspace(
-                    self,
-                    nv,
-                    r0 + k,
-                    self._hard_p_mask(),
-                    self._hard_a_mask(),
-                    anchor=True,
-                    dense_polish=True,
-                )
-            x, status, iterations = self._hard.solve()
+            hard = self._hard_workspace()
+            x, status, iterations = hard.solve(refine=False)
+            if hard.unfinished:
+                # Out of its ADMM budget, or not polished into an optimum (a hand coming
+                # at the arm changes the active set fastest): DAQP solves the same
+                # problem exactly (SolverSettings.admm_budget); ADMM's refinement
+                # stays, should DAQP fail.
+                answer = self._solve_daqp(elastic=False)
+                if answer[0] is not None:
+                    self.exact_answers += 1
+                    if self.last_dual is not None:  # the next tick starts from it
+                        hard.warm_start(answer[0], self.last_dual)
+                    return answer[0], f"{answer[1]} (daqp; osqp: {status})", answer[2]
+                x, status, more = hard.refine()
+                iterations += more
             if x is not None:
                 self.elastic_used = False
-                self.last_dual = self._hard.dual
+                self.last_dual = hard.dual
                 return x, status, iterations
         # The elastic problem comes with emergencies (a hand inside its bound, a lost
         # track), where an exact answer matters most and its exact-penalty slacks make
@@ -341,11 +344,15 @@ class PsdapfQP:
         self.last_dual = None if dual is None else dual[: nv + self.n_ee + k]
         return result[0], f"{result[1]} (daqp: {status})", result[2]
 
-    def _hard_p_mask(self) -> npt.NDArray[np.bool_]:
-        return self._p_mask[: self.nv, : self.nv]
-
-    def _hard_a_mask(self) -> npt.NDArray[np.bool_]:
-        return self._a_mask[: self.nv + self.n_ee + self.n_sep, : self.nv]
+    def _hard_workspace(self) -> OsqpWorkspace:
+        """The hard problem's workspace (no slacks), built at its first use."""
+        if self._hard is None:
+            nv, rows = self.nv, self.nv + self.n_ee + self.n_sep
+            self._hard = OsqpWorkspace(
+                self, nv, rows, self._p_mask[:nv, :nv], self._a_mask[:rows, :nv], anchor=True,
+                dense_polish=True, max_iter=self.settings.admm_budget,
+            )  # fmt: skip
+        return self._hard
 
     def _solve_daqp(self, elastic: bool | None = None) -> tuple[FloatArray | None, str, int]:
         """DAQP's dual active-set method, called directly on the dense problem.
@@ -375,18 +382,10 @@ class PsdapfQP:
         then takes DAQP's exact answer to the same problem, not the retreat.
         """
         name = self.settings.solver
-        options: dict[str, Any] = self.settings.backend_options
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # qpsolvers' dense-to-sparse notices
-                solution = qpsolvers.solve_problem(self.problem(), solver=name, **options)
-            found = bool(solution.found) and solution.x is not None
-            status = "not found"
-        except Exception as error:  # a back end may raise on a degenerate problem
-            found, status = False, f"{type(error).__name__}: {error}"
-        if found:
+        x_found, status = solve_with_qpsolvers(self.problem(), name, self.settings.backend_options)
+        if x_found is not None:
             self.elastic_used = self.elastic
-            return np.asarray(solution.x, dtype=float), "solved", 0
+            return x_found, "solved", 0
         self.retries += 1
         x, daqp_status, iterations = self._solve_daqp()
         return x, f"{daqp_status} (daqp; {name}: {status})", iterations

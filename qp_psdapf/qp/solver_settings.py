@@ -59,6 +59,13 @@ class SolverSettings:
             they were a fifth of the solve (55 against 44 µs median on the
             benchmark's stream), and the polished answers agree to 1e-9.
         max_iter: OSQP iteration cap.
+        admm_budget: ADMM iterations the hard QP gets per tick [-] (it needs 10 at the
+            median). Its problem goes to DAQP when ADMM has not converged by then, or
+            its answer cannot be polished into an optimum: DAQP's exact active-set
+            method, on the same dense problem, in microseconds. Only if DAQP fails
+            does ADMM go on, to ``max_iter`` and ``refine_eps``. On the strike suite's
+            ticks it bounded the solve's tail: an uncertified tick took 0.5 ms at the
+            median and 4.8 ms at worst when ADMM refined it.
         slack_quadratic: :math:`\rho_2`, quadratic slack penalty [1/(m² s²)].
         slack_linear: :math:`\rho_1` for rows of the tracked hand and forearm
             [1/(m s²)]; the objective is scaled by :math:`1/\Delta t^2`
@@ -91,6 +98,7 @@ class SolverSettings:
     check_termination: int = 5
     scaling: int = 1
     max_iter: int = 4000
+    admm_budget: int = 50
     slack_quadratic: float = 100.0
     slack_linear: float = 1e4
     slack_linear_predicted: float = 10.0
@@ -133,6 +141,7 @@ class SolverSettings:
         check_count("SolverSettings.scaling", self.scaling, 0, 1000)
         check_count("SolverSettings.check_termination", self.check_termination, 1, 10**6)
         check_count("SolverSettings.max_iter", self.max_iter, 1, 10**8)
+        check_count("SolverSettings.admm_budget", self.admm_budget, 1, 10**8)
         if not (math.isfinite(self.damping) and self.damping >= 0.0):
             # A NaN made every tick's objective NaN: every tick a fall-back.
             raise ConfigError(f"SolverSettings.damping must be >= 0, got {self.damping!r}")

@@ -66,15 +66,22 @@ def test_polishing_a_near_answer_gives_the_exact_optimum(seed):
     assert primal < 1e-10 and dual < 1e-10 and wrong_sign == 0.0
 
 
-def test_a_row_guessed_active_that_is_not_is_refused():
-    """Forcing a slack row onto its bound needs a multiplier of the wrong sign."""
-    rng = np.random.default_rng(3)
+def _wrong_guess(seed: int):
+    """A QP, its optimum, and ADMM's multipliers with a slack row seen at its bound."""
+    rng = np.random.default_rng(seed)
     P, q, A, lower, upper = _random_qp(rng)
     x_star, y_star = _exact(P, q, A, lower, upper)
     free = [i for i in range(8, 30) if abs(y_star[i]) < 1e-9 and A[i] @ x_star < upper[i] - 0.05]
     y0 = y_star.copy()
-    y0[free[0]] = 1.0  # ADMM "sees" it at its upper bound
-    _, x, _, (_, dual, wrong_sign) = _polish(P, q, A, lower, upper, x_star, y0)
+    r = free[0]
+    y0[r] = 1.0 + 2.0 * (upper[r] - A[r] @ x_star)  # ADMM "sees" it at its upper bound
+    return (P, q, A, lower, upper), x_star, y_star, y0
+
+
+def test_a_row_guessed_active_that_is_not_is_refused():
+    """Forcing a slack row onto its bound needs a multiplier of the wrong sign."""
+    problem, x_star, _, y0 = _wrong_guess(3)
+    _, x, _, (_, dual, wrong_sign) = _polish(*problem, x_star, y0)
     assert dual < 1e-9  # a stationary point of the wrong equality problem...
     assert wrong_sign > 1e-6  # ...whose multiplier says the row pulls, not pushes
     assert np.abs(x - x_star).max() > 1e-6
