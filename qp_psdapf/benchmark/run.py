@@ -72,6 +72,7 @@ class BenchResult:
     scaling: dict[str, float] | None = None
     realtime_factor: float = math.nan
     realtime_factor_null: float = math.nan
+    daqp_exact_answers: int = 0
 
     @property
     def speedup_vs_mink_osqp(self) -> float:
@@ -105,6 +106,7 @@ class BenchResult:
             "elastic_ticks": self.elastic_ticks,
             "fallbacks": self.fallbacks,
             "osqp_refinements": self.osqp_refinements,
+            "daqp_exact_answers": self.daqp_exact_answers,
             "ticks": self.ticks,
         }
 
@@ -329,6 +331,7 @@ def _result(
         elastic_ticks=int(loop.elastic),
         fallbacks=int(ours.fallbacks),
         osqp_refinements=ours.qp.refinements,
+        daqp_exact_answers=ours.qp.exact_answers,
         first_tick_us=first_tick,
         scaling={
             "1_hand": median["ours"],
