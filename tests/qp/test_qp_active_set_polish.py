@@ -101,8 +101,13 @@ def test_an_active_row_missed_is_refused():
     assert primal > 1e-6  # the unconstrained step crosses the row it dropped
 
 
-def test_the_controllers_polish_matches_osqps_on_the_same_problems(scene, ready):
-    """Tick by tick, the hard workspace (dense polish) and OSQP's own polish agree."""
+def test_the_controllers_answers_are_osqps_and_kkt_points(scene, ready):
+    """Tick by tick: OSQP's own polish finds the same motion, and ours is a KKT point.
+
+    Our multipliers are checked as a certificate (stationary, of their bounds' signs,
+    only on tight rows) rather than against OSQP's: on a degenerate tick two sets of
+    multipliers may both be right.
+    """
     controller = PsdapfController(scene)
     controller.reset(ready)
     x0 = gripper(scene, ready)
@@ -111,6 +116,7 @@ def test_the_controllers_polish_matches_osqps_on_the_same_problems(scene, ready)
         return x0 + np.array([max(0.3 - 0.8 * t, -0.05), 0.25 - 0.4 * t, 0.05])
 
     qp = controller.qp
+    nv, m = qp.nv, qp.nv + qp.n_ee + qp.n_sep
     reference: OsqpWorkspace | None = None
     compared = active_rows = 0
     for _t, _q, command in run(controller, ready, hand_at, 120):
@@ -120,15 +126,21 @@ def test_the_controllers_polish_matches_osqps_on_the_same_problems(scene, ready)
         assert hard is not None and hard._dense_polish and hard.anchor
         if reference is None:
             reference = OsqpWorkspace(
-                qp, qp.nv, qp.nv + qp.n_ee + qp.n_sep, hard_p := qp._p_mask[: qp.nv, : qp.nv],
-                qp._a_mask[: qp.nv + qp.n_ee + qp.n_sep, : qp.nv], anchor=True,
-            )  # fmt: skip
-            assert not reference._dense_polish and hard_p.any()
+                qp, nv, m, qp._p_mask[:nv, :nv], qp._a_mask[:m, :nv], anchor=True
+            )
+            assert not reference._dense_polish
         x_osqp, status, _ = reference.solve()
         assert x_osqp is not None, status
-        assert np.abs(x_osqp - qp.last_x[: qp.nv]).max() < 1e-8
-        assert hard.dual is not None and reference.dual is not None
-        assert np.array_equal(np.abs(hard.dual) > 1e-9, np.abs(reference.dual) > 1e-9)
+        x, y = qp.last_x[:nv], qp.last_dual
+        assert np.abs(x_osqp - x).max() < 1e-8
+        assert y is not None and y.shape == (m,)
+        z = qp.A[:m, :nv] @ x
+        lower, upper = qp.lower[:m], qp.upper[:m]
+        stationarity = qp.P[:nv, :nv] @ x + qp.q[:nv] + qp.A[:m, :nv].T @ y
+        assert np.abs(stationarity).max() < 1e-6
+        assert np.all(z <= upper + 1e-7) and np.all(z >= lower - 1e-7)
+        assert np.all((y <= 1e-9) | (z >= upper - 1e-7))  # pushing only on a tight row
+        assert np.all((y >= -1e-9) | (z <= lower + 1e-7))
         compared += 1
-        active_rows += int(np.count_nonzero(np.abs(hard.dual) > 1e-9))
+        active_rows += int(np.count_nonzero(np.abs(y) > 1e-9))
     assert compared >= 60 and active_rows > 0  # rows bind, not only the anchor
