@@ -256,7 +256,10 @@ class PsdapfQP:
 
     @property
     def refinements(self) -> int:
-        """How many OSQP answers polishing could not certify, so ADMM went on (all ticks)."""
+        """How many OSQP answers ADMM went on to ``refine_eps`` for (all ticks).
+
+        Hard ticks do only when DAQP failed them too (:attr:`exact_answers`).
+        """
         return sum(w.refinements for w in (self._hard, self._elastic) if w is not None)
 
     def solve(self, configuration: mink.Configuration, dt: float) -> SolveResult:

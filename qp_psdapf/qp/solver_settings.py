@@ -42,7 +42,9 @@ class SolverSettings:
             which also checks the multipliers' signs), by OSQP for the elastic one.
         kkt_tolerance: A polished answer is accepted when its primal and dual
             residuals are below this (the objective is scaled to order one) [-];
-            otherwise the ADMM iterations continue to ``refine_eps`` and polish again.
+            otherwise the hard QP goes to DAQP (``admm_budget``), and the ADMM
+            iterations continue to ``refine_eps`` only if DAQP fails too (the elastic
+            workspace: at once), polishing again.
         refine_eps: OSQP tolerances for that refinement [-].
         daqp_retry_primal_tol: DAQP's primal feasibility tolerance for a second try
             when it reports a problem infeasible (or fails otherwise) [m, the rows'
