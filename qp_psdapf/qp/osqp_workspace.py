@@ -108,10 +108,6 @@ class OsqpWorkspace:
         self._work = PolishWork(n, m)
         #: ADMM refinements run (:meth:`refine`).
         self.refinements = 0
-        #: Answers polishing did not certify.
-        self.uncertified = 0
-        #: Whether the last answer is a KKT point (polishing certified it).
-        self.exact = False
         #: Whether the last :meth:`solve` ended uncertified or at its own iteration cap
         #: (``max_iter``, below the settings'): :meth:`refine` goes on.
         self.unfinished = False
@@ -189,7 +185,7 @@ class OsqpWorkspace:
 
         Args:
             refine: Whether an answer polishing did not certify goes on to
-                ``refine_eps`` here; if not, :attr:`exact` is ``False`` and
+                ``refine_eps`` here; if not, :attr:`unfinished` is ``True`` and
                 :meth:`refine` does it.
 
         Returns:
@@ -210,12 +206,10 @@ class OsqpWorkspace:
                 self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
         self._fresh = False
         x, y, status_val, status, iterations, exact = self._run()
-        self.exact = exact
         uncertified = not exact and status_val in self._SOLVED and self._polish
         self.unfinished = uncertified or (
             status_val == self._MAX_ITER_REACHED and self._max_iter < self.qp.settings.max_iter
         )
-        self.uncertified += uncertified
         if self.unfinished and refine:
             x, y, status_val, status, more, exact = self._refined()
             iterations += more
@@ -245,7 +239,6 @@ class OsqpWorkspace:
         result = self._run()
         self.solver.update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=self._max_iter)
         self.refinements += 1
-        self.exact = result[5]
         return result
 
     def _answer(
