@@ -47,12 +47,12 @@ IntArray = npt.NDArray[np.intp]
 PairBuffers = tuple[FloatArray, FloatArray, FloatArray, IntArray, IntArray]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _clamp01(x: float) -> float:
     return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _closest_on_segments(
     p0: FloatArray, p1: FloatArray, q0: FloatArray, q1: FloatArray
 ) -> tuple[float, float]:
@@ -88,7 +88,7 @@ def _closest_on_segments(
     return s, t
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _capsule_pair(
     geom_pos: FloatArray,
     rot: FloatArray,
@@ -133,7 +133,7 @@ def _capsule_pair(
     return core - robot_radius - radius
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _plane_pair(
     centre: FloatArray,
     rot: FloatArray,
@@ -215,16 +215,19 @@ def pair_distances(
         for j in range(n_parts):
             if not allowed[i, j]:
                 continue
-            h0 = part_start[j]
-            h1 = part_end[j]
-            mx = 0.5 * (h0[0] + h1[0]) - centre[0]
-            my = 0.5 * (h0[1] + h1[1]) - centre[1]
-            mz = 0.5 * (h0[2] + h1[2]) - centre[2]
-            lx, ly, lz = h1[0] - h0[0], h1[1] - h0[1], h1[2] - h0[2]
+            # Scalars first: most pairs end at this test, before any array view.
+            s0, s1, s2 = part_start[j, 0], part_start[j, 1], part_start[j, 2]
+            e0, e1, e2 = part_end[j, 0], part_end[j, 1], part_end[j, 2]
+            mx = 0.5 * (s0 + e0) - centre[0]
+            my = 0.5 * (s1 + e1) - centre[1]
+            mz = 0.5 * (s2 + e2) - centre[2]
+            lx, ly, lz = e0 - s0, e1 - s1, e2 - s2
             half_length = 0.5 * math.sqrt(lx * lx + ly * ly + lz * lz)
             gap = math.sqrt(mx * mx + my * my + mz * mz) - rbound[i] - half_length
             if gap - part_radius[j] > reach[j]:
                 continue
+            h0 = part_start[j]
+            h1 = part_end[j]
             point = out_point[count]
             normal = out_normal[count]
             if kind[i] == CAPSULE:

@@ -25,38 +25,6 @@ Joints = tuple[IntArray, IntArray, IntArray, IntArray, FloatArray, FloatArray, F
 
 
 @numba.njit(cache=True)
-def _column(
-    px: float,
-    py: float,
-    pz: float,
-    dof: int,
-    dof_kind: IntArray,
-    dof_joint: IntArray,
-    dof_axis: IntArray,
-    joint_body: IntArray,
-    xanchor: FloatArray,
-    xaxis: FloatArray,
-    xmat: FloatArray,
-) -> tuple[float, float, float]:
-    """Column ``dof`` of the translational Jacobian of the world point ``p`` (scalars)."""
-    kind = dof_kind[dof]
-    joint = dof_joint[dof]
-    k = dof_axis[dof]
-    if kind == 2:  # slide
-        return xaxis[joint, 0], xaxis[joint, 1], xaxis[joint, 2]
-    if kind == 0 and k < 3:  # free joint, translation: world axes
-        return (1.0 if k == 0 else 0.0), (1.0 if k == 1 else 0.0), (1.0 if k == 2 else 0.0)
-    if kind == 3:  # hinge
-        ax, ay, az = xaxis[joint, 0], xaxis[joint, 1], xaxis[joint, 2]
-    else:  # ball, or a free joint's rotation: the body frame's axes
-        body = joint_body[joint]
-        kk = k if kind == 1 else k - 3
-        ax, ay, az = xmat[body, kk], xmat[body, 3 + kk], xmat[body, 6 + kk]
-    rx, ry, rz = px - xanchor[joint, 0], py - xanchor[joint, 1], pz - xanchor[joint, 2]
-    return ay * rz - az * ry, az * rx - ax * rz, ax * ry - ay * rx
-
-
-@numba.njit(cache=True)
 def distance_gradients(
     points: FloatArray,
     normals: FloatArray,
@@ -80,19 +48,33 @@ def distance_gradients(
         out: Written, (k, nv).
     """
     dof_kind, dof_joint, dof_axis, joint_body, xanchor, xaxis, xmat = joints
+    # The column of each degree of freedom is written out here, not in a helper: a
+    # call taking the joint arrays costs their reference counts, ten times the column.
     for i in range(points.shape[0]):
         px, py, pz = points[i, 0], points[i, 1], points[i, 2]
         nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
         body = bodies[i]
         for dof in range(dof_kind.shape[0]):
-            if chain[body, dof]:
-                cx, cy, cz = _column(
-                    px, py, pz, dof, dof_kind, dof_joint, dof_axis, joint_body,
-                    xanchor, xaxis, xmat,
-                )  # fmt: skip
-                out[i, dof] = -(nx * cx + ny * cy + nz * cz)
-            else:
+            if not chain[body, dof]:
                 out[i, dof] = 0.0
+                continue
+            kind, joint, k = dof_kind[dof], dof_joint[dof], dof_axis[dof]
+            if kind == 2:  # slide: the axis
+                cx, cy, cz = xaxis[joint, 0], xaxis[joint, 1], xaxis[joint, 2]
+            elif kind == 0 and k < 3:  # free joint, translation: world axes
+                cx = 1.0 if k == 0 else 0.0
+                cy = 1.0 if k == 1 else 0.0
+                cz = 1.0 if k == 2 else 0.0
+            else:
+                if kind == 3:  # hinge
+                    ax, ay, az = xaxis[joint, 0], xaxis[joint, 1], xaxis[joint, 2]
+                else:  # ball, or a free joint's rotation: the body frame's axes
+                    frame = joint_body[joint]
+                    kk = k if kind == 1 else k - 3
+                    ax, ay, az = xmat[frame, kk], xmat[frame, 3 + kk], xmat[frame, 6 + kk]
+                rx, ry, rz = px - xanchor[joint, 0], py - xanchor[joint, 1], pz - xanchor[joint, 2]
+                cx, cy, cz = ay * rz - az * ry, az * rx - ax * rz, ax * ry - ay * rx
+            out[i, dof] = -(nx * cx + ny * cy + nz * cz)
 
 
 class JointChains(NamedTuple):

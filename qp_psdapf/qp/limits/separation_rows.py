@@ -96,12 +96,11 @@ def separation_rows(
     nv = gradient.shape[1]
     for row in range(distance.shape[0]):
         j = part[row]
-        n = normal[row]
         closing = 0.0  # > 0: moving away; a predicted part is where it will be: still
         if kind[j] != PREDICTED:
-            v = velocity[j]
-            closing = n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
-            if not v[0] * v[0] + v[1] * v[1] + v[2] * v[2] <= believable * believable:
+            v0, v1, v2 = velocity[j, 0], velocity[j, 1], velocity[j, 2]
+            closing = normal[row, 0] * v0 + normal[row, 1] * v1 + normal[row, 2] * v2
+            if not v0 * v0 + v1 * v1 + v2 * v2 <= believable * believable:
                 coming = -closing if -closing <= FASTEST_BODY_SPEED else FASTEST_BODY_SPEED
                 closing = -coming if coming >= believable else -believable
         approach = max(-closing, speed_floor) + unseen
