@@ -30,7 +30,8 @@ def active_constraints(
     """
     dual = qp.last_dual
     if dual is not None:
-        active = [row for row, y in enumerate(dual.tolist()) if y > 1e-9 or y < -1e-9]
+        # In numpy: a Python loop over the rows cost some 650 bytecodes a tick.
+        active = np.flatnonzero(np.abs(dual) > 1e-9).tolist()
     else:
         active = _tight_rows(qp, dq, slack, dt)
     return _names(qp, active, dof_names) if active else ()
