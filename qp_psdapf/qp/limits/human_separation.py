@@ -30,10 +30,10 @@ from ..shapes import RobotShapes
 from .base import NO_BOUND, RowBlock
 from .fused_rows import fastest_speed, human_rows
 from .geoms import arm_geoms, default_robot_geoms, geom_ids
+from .part_layouts import Layout, PartLayouts
 from .separation_rows import HumanSeparationRow
 
 FloatArray = npt.NDArray[np.float64]
-
 #: How far past the robot a part's uncertainty counts in its rows [m]: a set reaching
 #: farther past the nearest robot point counts as reaching this far (every pair is in
 #: reach anyway, and the rows' numbers stay in range).
@@ -140,7 +140,7 @@ class HumanSeparationLimit(RowBlock):
         path = (
             geom_ids(model, path_geoms) if path_geoms is not None else arm_geoms(model, robot)
         ) or robot
-        self._path_shape = np.isin(self.shapes.geoms, path)
+        self._layouts = PartLayouts(np.isin(self.shapes.geoms, path))
         self.chains = JointChains.from_model(model)
         self.acceleration = _acceleration_limits(model, acceleration)
         self._geom_names = [
@@ -156,7 +156,7 @@ class HumanSeparationLimit(RowBlock):
         self.n_active = 0
         self.bodies = HumanBodies()
         self._names: tuple[str, ...] = ()
-        self._layout: tuple[object, ...] = ()
+        self._layout: Layout | None = None
         self._allowed = np.zeros((len(robot), 0), dtype=bool)
         self._reserve(0)
         self._chosen = np.zeros(0, dtype=np.intp)
@@ -206,23 +206,12 @@ class HumanSeparationLimit(RowBlock):
         budget = self.max_rows if rows is None else min(max(int(rows), 1), self.max_rows)
         if budget != self._budget:
             self._budget, self._arguments_data = budget, None  # the kernel's chosen rows
-        layout = (bodies.names, bodies.kind.tobytes(), bodies.person.tobytes())
+        layout = PartLayouts.layout(bodies)
         if layout == self._layout:
             return  # the same parts as last tick: names, pairs and buffers hold
         self._layout = layout
-        count = len(bodies.names)
-        people = bodies.person.tolist()
-        one_person = len(set(people)) <= 1
-        self._names = tuple(
-            name if one_person else f"person{who}.{name}"
-            for name, who in zip(bodies.names, people, strict=True)
-        )
-        allowed = np.ones((len(self.shapes.geoms), count), dtype=bool)
-        path = bodies.kind == PART_KINDS.index("path")
-        if path.any():
-            allowed[:, path] = self._path_shape[:, None]
-        self._allowed = allowed
-        self._reserve(count)
+        self._names, self._allowed = self._layouts.names_and_pairs(layout, bodies)
+        self._reserve(len(bodies.names))
 
     def _reserve(self, parts: int) -> None:
         size = max(len(self.shapes.geoms) * parts, 1)

@@ -1,0 +1,75 @@
+"""PartLayouts: each layout's names and allowed pairs, made once; the rows unchanged."""
+
+from __future__ import annotations
+
+import mink
+import numpy as np
+import pytest
+from _qp_helpers import gripper, place_hand
+
+from qp_psdapf.human.bodies import BodyPart, HumanBodies
+from qp_psdapf.qp.limits import HumanSeparationLimit
+from qp_psdapf.qp.limits.part_layouts import KEPT_LAYOUTS, PartLayouts
+
+DT = 0.01
+
+
+def _parts(x0: np.ndarray, with_path: bool, shift: float = 0.0) -> HumanBodies:
+    hand = x0 + np.array([0.14 + shift, 0.0, 0.0])
+    parts = [BodyPart.sphere(hand, 0.045, (-0.5, 0.0, 0.0), name="hand")]
+    if with_path:
+        parts.append(BodyPart.capsule(hand, hand - np.array([0.1, 0.0, 0.0]), 0.045,
+                                      (-0.5, 0.0, 0.0), kind="path", name="path"))  # fmt: skip
+    return HumanBodies.of(parts)
+
+
+def test_a_layout_is_made_once_read_only_and_its_path_kept_from_the_path_shapes():
+    layouts = PartLayouts(np.array([True, False, True]))
+    hand = BodyPart.sphere(np.zeros(3), 0.045, name="hand")
+    path = BodyPart.capsule(np.zeros(3), np.ones(3), 0.045, kind="path", name="path")
+    bodies = HumanBodies.of([hand, path])
+    names, allowed = layouts.names_and_pairs(PartLayouts.layout(bodies), bodies)
+    assert names == ("hand", "path")
+    assert allowed[:, 0].all() and allowed[:, 1].tolist() == [True, False, True]
+    with pytest.raises(ValueError):
+        allowed[0, 0] = False  # shared by every tick of the layout
+    again = HumanBodies.of([hand, path])  # other arrays, the same layout
+    assert layouts.names_and_pairs(PartLayouts.layout(again), again)[1] is allowed
+    other = HumanBodies.of([path, hand])
+    assert layouts.names_and_pairs(PartLayouts.layout(other), other)[0] == ("path", "hand")
+
+
+def test_two_people_are_named_by_person():
+    layouts = PartLayouts(np.ones(2, dtype=bool))
+    bodies = HumanBodies.of(
+        [BodyPart.sphere(np.zeros(3), 0.045, name="hand", person=p) for p in (0, 1)]
+    )
+    names, _ = layouts.names_and_pairs(PartLayouts.layout(bodies), bodies)
+    assert names == ("person0.hand", "person1.hand")
+
+
+def test_past_the_kept_layouts_a_new_one_is_still_made_right():
+    layouts = PartLayouts(np.ones(2, dtype=bool))
+    for i in range(KEPT_LAYOUTS + 3):
+        bodies = HumanBodies.of([BodyPart.sphere(np.zeros(3), 0.045, name=f"part{i}")])
+        names, allowed = layouts.names_and_pairs(PartLayouts.layout(bodies), bodies)
+        assert names == (f"part{i}",) and allowed.shape == (2, 1)
+
+
+def test_rows_of_a_recurring_layout_equal_a_fresh_limits(scene, ready):
+    """The path comes and goes: the cached layout gives the rows a new limit gives."""
+    x0 = gripper(scene, ready)
+    configuration = mink.Configuration(scene)
+    place_hand(configuration, np.array([0.0, 0.0, -100.0]), ready)
+    limit = HumanSeparationLimit(scene)
+    for k, with_path in enumerate((True, False, True, False, True)):
+        bodies = _parts(x0, with_path, shift=0.01 * k)
+        limit.update(bodies)
+        rows = limit.compute_rows(configuration, DT)
+        fresh = HumanSeparationLimit(scene)
+        fresh.update(bodies)
+        assert fresh.compute_rows(configuration, DT) == rows > 0
+        np.testing.assert_array_equal(limit.G, fresh.G)
+        np.testing.assert_array_equal(limit.h, fresh.h)
+        assert limit.row_names == fresh.row_names
+        assert any(name.endswith("/path") for name in limit.row_names) == with_path
