@@ -34,6 +34,7 @@ from .part_layouts import Layout, PartLayouts
 from .separation_rows import HumanSeparationRow
 
 FloatArray = npt.NDArray[np.float64]
+
 #: How far past the robot a part's uncertainty counts in its rows [m]: a set reaching
 #: farther past the nearest robot point counts as reaching this far (every pair is in
 #: reach anyway, and the rows' numbers stay in range).
