@@ -73,3 +73,12 @@ def test_rows_of_a_recurring_layout_equal_a_fresh_limits(scene, ready):
         np.testing.assert_array_equal(limit.h, fresh.h)
         assert limit.row_names == fresh.row_names
         assert any(name.endswith("/path") for name in limit.row_names) == with_path
+
+
+def test_trusted_parts_named_by_a_list_have_the_layout_of_a_tuple(scene, ready):
+    limit = HumanSeparationLimit(scene)
+    bodies = _parts(gripper(scene, ready), with_path=True)
+    listed = bodies._replace(names=list(bodies.names))
+    assert PartLayouts.layout(listed) == PartLayouts.layout(bodies)
+    limit.update(listed, trusted=True)  # as the limit took them before layouts were kept
+    limit.update(bodies, trusted=True)

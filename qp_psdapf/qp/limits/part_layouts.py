@@ -34,8 +34,11 @@ class PartLayouts:
 
     @staticmethod
     def layout(bodies: HumanBodies) -> Layout:
-        """The layout of ``bodies`` (equal for parts of the same names, kinds and people)."""
-        return bodies.names, bodies.kind.tobytes(), bodies.person.tobytes()
+        """The layout of ``bodies`` (equal for parts of the same names, kinds and people).
+
+        The names are taken as a tuple: trusted parts (not checked) may hand a list.
+        """
+        return tuple(bodies.names), bodies.kind.tobytes(), bodies.person.tobytes()
 
     def names_and_pairs(
         self, layout: Layout, bodies: HumanBodies
