@@ -13,6 +13,7 @@ from ..core.vectors import real_number
 from .attention import AttentionEstimator, AttentionResult
 from .expression import ExpressionClassifier, detect_au_scale
 from .openface import OpenFaceFrame, OpenFaceTrack
+from .openface.frame import load_check_kernels
 from .state import Expression, FaceState
 
 DEFAULT_MAX_FRAME_AGE = 0.25
@@ -56,6 +57,7 @@ class HumanStateEstimator:
         self.attention = attention or AttentionEstimator()
         self.max_frame_age = max_frame_age
         self._last_t: float | None = None
+        load_check_kernels()
 
     def reset(self) -> None:
         """Forget all filter state."""

@@ -165,6 +165,9 @@ def _good_frame(at: float, **fields: object) -> OpenFaceFrame:
         {"gaze_angle": np.array([4.0, 0.0])},
         {"head_rotation": np.zeros(2)},
         {"head_rotation": np.array([np.inf, 0.0, 0.0])},
+        {"head_translation": np.array([0.0, -np.inf, 0.0])},
+        {"au_intensity": np.array([9] + [0] * 16)},  # integers, out of range
+        {"gaze_angle": np.array([True, False])},  # no numbers
         {"confidence": float("nan")},
         {"confidence": 5.0},
         {"confidence": "high"},
@@ -186,6 +189,26 @@ def test_a_frame_built_by_hand_that_is_malformed_is_a_lost_face(fields):
     assert not state.valid and state.lost_reason.startswith("malformed frame")
     assert state.e_x == 1 and state.attention == 1
     assert estimator.update(_good_frame(0.1), now=0.1).valid
+
+
+@pytest.mark.parametrize("writeable", [True, False])
+def test_the_checks_of_a_frame_built_by_hand(writeable: bool) -> None:
+    """Integers in range are numbers; the head's position may be any finite value; the
+    first problem named is a value not finite, else one out of range."""
+
+    def values(*numbers: float) -> np.ndarray:
+        array = np.array(numbers)
+        array.flags.writeable = writeable
+        return array
+
+    assert _good_frame(0.0, au_intensity=np.arange(17) % 6).check() is None
+    assert _good_frame(0.0, head_translation=values(1e300, -1e300, 1e300)).check() is None
+    problem = _good_frame(0.0, gaze_angle=values(9.0, np.nan)).check()
+    assert problem is not None and problem.startswith("gaze_angle must be finite")
+    problem = _good_frame(0.0, gaze_angle=values(9.0, 0.0)).check()
+    assert problem is not None and problem.startswith("gaze_angle must be within [-pi, pi]")
+    problem = _good_frame(0.0, au_intensity=values(*([0.0] * 16 + [-0.1]))).check()
+    assert problem is not None and problem.startswith("au_intensity must be within [0, 5]")
 
 
 def test_a_frame_from_after_now_is_a_lost_face():

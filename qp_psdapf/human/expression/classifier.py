@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -94,12 +95,19 @@ class ExpressionClassifier:
                 self._members[k, AU_NAMES.index(name)] = 1.0
         self._counts = self._members.sum(axis=1)
         self._to_five = AU_INTENSITY_MAX / self.au_scale
-        self._rule_index = [[AU_NAMES.index(a) for a in r.action_units] for r in rules]
+        # Each rule's AUs by column (-1 past its last), for the per-frame scores.
+        width = max(len(r.action_units) for r in rules)
+        self._rule_columns = np.full((len(rules), width), -1, dtype=np.intp)
+        for k, rule in enumerate(rules):
+            for i, name in enumerate(rule.action_units):
+                self._rule_columns[k, i] = AU_NAMES.index(name)
         self._neutral = np.array([r.neutral for r in rules])
         self._span = np.array([r.expressed - r.neutral for r in rules])
         self._span_list = [float(v) for v in self._span]
         self._expressions = tuple(r.expression for r in rules)
-        self._neutral_list = [float(v) for v in self._neutral]
+        self._au = np.zeros(len(AU_NAMES))
+        self._scores = np.zeros(len(rules))
+        self._frame_scores(self._au)  # the kernel compiled or loaded now, not in the loop
         self._smoother = ExpressionSmoother(
             self._expressions,
             self._span_list,
@@ -309,17 +317,56 @@ class ExpressionClassifier:
             scores[k] = r.scores
         return ExpressionTrack(expression, e_x, confidence, valid, scores)
 
-    def _frame_scores(self, au_intensity: FloatArray) -> list[float]:
-        """:meth:`scores` of one frame in plain floats (it runs inside the control loop)."""
-        au = au_intensity.tolist()
-        if len(au) != len(AU_NAMES):
+    def _frame_scores(self, au_intensity: npt.ArrayLike) -> FloatArray:
+        """:meth:`scores` of one frame (:func:`frame_scores`), into a buffer reused each frame.
+
+        The frame's values are copied into a buffer of their own first: one compiled
+        variant serves every frame (a read-only, integer or strided array would each
+        make numba compile another).
+
+        Raises:
+            DataError: Not one value per AU.
+        """
+        au = au_intensity if type(au_intensity) is np.ndarray else np.asarray(au_intensity)
+        if au.shape != (len(AU_NAMES),):
             raise DataError(
-                f"update: AU intensities must have {len(AU_NAMES)} values, got {len(au)}"
+                f"update: AU intensities must have {len(AU_NAMES)} values, got shape {au.shape}"
             )
-        out = []
-        for idx, n_k, span in zip(
-            self._rule_index, self._neutral_list, self._span_list, strict=True
-        ):
-            s_k = sum(au[i] for i in idx) / len(idx) * self._to_five
-            out.append((s_k - n_k) / span)
-        return out
+        self._au[:] = au
+        frame_scores(self._au, self._rule_columns, self._neutral, self._span, self._to_five,
+                     self._scores)  # fmt: skip
+        return self._scores
+
+
+@numba.njit(cache=True)
+def frame_scores(
+    au: FloatArray,
+    columns: npt.NDArray[np.intp],
+    neutral: FloatArray,
+    span: FloatArray,
+    to_five: float,
+    out: FloatArray,
+) -> None:
+    r"""The scores :math:`z_k = (s_k - n_k) / (e_k - n_k)` of one frame.
+
+    :math:`s_k = \frac{1}{|S_k|} \sum_{i \in S_k} \mathrm{AU}_i \cdot \frac{5}{\sigma}`,
+    summed in the rule's order (as :meth:`ExpressionClassifier.scores` does, to the bit).
+
+    Args:
+        au: The frame's 17 AU intensities, :data:`AU_NAMES` order.
+        columns: Each rule's AU columns, -1 past its last, (rules, width).
+        neutral: :math:`n_k`, (rules,).
+        span: :math:`e_k - n_k`, (rules,).
+        to_five: :math:`5 / \sigma`.
+        out: Written, :math:`z_k`, (rules,).
+    """
+    for k in range(columns.shape[0]):
+        total = 0.0
+        count = 0
+        for i in range(columns.shape[1]):
+            column = columns[k, i]
+            if column < 0:
+                break
+            total += au[column]
+            count += 1
+        out[k] = (total / count * to_five - neutral[k]) / span[k]

@@ -4,33 +4,39 @@ The scores are median-filtered over the last few valid frames (one outlier frame
 cannot move a median of three), then pass a hysteresis band (enter an expression
 at :math:`z \ge 1/2 + h`, leave it below :math:`1/2 - h`) and a dwell time (a new
 expression must be proposed for ``onset_time`` before it is adopted, a return to
-neutral for ``release_time``). Plain floats throughout: this runs once per frame
-inside the control loop.
+neutral for ``release_time``). This runs once per face frame inside the control
+loop: one compiled step (:func:`smoothed_expression`) on the filter's state, kept in
+arrays.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 
+import numba
 import numpy as np
+import numpy.typing as npt
 
+from ...core.exceptions import DataError
 from ..state import Expression
 from .results import ExpressionResult
 from .rules import DECISION_POINT
 
+FloatArray = npt.NDArray[np.float64]
+
 _TIME_EPS = 1e-9  # [s] so that dwell times equal to a whole number of frames count as reached
 
+# The filter's state, one float each: the current expression's code, the candidate's
+# (-1: none) and since when [s], whether a valid frame was seen and its time [s], and
+# the ring buffer's fill and next row.
+CURRENT, CANDIDATE, CANDIDATE_SINCE, HAS_LAST, LAST_T, FILLED, NEXT_ROW = range(7)
+_STATE_SIZE = 7
+# The settings: h, the onset and release times [s], the largest gap [s].
+HYSTERESIS, ONSET_TIME, RELEASE_TIME, MAX_GAP = range(4)
 
-@dataclass
-class _SmootherState:
-    current: Expression = Expression.NEUTRAL
-    candidate: Expression | None = None
-    candidate_since: float = 0.0
-    last_t: float | None = None
-    buffer: deque[list[float]] = field(default_factory=deque)
+_NEUTRAL = int(Expression.NEUTRAL)
+_BY_CODE = {int(e): e for e in Expression}
 
 
 class ExpressionSmoother:
@@ -59,104 +65,208 @@ class ExpressionSmoother:
         median_frames: int,
         max_gap: float,
     ) -> None:
+        if len(spans) != len(expressions):
+            raise DataError(
+                f"ExpressionSmoother: {len(expressions)} expressions but {len(spans)} spans"
+            )
         self.expressions = expressions
         self.hysteresis = hysteresis
         self.onset_time = onset_time
         self.release_time = release_time
         self.median_frames = median_frames
         self.max_gap = max_gap
-        self._span_list = list(spans)
-        self._state = _SmootherState(buffer=deque(maxlen=self.median_frames))
+        n = len(expressions)
+        self._codes = np.array([int(e) for e in expressions], dtype=np.intp)
+        self._spans = np.array(spans, dtype=float)
+        self._settings = np.array([hysteresis, onset_time, release_time, max_gap], dtype=float)
+        self._state = np.zeros(_STATE_SIZE)
+        self._buffer = np.zeros((median_frames, n))
+        self._scores = np.zeros(n)
+        self._z_med = np.zeros(n)
+        self.step(0.0, self._scores)  # the kernel compiled or loaded now, not in the loop
+        self.reset()
 
     def reset(self) -> None:
         """Forget the smoothing state (back to neutral)."""
-        self._state = _SmootherState(buffer=deque(maxlen=self.median_frames))
+        self._state[:] = 0.0
+        self._state[CURRENT] = _NEUTRAL
+        self._state[CANDIDATE] = -1.0
 
     @property
     def current(self) -> Expression:
         """The smoothed expression after the last step."""
-        return self._state.current
+        return _BY_CODE[int(self._state[CURRENT])]
 
-    def step(self, t: float, zs: list[float] | None) -> ExpressionResult:
+    def step(self, t: float, zs: Sequence[float] | FloatArray | None) -> ExpressionResult:
         """Feed one frame's scores; return the smoothed expression.
 
         Args:
             t: The frame's time [s].
-            zs: Its normalised scores :math:`z_k`, or ``None`` for a lost face. A
-                non-finite score, or a time not after the previous valid frame's
-                (stale), counts as lost too: the state is left as it is.
+            zs: Its normalised scores :math:`z_k`, one per expression, or ``None`` for a
+                lost face. A non-finite score, or a time not after the previous valid
+                frame's (stale), counts as lost too: the state is left as it is.
 
         Returns:
             The expression at ``t``.
+
+        Raises:
+            DataError: ``zs`` does not hold one score per expression.
         """
-        st = self._state
-        if (
-            zs is None
-            or not all(math.isfinite(v) for v in zs)
-            or (st.last_t is not None and t <= st.last_t)
-        ):
-            return ExpressionResult(
-                st.current, 1, 0.0, False, np.full(len(self.expressions), np.nan)
-            )
-        if st.last_t is not None and t - st.last_t > self.max_gap:
-            st.buffer.clear()
-            st.candidate = None
-        st.last_t = t
-        st.buffer.append(zs)
-        z_med = _median_columns(st.buffer) if len(st.buffer) > 1 else zs
-        proposal = self._propose(z_med)
-        if proposal == st.current:
-            st.candidate = None
-        else:
-            if st.candidate != proposal:
-                st.candidate, st.candidate_since = proposal, t
-            needed = self.release_time if proposal == Expression.NEUTRAL else self.onset_time
-            if t - st.candidate_since >= needed - _TIME_EPS:
-                st.current, st.candidate = proposal, None
-        if st.current == Expression.NEUTRAL:
-            margin = DECISION_POINT - max(z_med)
-        else:
-            margin = z_med[self.expressions.index(st.current)] - DECISION_POINT
-        confidence = min(1.0, max(0.0, 0.5 + margin))
+        n = self._codes.shape[0]
+        confidence = -1.0
+        if zs is not None:
+            z = zs if type(zs) is np.ndarray else np.asarray(zs, dtype=float)
+            if z.shape != (n,):
+                raise DataError(f"ExpressionSmoother: {n} scores expected, got shape {z.shape}")
+            self._scores[:] = z  # one compiled variant for every input (see _frame_scores)
+            confidence = smoothed_expression(
+                self._state, self._buffer, float(t), self._scores, self._codes, self._spans,
+                self._settings, self._z_med,
+            )  # fmt: skip
+        current = _BY_CODE[int(self._state[CURRENT])]
+        if confidence < 0.0:
+            return ExpressionResult(current, 1, 0.0, False, np.full(n, math.nan))
         return ExpressionResult(
-            st.current, int(st.current != Expression.NEUTRAL), confidence, True, np.array(z_med)
+            current, int(current != Expression.NEUTRAL), confidence, True, self._z_med.copy()
         )
 
-    def _propose(self, z: Sequence[float]) -> Expression:
-        """The expression the (filtered) scores ask for, with the hysteresis band.
 
-        The current expression holds while its score stays at or above
-        :math:`1/2 - h`; another one takes over when it scores at least
-        :math:`1/2 + h` and has the larger intensity excess.
-        """
-        current = self._state.current
-        enter = DECISION_POINT + self.hysteresis
-        stay = DECISION_POINT - self.hysteresis
-        best, best_excess = -1, -math.inf
-        for k, (zk, span) in enumerate(zip(z, self._span_list, strict=True)):
-            if zk >= enter and (zk - DECISION_POINT) * span > best_excess:
-                best, best_excess = k, (zk - DECISION_POINT) * span
-        if current != Expression.NEUTRAL:
-            c = self.expressions.index(current)
-            if z[c] >= stay:
-                if (
-                    best >= 0
-                    and best != c
-                    and best_excess > (z[c] - DECISION_POINT) * self._span_list[c]
-                ):
-                    return self.expressions[best]
-                return current
-        if best >= 0:
-            return self.expressions[best]
-        return Expression.NEUTRAL
+@numba.njit(cache=True)
+def smoothed_expression(
+    state: FloatArray,
+    buffer: FloatArray,
+    t: float,
+    zs: FloatArray,
+    codes: npt.NDArray[np.intp],
+    spans: FloatArray,
+    settings: FloatArray,
+    z_med: FloatArray,
+) -> float:
+    r"""One frame through the median filter, the hysteresis band and the dwell times.
+
+    The expression the filtered scores :math:`\tilde z` propose: the current one
+    :math:`c` while :math:`\tilde z_c \ge 1/2 - h`, unless another scores at least
+    :math:`1/2 + h` with a larger intensity excess :math:`(\tilde z_k - 1/2)(e_k - n_k)`;
+    else the one of largest excess among those at or above :math:`1/2 + h`; else
+    neutral. A proposal other than :math:`c` is adopted once made for ``onset_time``
+    (``release_time`` for neutral).
+
+    Args:
+        state: The filter's state (module constants), updated.
+        buffer: The last valid frames' scores, (median_frames, n), a ring; updated.
+        t: The frame's time [s].
+        zs: Its scores :math:`z_k`, (n,).
+        codes: The expression code of each score, (n,).
+        spans: :math:`e_k - n_k` of each score, (n,).
+        settings: ``(h, onset_time, release_time, max_gap)``.
+        z_med: Written, the filtered scores (valid frames only).
+
+    Returns:
+        The confidence :math:`\mathrm{clip}(1/2 + m, 0, 1)` of the expression now in
+        ``state``; -1 for a frame counted as lost (a score not finite, or stale), which
+        leaves the state as it was.
+    """
+    n = zs.shape[0]
+    for k in range(n):
+        if not math.isfinite(zs[k]):
+            return -1.0
+    has_last = state[HAS_LAST] != 0.0
+    if has_last and t <= state[LAST_T]:
+        return -1.0
+    if has_last and t - state[LAST_T] > settings[MAX_GAP]:
+        state[FILLED] = 0.0
+        state[CANDIDATE] = -1.0
+    state[HAS_LAST] = 1.0
+    state[LAST_T] = t
+    _push_and_filter(state, buffer, zs, z_med)
+    current = int(state[CURRENT])
+    proposal = _proposal(z_med, codes, spans, current, settings[HYSTERESIS])
+
+    # The dwell times.
+    if proposal == current:
+        state[CANDIDATE] = -1.0
+    else:
+        if int(state[CANDIDATE]) != proposal:
+            state[CANDIDATE] = proposal
+            state[CANDIDATE_SINCE] = t
+        needed = settings[RELEASE_TIME] if proposal == _NEUTRAL else settings[ONSET_TIME]
+        if t - state[CANDIDATE_SINCE] >= needed - _TIME_EPS:
+            state[CURRENT] = proposal
+            state[CANDIDATE] = -1.0
+            current = proposal
+
+    if current == _NEUTRAL:
+        highest = -math.inf
+        for k in range(n):
+            highest = max(highest, z_med[k])
+        margin = DECISION_POINT - highest
+    else:
+        margin = z_med[_index_of(codes, current)] - DECISION_POINT
+    return min(1.0, max(0.0, 0.5 + margin))
 
 
-def _median_columns(rows: Sequence[Sequence[float]]) -> list[float]:
-    """Per-column median of a few rows (the mean of the middle two for an even count)."""
-    n = len(rows)
-    m = n // 2
-    out = []
-    for column in zip(*rows, strict=True):
-        ordered = sorted(column)
-        out.append(ordered[m] if n % 2 else 0.5 * (ordered[m - 1] + ordered[m]))
-    return out
+@numba.njit(cache=True, inline="always")
+def _push_and_filter(
+    state: FloatArray, buffer: FloatArray, zs: FloatArray, z_med: FloatArray
+) -> None:
+    """``zs`` into the ring; ``z_med`` the per-score median of the filled rows.
+
+    Oldest first, by a stable insertion sort, as ``sorted`` would; the mean of the
+    middle two for an even count.
+    """
+    rows = buffer.shape[0]
+    row = int(state[NEXT_ROW])
+    buffer[row, :] = zs
+    state[NEXT_ROW] = (row + 1) % rows
+    filled = min(int(state[FILLED]) + 1, rows)
+    state[FILLED] = filled
+    oldest = (row + 1 - filled) % rows
+    column = np.empty(filled)
+    middle = filled // 2
+    for k in range(zs.shape[0]):
+        for i in range(filled):
+            value = buffer[(oldest + i) % rows, k]
+            j = i
+            while j > 0 and column[j - 1] > value:
+                column[j] = column[j - 1]
+                j -= 1
+            column[j] = value
+        z_med[k] = column[middle] if filled % 2 else 0.5 * (column[middle - 1] + column[middle])
+
+
+@numba.njit(cache=True, inline="always")
+def _proposal(
+    z_med: FloatArray,
+    codes: npt.NDArray[np.intp],
+    spans: FloatArray,
+    current: int,
+    hysteresis: float,
+) -> int:
+    """The expression code the filtered scores propose, with the hysteresis band."""
+    enter = DECISION_POINT + hysteresis
+    stay = DECISION_POINT - hysteresis
+    best, best_excess = -1, -math.inf
+    for k in range(z_med.shape[0]):
+        if z_med[k] >= enter and (z_med[k] - DECISION_POINT) * spans[k] > best_excess:
+            best, best_excess = k, (z_med[k] - DECISION_POINT) * spans[k]
+    proposal = _NEUTRAL if best < 0 else codes[best]
+    if current != _NEUTRAL:
+        c = _index_of(codes, current)
+        if z_med[c] >= stay:
+            overtaken = (
+                best >= 0 and best != c and best_excess > (z_med[c] - DECISION_POINT) * spans[c]
+            )
+            proposal = codes[best] if overtaken else current
+    return proposal
+
+
+@numba.njit(cache=True, inline="always")
+def _index_of(codes: npt.NDArray[np.intp], code: int) -> int:
+    """The first score of expression ``code``."""
+    for k in range(codes.shape[0]):
+        if codes[k] == code:
+            return k
+    return -1
+
+
+__all__ = ["ExpressionSmoother", "smoothed_expression"]

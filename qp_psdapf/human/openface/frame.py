@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -165,20 +166,47 @@ class OpenFaceFrame:
                 return f"success {self.success!r} or confidence {self.confidence!r} out of range"
         except (TypeError, ValueError):
             return f"success {self.success!r} or confidence {self.confidence!r} is no number"
-        for name, size in _GROUPS:
+        for name, size, lo, hi, text in _GROUP_CHECKS:
             values = getattr(self, name)
             if values is None:
                 continue
             numbers = type(values) is np.ndarray and values.dtype.kind in "fiu"
             if not (numbers and values.shape == (size,)):
                 return f"{name} must be a numpy array of {size} numbers, got {values!r}"
-            numbers_ = values.tolist()
-            if not math.isfinite(sum(numbers_)):
+            if values.dtype != np.float64:
+                values = values.astype(float)
+            problem = values_problem(values, lo, hi)
+            if problem == _NOT_FINITE:
                 return f"{name} must be finite, got {values!r}"
-            lo, hi, text = PHYSICAL_RANGES.get(name, (-math.inf, math.inf, ""))
-            if min(numbers_) < lo or max(numbers_) > hi:
+            if problem == _OUT_OF_RANGE:
                 return f"{name} must be within {text}, got {values!r}"
         return None
+
+
+_NOT_FINITE, _OUT_OF_RANGE = 1, 2
+
+
+@numba.njit(cache=True)
+def values_problem(values: FloatArray, lo: float, hi: float) -> int:
+    """0 when every value is finite and in ``[lo, hi]``; else 1 (one is not finite) or 2."""
+    outside = False
+    for i in range(values.shape[0]):
+        v = values[i]
+        if not math.isfinite(v):
+            return _NOT_FINITE
+        outside = outside or v < lo or v > hi
+    return _OUT_OF_RANGE if outside else 0
+
+
+def load_check_kernels() -> None:
+    """Compile or load :func:`values_problem` for the arrays frames hold (read-only or not).
+
+    For a loop that must not stop to compile: the estimator calls it when it is built.
+    """
+    values = np.zeros(1)
+    values_problem(values, 0.0, 1.0)
+    values.flags.writeable = False
+    values_problem(values, 0.0, 1.0)
 
 
 _GROUPS = (
@@ -186,4 +214,9 @@ _GROUPS = (
     ("gaze_angle", 2),
     ("head_rotation", 3),
     ("head_translation", 3),
+)
+
+# Each group's name, size and physical range (none: any finite value).
+_GROUP_CHECKS = tuple(
+    (name, size, *PHYSICAL_RANGES.get(name, (-math.inf, math.inf, ""))) for name, size in _GROUPS
 )
