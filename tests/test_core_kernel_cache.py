@@ -13,6 +13,7 @@ def _package(root: Path) -> Path:
     (package / "kernels.py").write_text("import numba\n\n@numba.njit(cache=True)\ndef f(): ...\n")
     (package / "sub" / "callee.py").write_text("import numba\n")
     (package / "plain.py").write_text("x = 1\n")
+    (package / "formulas.py").write_text('"""Also numba-compiled, elsewhere."""\n')
     return package
 
 
@@ -41,6 +42,12 @@ def test_caches_of_unknown_or_changed_sources_are_deleted_and_kept_otherwise(tmp
     (package / "plain.py").write_text("x = 2\n")
     assert not clear_stale_kernels(package)
     assert all(f.exists() for f in cached)
+    # A module without numba whose functions are compiled elsewhere changes: all go.
+    (package / "formulas.py").write_text('"""Also numba-compiled, elsewhere."""\nx = 3\n')
+    assert clear_stale_kernels(package)
+    assert not any(f.exists() for f in cached)
+    cached = _cache(package)
+    assert not clear_stale_kernels(package)
     # A callee's file changes (the kernels calling it kept its old code): all go.
     (package / "sub" / "callee.py").write_text("import numba\n# changed\n")
     assert clear_stale_kernels(package)

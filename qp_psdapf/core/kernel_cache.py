@@ -5,11 +5,12 @@ calls a function from another file keeps that function's old code, inlined, afte
 the other file changes (a ``git checkout`` or an edit in a working copy), and goes
 on computing with it. Safety rows computed with stale geometry are unknown, so
 dangerous: at import, when the sources of the package's compiled modules (the files
-that use numba) differ from those the cache was written for, every cached kernel of
-the package is deleted and compiled afresh on first use: in each source folder's
-``__pycache__``, and in the folders numba uses instead when told to
-(``NUMBA_CACHE_DIR``) or when the package cannot be written to (the user-wide cache,
-``$XDG_CACHE_HOME/numba`` or ``~/.cache/numba``), named as numba names them.
+that use numba, and those whose functions are numba-compiled elsewhere) differ from
+those the cache was written for, every cached kernel of the package is deleted and
+compiled afresh on first use: in each source folder's ``__pycache__``, and in the
+folders numba uses instead when told to (``NUMBA_CACHE_DIR``) or when the package
+cannot be written to (the user-wide cache, ``$XDG_CACHE_HOME/numba`` or
+``~/.cache/numba``), named as numba names them.
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ from pathlib import Path
 
 #: The fingerprint of the sources the package's kernel cache was written for.
 STAMP = "numba-kernels.stamp"
-#: What marks a compiled module's source.
-_MARK = b"import numba"
+#: What marks a compiled module's source: numba imported, or functions of a module
+#: without numba compiled elsewhere (its docstring says "numba-compiled").
+_MARKS = (b"import numba", b"numba-compiled")
 
 
 def kernel_sources_digest(package: Path) -> str:
@@ -29,7 +31,7 @@ def kernel_sources_digest(package: Path) -> str:
     digest = hashlib.sha256()
     for path in sorted(package.rglob("*.py")):
         data = path.read_bytes()
-        if _MARK in data:
+        if any(mark in data for mark in _MARKS):
             digest.update(str(path.relative_to(package)).encode())
             digest.update(hashlib.sha256(data).digest())
     return digest.hexdigest()

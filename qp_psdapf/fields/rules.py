@@ -8,7 +8,8 @@ in [rad]; each rule advances one period (the caller scales per-second rates).
 
 :func:`psdapf_speed` and :func:`psdapf_step_size` take a float fast path for
 plain scalar inputs; both paths compute each rule with one formula, given the
-float or the numpy ``max`` and ``min``.
+float or the numpy ``max`` and ``min``. :func:`speed_rule` and :func:`step_rule` are also
+numba-compiled, by :mod:`qp_psdapf.qp.compiled_rules` for the controller's tick.
 """
 
 from __future__ import annotations
@@ -136,7 +137,7 @@ def psdapf_velocity(
     return np.asarray((1.0 - hh) * (v - ex * as_floats(v_b)) + hh * v_p)
 
 
-def _speed_rule(
+def speed_rule(
     speed: Real,
     recover: Real,
     rates: tuple[Real, Real, Real, float, float],
@@ -168,7 +169,7 @@ def speed_update(
     """
     recover = v_up if (e_x == 0.0 and h == 0.0) else 0.0
     rates = (e_x, h, a_h, v_max, v_b)
-    return _speed_rule(speed, recover, rates, (speed_min, speed_max), FLOAT_MAX, FLOAT_MIN)
+    return speed_rule(speed, recover, rates, (speed_min, speed_max), FLOAT_MAX, FLOAT_MIN)
 
 
 def psdapf_speed(
@@ -229,10 +230,10 @@ def psdapf_speed(
     ex, hh = as_floats(e_x), as_floats(h)
     recover = v_up * ((ex == 0.0) & (hh == 0.0))
     rates = (ex, hh, as_floats(a_h), v_max, v_b)
-    return np.asarray(_speed_rule(as_floats(speed), recover, rates, bounds, ARRAY_MAX, ARRAY_MIN))
+    return np.asarray(speed_rule(as_floats(speed), recover, rates, bounds, ARRAY_MAX, ARRAY_MIN))
 
 
-def _step_rule(
+def step_rule(
     step: Real,
     shrink: Real,
     bounds: tuple[float, float],
@@ -260,7 +261,7 @@ def step_update(
     """
     shrink = 1.0 if abnormal else 0.0
     bounds, changes = (step_min, step_max), (decrement, increment)
-    return _step_rule(step, shrink, bounds, changes, FLOAT_MAX, FLOAT_MIN)
+    return step_rule(step, shrink, bounds, changes, FLOAT_MAX, FLOAT_MIN)
 
 
 def psdapf_step_size(
@@ -313,7 +314,7 @@ def psdapf_step_size(
         )
     bounds, changes = (step_min, step_max), (decrement, increment)
     shrink = as_floats(np.asarray(abnormal, dtype=bool))
-    return np.asarray(_step_rule(as_floats(step), shrink, bounds, changes, ARRAY_MAX, ARRAY_MIN))
+    return np.asarray(step_rule(as_floats(step), shrink, bounds, changes, ARRAY_MAX, ARRAY_MIN))
 
 
 __all__ = [
@@ -321,6 +322,8 @@ __all__ = [
     "psdapf_step_size",
     "psdapf_velocity",
     "sdapf_step_size",
+    "speed_rule",
     "speed_update",
+    "step_rule",
     "step_update",
 ]

@@ -12,7 +12,8 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from .hand_filter import DELAY_COUNT, DELAY_HEAD, STARTED, T_ACCEPTED, py_max
+from ..core.python_minmax import py_max
+from .hand_filter import DELAY_COUNT, DELAY_HEAD, STARTED, T_ACCEPTED
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -25,6 +25,8 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ..core.python_minmax import py_max, py_min
+
 FloatArray = npt.NDArray[np.float64]
 
 # -- the state -------------------------------------------------------------------------
@@ -85,18 +87,6 @@ OUT_SIZE = 13
 
 #: :func:`filter_estimate`'s states, the index into ``TRACK_STATES``.
 NONE, TRACKING, LOST = 0, 1, 2
-
-
-@numba.njit(cache=True, inline="always")
-def py_max(a: float, b: float) -> float:
-    """Python's ``max(a, b)``: ``a`` unless ``b > a`` (so ``-0.0`` and NaN as Python has them)."""
-    return b if b > a else a
-
-
-@numba.njit(cache=True, inline="always")
-def py_min(a: float, b: float) -> float:
-    """Python's ``min(a, b)``: ``a`` unless ``b < a``."""
-    return b if b < a else a
 
 
 @numba.njit(cache=True)

@@ -31,7 +31,6 @@ widened into a sphere of ``lost_face_radius`` around the hand.
 
 from __future__ import annotations
 
-import math
 import time
 
 import mink
@@ -46,7 +45,6 @@ from ..human.bodies import HumanBodies
 from ..speed_step import SpeedAndStep
 from .active_constraints import active_constraints
 from .config import ControllerConfig
-from .forces import repulsive_forces
 from .limits import (
     EndEffectorMotionLimit,
     EnvironmentClearanceLimit,
@@ -68,6 +66,7 @@ from .tasks import (
     SmoothingTask,
     VelocityRepulsionTask,
 )
+from .tick_fields import F_NET, F_REP, F_REV, TickFields
 from .values import (
     Command,
     Observation,
@@ -110,6 +109,7 @@ class PsdapfController:
 
         self.configuration = mink.Configuration(model)
         self.psychology = PsychologicalLimits(cfg)
+        self.fields = TickFields(cfg)
         self.attraction = GoalAttractionTask(model, cost=cfg.attraction_cost, k_att=cfg.k_att)
         reference = cfg.attraction_cost**2
         self.repulsion = DistanceRepulsionTask(model, cfg.repulsion_weight, reference)
@@ -203,7 +203,7 @@ class PsdapfController:
         """Forget the past: nominal speed and maximum step, no hand or face history."""
         self.psychology.reset()
         self._t_prev: float | None = None
-        self._x_prev: list[float] | None = None
+        self.fields.reset()
         self.person.reset()
         if self.smoothing is not None:
             self.smoothing.set_previous(None)
@@ -214,7 +214,7 @@ class PsdapfController:
             self.configuration.update(qv)
             if self.posture is not None:
                 self.posture.set_target(qv)
-            self._x_prev = self.configuration.data.site_xpos[self._site].tolist()
+            self.fields.reset(self.configuration.data.site_xpos[self._site])
 
     @property
     def face(self) -> FaceState:
@@ -245,27 +245,20 @@ class PsdapfController:
         face = self.psychology.read_face(observation.face, obs_t)
         hand_problem = self.person.update_hand(observation.hand, hand_at, obs_t)
         t1 = time.perf_counter()
-        self.psychology.advance(face, dt)
 
-        # 3. The person for the separation rows; kinematics; the bounds where the gripper is.
+        # 3. The person for the separation rows; kinematics; the rules, the bounds where
+        # the gripper is and the forces (tick_fields).
         hand, predicted = self._perceive(observation, face, obs_t, others)
         self.configuration.update(q)
-        x = self.configuration.data.site_xpos[self._site].copy()
-        # Three-vector arithmetic in floats: a numpy call per operation costs more.
-        x_list = x.tolist()
-        previous = self._x_prev
-        v_ee: tuple[float, ...] | FloatArray = _ZERO3
-        if previous is not None:
-            rate = 1.0 / dt
-            x0, x1, x2 = x_list
-            p0, p1, p2 = previous
-            v_ee = ((x0 - p0) * rate, (x1 - p1) * rate, (x2 - p2) * rate)
-        self._x_prev = x_list
-        bounds = self.psychology.bounds(x, self.separation_limit.bodies, dt)
+        points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
+        bounds, sigma, goal_distance = self.fields.compute(
+            self.psychology, face, self.configuration.data.site_xpos[self._site], goal, points,
+            self.separation_limit.bodies,
+        )  # fmt: skip
         t2 = time.perf_counter()
 
         # 4. Forces -> task parameters; limits. 5. Solve, or fall back.
-        f_net = self._set_costs_and_bounds(x, x_list, v_ee, goal, q, hand, predicted, bounds)
+        self._set_costs_and_bounds(goal, q, sigma, bounds)
         result = self.qp.solve(self.configuration, dt)
         dq, fallback = self._displacement(result, hand_problem)
         if fallback is not None:
@@ -282,9 +275,6 @@ class PsdapfController:
             (t3 - t0) * 1e6,
             result.distances_us,
         )
-        gx, gy, gz = goal.tolist()
-        ex, ey, ez = x_list[0] - gx, x_list[1] - gy, x_list[2] - gz
-        reached = math.sqrt(ex * ex + ey * ey + ez * ez) <= self.config.goal_tolerance
         rules = self.psychology.speed_step
         return Command(
             t=obs_t,
@@ -303,12 +293,12 @@ class PsdapfController:
             slack=max(result.slack.tolist(), default=0.0) if self.qp.elastic_used else 0.0,
             min_separation=self.separation_limit.min_measured_distance(),
             predicted_hand=None if predicted is None else predicted[0],
-            net_force=np.array(f_net),
+            net_force=self.fields.forces[F_NET].copy(),
             elastic=self.qp.elastic,
             face=face,
             fallback=fallback,
             status=result.status,
-            reached=reached,
+            reached=goal_distance <= self.config.goal_tolerance,
             timing=timing,
             hand_state=self.person.hand_state,
             hand_uncertainty=self.person.hand_uncertainty,
@@ -340,47 +330,19 @@ class PsdapfController:
         return hand, predicted
 
     def _set_costs_and_bounds(
-        self,
-        x: FloatArray,
-        x_list: list[float],
-        v_ee: tuple[float, ...] | FloatArray,
-        goal: FloatArray,
-        q: FloatArray,
-        hand: FloatArray,
-        predicted: tuple[FloatArray, FloatArray] | None,
-        bounds: MotionBounds,
-    ) -> list[float]:
-        r"""The forces into the tasks, the bounds into the limits; the net force [m/s].
-
-        ``x_list`` is the gripper position ``x`` [m] as floats, ``v_ee`` its velocity [m/s].
-
-        The forces are scaled by :math:`\sigma = \min(1, b_{ee} / |F|)`.
-        """
-        cfg = self.config
-        points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
-        f_rep, f_rev = repulsive_forces(cfg.psdapf, x, v_ee, goal, points)
-        # F_att = k_att (X_g - X) (fields.attractive_force), and the net force, in floats.
-        k_att, w_rep, w_rev = cfg.k_att, cfg.repulsion_weight, cfg.velocity_repulsion_weight
-        (g0, g1, g2), (x0, x1, x2) = goal.tolist(), x_list
-        (r0, r1, r2), (v0, v1, v2) = f_rep.tolist(), f_rev.tolist()
-        f_net = [
-            k_att * (g0 - x0) + w_rep * r0 + w_rev * v0,
-            k_att * (g1 - x1) + w_rep * r1 + w_rev * v1,
-            k_att * (g2 - x2) + w_rep * r2 + w_rev * v2,
-        ]
-        net = math.sqrt(f_net[0] * f_net[0] + f_net[1] * f_net[1] + f_net[2] * f_net[2])
-        ee_bound = bounds.ee_bound
-        sigma = 1.0 if net <= ee_bound else ee_bound / net
-        dt = cfg.dt
+        self, goal: FloatArray, q: FloatArray, sigma: float, bounds: MotionBounds
+    ) -> None:
+        r"""The forces into the tasks, scaled by :math:`\sigma`; the bounds into the limits."""
+        dt = self.config.dt
+        forces = self.fields.forces
         self.attraction.goal = goal  # validated
         self.attraction.set_scale(sigma, dt)
-        self.repulsion.set_force(f_rep, sigma, dt)
-        self.velocity_repulsion.set_force(f_rev, sigma, dt)
+        self.repulsion.set_force(forces[F_REP], sigma, dt)
+        self.velocity_repulsion.set_force(forces[F_REV], sigma, dt)
         if self.posture is not None and self.posture.target_q is None:
             self.posture.set_target(q)
         self.velocity_limit.scale = max(bounds.velocity_scale, 1e-6)
-        self.ee_limit.speed, self.ee_limit.step_rate = ee_bound, bounds.step_rate
-        return f_net
+        self.ee_limit.speed, self.ee_limit.step_rate = bounds.ee_bound, bounds.step_rate
 
     def _displacement(
         self, result: SolveResult, hand_problem: str | None

@@ -56,7 +56,7 @@ def repulsive_forces(
         except (TypeError, ValueError):  # not 3-vectors of numbers: the fields say why
             pass
         else:
-            params = _kernel_parameters(f)
+            params = force_parameters(f)
             out = np.empty((2, 3))
             if point_forces(vectors, count, params, out):
                 return out[0], out[1]
@@ -76,7 +76,7 @@ def repulsive_forces(
 _PARAMETERS: dict[int, tuple[PsdapfConfig, FloatArray]] = {}
 
 
-def _kernel_parameters(f: PsdapfConfig) -> FloatArray:
+def force_parameters(f: PsdapfConfig) -> FloatArray:
     """The gains and radii of ``f`` in :func:`point_forces`' order, built once per config."""
     cached = _PARAMETERS.get(id(f))
     if cached is not None and cached[0] is f:
@@ -206,4 +206,4 @@ def _distance(a: FloatArray, b: FloatArray) -> float:
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
-__all__ = ["point_forces", "repulsive_forces"]
+__all__ = ["force_parameters", "point_forces", "repulsive_forces"]

@@ -25,6 +25,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ..core.python_minmax import py_max, py_min
 from ..human import hand_filter as hf
 from ..human.hand_delay import filter_delay
 
@@ -83,14 +84,14 @@ def perceive_hand(
     code = hf.filter_estimate(state, params, now, out)
     if code == hf.NONE:
         return code
-    noisy = hf.py_max(3.0 * out[hf.OUT_NOISE] - constants[HUMAN_UNCERTAINTY], 0.0)
+    noisy = py_max(3.0 * out[hf.OUT_NOISE] - constants[HUMAN_UNCERTAINTY], 0.0)
     radius = out[hf.OUT_RADIUS]
     out[HAND_UNCERTAINTY] = radius + noisy
     out[PATH_UNCERTAINTY] = radius - params[hf.MAX_SPEED] * out[hf.OUT_LOST_FOR] + noisy
     out[LATE] = 0.0
     if code == hf.TRACKING:
         delay = filter_delay(state, ages, now, constants[DELAY_WINDOW])
-        out[LATE] = hf.py_min(hf.py_max(delay - constants[NOMINAL_AGE], 0.0), MAX_LATE)
+        out[LATE] = py_min(py_max(delay - constants[NOMINAL_AGE], 0.0), MAX_LATE)
     return code
 
 

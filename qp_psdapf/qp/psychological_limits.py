@@ -43,6 +43,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ..core.python_minmax import py_max, py_min
 from ..human import Expression, FaceState, HumanStateEstimator, OpenFaceFrame
 from ..human.bodies import MEASURED, HumanBodies
 from ..speed_step import SpeedAndStep
@@ -74,13 +75,24 @@ class PsychologicalLimits:
         self.config = config
         self.estimator = HumanStateEstimator()
         self.speed_step = SpeedAndStep(config.psdapf)
+        f = config.psdapf
+        #: The rules' parameters as the compiled bounds read them (``RULE_*`` below).
+        self.rule_parameters = np.array(
+            (
+                f.speed, f.speed_min, f.v_max, f.v_b, f.v_up, f.step_min, f.step_max,
+                f.step_decrement, f.step_increment, f.t_m, config.comfort_near,
+                config.comfort_far,
+            ),
+            dtype=float,
+        )  # fmt: skip
         self.reset()
 
     def reset(self) -> None:
         """Nominal speed and step, no face yet."""
         self.speed_step.reset()
         self.estimator.reset()
-        self._weighted = (self.config.psdapf.speed, self.config.psdapf.step_max)
+        #: The last weighted speed [m/s] and step [m] (the rate limits start from them).
+        self.weighted = (float(self.config.psdapf.speed), float(self.config.psdapf.step_max))
         self.face = FaceState(
             t=-math.inf, valid=False, e_x=1, attention=1, lost_reason="no face yet"
         )
@@ -126,36 +138,80 @@ class PsychologicalLimits:
         cfg = self.config
         if cfg.psych == "paper":
             return 1.0
-        u = (distance - cfg.comfort_near) / (cfg.comfort_far - cfg.comfort_near)
-        u = min(max(u, 0.0), 1.0)
-        return 1.0 - u * u * (3.0 - 2.0 * u)
+        return float(comfort_weight(float(distance), cfg.comfort_near, cfg.comfort_far))
 
     def bounds(
         self, gripper: npt.NDArray[np.float64], bodies: HumanBodies, dt: float
     ) -> MotionBounds:
         """The bounds for the gripper at ``gripper`` [m] beside ``bodies``, over ``dt`` [s]."""
-        f = self.config.psdapf
         rules = self.speed_step
-        speed, step = rules.speed, rules.step
+        speed, step = float(rules.speed), float(rules.step)
         if self.config.psych != "paper":
             w = self.weight(
                 nearest_measured_part(gripper, bodies.start, bodies.end, bodies.radius, bodies.kind)
             )
-            # No faster than the rules' own rates, so that a person moving near the arm
-            # does not make its speed bound flicker.
-            last_speed, last_step = self._weighted
-            speed = min(
-                max(f.speed - w * (f.speed - speed), last_speed - f.v_b * dt),
-                last_speed + f.v_up * dt,
+            speed, step = weighted_speed_and_step(
+                speed, step, w, *self.weighted, self.rule_parameters, float(dt)
             )
-            step = min(
-                max(f.step_max - w * (f.step_max - step), last_step - f.step_decrement * dt),
-                last_step + f.step_increment * dt,
-            )
-            self._weighted = (speed, step)
-        step_rate = step / f.t_m
-        ee_bound = min(speed, step_rate)
-        return MotionBounds(ee_bound, min(1.0, ee_bound / f.speed), step_rate)
+            self.weighted = (speed, step)
+        return MotionBounds(*motion_bounds(speed, step, self.rule_parameters))
+
+
+#: ``PsychologicalLimits.rule_parameters``: the nominal and slowest speed [m/s], the
+#: turn's, the face's and the recovery's rates [m/s²], the smallest and largest step
+#: [m], the step's rates [m/s], :math:`t_m` [s], the comfort radii [m].
+(
+    RULE_SPEED, RULE_SPEED_MIN, RULE_V_MAX, RULE_V_B, RULE_V_UP, RULE_STEP_MIN, RULE_STEP_MAX,
+    RULE_STEP_DECREMENT, RULE_STEP_INCREMENT, RULE_T_M, RULE_NEAR, RULE_FAR,
+) = range(12)  # fmt: skip
+
+
+@numba.njit(cache=True)
+def comfort_weight(distance: float, near: float, far: float) -> float:
+    r""":math:`w(d) = 1 - \operatorname{smoothstep}((d - r_n) / (r_f - r_n))` [-]."""
+    u = (distance - near) / (far - near)
+    u = py_min(py_max(u, 0.0), 1.0)
+    return 1.0 - u * u * (3.0 - 2.0 * u)
+
+
+@numba.njit(cache=True)
+def weighted_speed_and_step(
+    speed: float,
+    step: float,
+    w: float,
+    last_speed: float,
+    last_step: float,
+    p: npt.NDArray[np.float64],
+    dt: float,
+) -> tuple[float, float]:
+    r""":math:`V_w, S_w` from the rules' :math:`V, S` and the weight ``w``, rate-limited.
+
+    Each changes from its last value (``last_speed`` [m/s], ``last_step`` [m]) no faster
+    than the rules' own rates over ``dt`` [s]; ``p``: :attr:`~PsychologicalLimits.rule_parameters`.
+    """
+    nominal, step_max = p[RULE_SPEED], p[RULE_STEP_MAX]
+    speed_w = py_min(
+        py_max(nominal - w * (nominal - speed), last_speed - p[RULE_V_B] * dt),
+        last_speed + p[RULE_V_UP] * dt,
+    )
+    step_w = py_min(
+        py_max(step_max - w * (step_max - step), last_step - p[RULE_STEP_DECREMENT] * dt),
+        last_step + p[RULE_STEP_INCREMENT] * dt,
+    )
+    return speed_w, step_w
+
+
+@numba.njit(cache=True)
+def motion_bounds(
+    speed: float, step: float, p: npt.NDArray[np.float64]
+) -> tuple[float, float, float]:
+    r"""The bounds ``(ee_bound, velocity_scale, step_rate)`` of the speed and step.
+
+    :math:`b_{ee} = \min(V, S/t_m)`, :math:`s = \min(1, b_{ee} / V_{nom})`, :math:`S / t_m`.
+    """
+    step_rate = step / p[RULE_T_M]
+    ee_bound = py_min(speed, step_rate)
+    return ee_bound, py_min(1.0, ee_bound / p[RULE_SPEED]), step_rate
 
 
 @numba.njit(cache=True)
@@ -199,4 +255,11 @@ def _lost(t: float, expression: Expression, reason: str) -> FaceState:
     )
 
 
-__all__ = ["MotionBounds", "PsychologicalLimits", "nearest_measured_part"]
+__all__ = [
+    "MotionBounds",
+    "PsychologicalLimits",
+    "comfort_weight",
+    "motion_bounds",
+    "nearest_measured_part",
+    "weighted_speed_and_step",
+]

@@ -65,7 +65,8 @@ class TickTiming(NamedTuple):
 
     Attributes:
         human_us: Observation checks, face state and hand tracking.
-        kinematics_us: Human bodies into the model, prediction, forward kinematics.
+        kinematics_us: The person's parts and prediction, forward kinematics, the
+            speed and step rules, the motion bounds and the forces at the gripper.
         assembly_us: QP assembly (tasks, limits), distances included.
         solve_us: The QP solver.
         total_us: The whole tick, from the observation to the command.
