@@ -202,6 +202,10 @@ def test_the_checks_of_a_frame_built_by_hand(writeable: bool) -> None:
         return array
 
     assert _good_frame(0.0, au_intensity=np.arange(17) % 6).check() is None
+    strided = np.zeros((17, 2))[:, 0]
+    assert _good_frame(0.0, au_intensity=strided).check() is None
+    strided[3] = np.nan
+    assert _good_frame(0.0, au_intensity=strided).check().startswith("au_intensity must be finite")
     assert _good_frame(0.0, head_translation=values(1e300, -1e300, 1e300)).check() is None
     problem = _good_frame(0.0, gaze_angle=values(9.0, np.nan)).check()
     assert problem is not None and problem.startswith("gaze_angle must be finite")

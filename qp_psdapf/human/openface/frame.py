@@ -173,8 +173,9 @@ class OpenFaceFrame:
             numbers = type(values) is np.ndarray and values.dtype.kind in "fiu"
             if not (numbers and values.shape == (size,)):
                 return f"{name} must be a numpy array of {size} numbers, got {values!r}"
-            if values.dtype != np.float64:
-                values = values.astype(float)
+            if values.dtype != np.float64 or not values.flags.c_contiguous:
+                # Integers or a strided view: copied, so the one compiled variant serves.
+                values = np.ascontiguousarray(values, dtype=float)
             problem = values_problem(values, lo, hi)
             if problem == _NOT_FINITE:
                 return f"{name} must be finite, got {values!r}"
