@@ -4,7 +4,7 @@ In the order of the tick (:class:`~qp_psdapf.qp.controller.PsdapfController`):
 
 1. **The rules.** The speed :math:`V` and the step :math:`S`: nominal without the
    psychology, the slowest at once for a lost face, else one period of the P-SDAPF
-   rules (:mod:`~qp_psdapf.qp.compiled_rules`; an :math:`A_h` that is not
+   rules (the fields' formulas, :mod:`~qp_psdapf.qp.compiled_rules`; an :math:`A_h` that is not
    finite counts as the largest turn, :math:`\pi/2`).
 2. **The bounds.** Weighted by the gripper's distance to the nearest measured part
    (:func:`~qp_psdapf.qp.psychological_limits.weighted_speed_and_step`), then
@@ -26,9 +26,10 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ..core.python_minmax import py_max, py_min
 from ..human import FaceState
 from ..human.bodies import HumanBodies
-from .compiled_rules import speed_update_compiled, step_update_compiled
+from .compiled_rules import speed_rule_compiled, step_rule_compiled
 from .config import ControllerConfig
 from .forces import force_parameters, point_forces, repulsive_forces
 from .psychological_limits import (
@@ -136,14 +137,15 @@ def tick_fields(
     else:
         if not math.isfinite(a_h):
             a_h = math.pi / 2.0  # an unknown turn counts as the largest one
-        speed = speed_update_compiled(
-            speed, r[RULE_V_MAX] * dt, a_h, e_x, r[RULE_V_B] * dt, attention,
-            r[RULE_SPEED_MIN], r[RULE_SPEED], r[RULE_V_UP] * dt,
-        )  # fmt: skip
-        step = step_update_compiled(
-            step, abnormal, r[RULE_STEP_MIN], r[RULE_STEP_MAX],
-            r[RULE_STEP_DECREMENT] * dt, r[RULE_STEP_INCREMENT] * dt,
-        )  # fmt: skip
+        # The float paths of fields.rules (speed_update, step_update), compiled.
+        recover = r[RULE_V_UP] * dt if (e_x == 0.0 and attention == 0.0) else 0.0
+        rates = (e_x, attention, a_h, r[RULE_V_MAX] * dt, r[RULE_V_B] * dt)
+        speeds = (r[RULE_SPEED_MIN], r[RULE_SPEED])
+        speed = speed_rule_compiled(speed, recover, rates, speeds, py_max, py_min)
+        steps = (r[RULE_STEP_MIN], r[RULE_STEP_MAX])
+        changes = (r[RULE_STEP_DECREMENT] * dt, r[RULE_STEP_INCREMENT] * dt)
+        shrink = 1.0 if abnormal else 0.0
+        step = step_rule_compiled(step, shrink, steps, changes, py_max, py_min)
     out[SPEED], out[STEP] = speed, step
     x = vectors[GRIPPER]
     if weighted:
