@@ -82,10 +82,6 @@ FloatArray = npt.NDArray[np.float64]
 _PARKED = np.array([0.0, 0.0, -100.0])
 
 
-_ZERO3 = np.zeros(3)
-_ZERO3.setflags(write=False)
-
-
 class PsdapfController:
     """QP-P-SDAPF: the paper's planner recast as a differential-IK quadratic program.
 
