@@ -180,11 +180,38 @@ class HandTracker:
 
     Args:
         config: Noise, gate and loss parameters.
+        storage: The filter's arrays ``(state, ring, ordered, params, ages)`` to use (rows
+            of a :class:`~qp_psdapf.human.tracker_bank.TrackerBank`, which steps several
+            trackers in one compiled call); default arrays of its own.
     """
 
-    def __init__(self, config: TrackerConfig | None = None) -> None:
+    def __init__(
+        self,
+        config: TrackerConfig | None = None,
+        *,
+        storage: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray] | None = None,
+    ) -> None:
         self.config = cfg = config or TrackerConfig()
-        params = np.zeros(hand_filter.PARAMS_SIZE)
+        if storage is None:
+            storage = (
+                np.zeros(hand_filter.STATE_SIZE),
+                np.zeros(cfg.noise_window),
+                np.zeros(cfg.noise_window),
+                np.zeros(hand_filter.PARAMS_SIZE),
+                np.zeros((hand_delay.DELAY_CAPACITY, 2)),
+            )
+        shapes = tuple(a.shape for a in storage)
+        expected = (
+            (hand_filter.STATE_SIZE,),
+            (cfg.noise_window,),
+            (cfg.noise_window,),
+            (hand_filter.PARAMS_SIZE,),
+            (hand_delay.DELAY_CAPACITY, 2),
+        )
+        if shapes != expected:
+            raise ConfigError(f"HandTracker: storage of shapes {shapes}, expected {expected}")
+        self._state, self._ring, self._ordered, params, self._ages = storage
+        params[:] = 0.0
         params[hand_filter.MEASUREMENT_VARIANCE] = cfg.measurement_noise**2
         params[hand_filter.ACCELERATION_VARIANCE] = cfg.acceleration_noise**2
         params[hand_filter.GATE] = cfg.gate
@@ -198,11 +225,7 @@ class HandTracker:
         params[hand_filter.NOMINAL_AGE_SQUARED] = cfg.nominal_age**2
         params[hand_filter.POW] = 2.0
         self._params = params
-        self._state = np.zeros(hand_filter.STATE_SIZE)
-        self._ring = np.zeros(cfg.noise_window)
-        self._ordered = np.zeros(cfg.noise_window)
         self._out = np.zeros(hand_filter.OUT_SIZE)
-        self._ages = np.zeros((hand_delay.DELAY_CAPACITY, 2))
         # Load the kernels of update and estimate now, on scratch copies, not at the
         # first frame (a second hand's tracker first measures inside the loop).
         scratch = self._state.copy(), self._ring.copy(), self._ordered.copy()

@@ -239,7 +239,9 @@ class PsdapfController:
         self._t_prev = obs_t
         # 1. The person; 2. the psychological limits.
         face = self.psychology.read_face(observation.face, obs_t)
-        hand_problem = self.person.update_hand(observation.hand, hand_at, obs_t)
+        hand_problem = self.person.update_hand(
+            observation.hand, hand_at, obs_t, observation.elbow, observation.head
+        )
         t1 = time.perf_counter()
 
         # 3. The person for the separation rows; kinematics; the rules, the bounds where

@@ -95,4 +95,50 @@ def perceive_hand(
     return code
 
 
-__all__ = ["CONSTANTS_SIZE", "OUT_SIZE", "perceive_hand"]
+#: ``measurements`` columns: the capture time [s], the position [m], and 1.0 when the
+#: row's tracker is to be stepped (0.0: a point never measured, nothing to age).
+MEASURED_T, MEASURED_X, MEASURED_Y, MEASURED_Z, STEPPED = 0, 1, 2, 3, 4
+MEASUREMENT_SIZE = 5
+#: ``codes`` of a row not stepped.
+NOT_STEPPED = -1
+
+
+@numba.njit(cache=True)
+def perceive_points(
+    states: FloatArray,
+    rings: FloatArray,
+    ordered: FloatArray,
+    params: FloatArray,
+    ages: FloatArray,
+    measurements: FloatArray,
+    now: float,
+    constants: FloatArray,
+    outs: FloatArray,
+    codes: npt.NDArray[np.intp],
+) -> None:
+    """:func:`perceive_hand` for each row of a :class:`~qp_psdapf.human.tracker_bank.TrackerBank`.
+
+    Args:
+        states: The trackers' states, one row each (the bank's arrays, in their order).
+        rings: Their noise windows in arrival order.
+        ordered: The same, sorted.
+        params: Their parameters.
+        ages: Their delay windows.
+        measurements: One row per tracker, the columns above.
+        now: The tick's time [s].
+        constants: :func:`perceive_hand`'s constants.
+        outs: Written, one row per stepped tracker, :func:`perceive_hand`'s ``out``.
+        codes: Written, each row's track state, or ``NOT_STEPPED``.
+    """
+    for i in range(states.shape[0]):
+        m = measurements[i]
+        if m[STEPPED] == 0.0:
+            codes[i] = NOT_STEPPED
+            continue
+        codes[i] = perceive_hand(
+            states[i], rings[i], ordered[i], params[i], ages[i],
+            m[MEASURED_T], m[MEASURED_X], m[MEASURED_Y], m[MEASURED_Z], now, constants, outs[i],
+        )  # fmt: skip
+
+
+__all__ = ["CONSTANTS_SIZE", "MEASUREMENT_SIZE", "OUT_SIZE", "perceive_hand", "perceive_points"]

@@ -27,17 +27,17 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from ..core.names import HAND_BODY, HEAD_BODY, HUMAN_PREFIX
 from ..core.vectors import finite_three_floats
 from ..human import FaceState, HandState, hand_filter
-from ..human.bodies import HAND_RADIUS, BodyPart, HumanBodies
+from ..human.bodies import HumanBodies
+from ..human.tracker_bank import TrackerBank
 from ..human.tracking import DELAY_WINDOW, TRACK_STATES, HandTracker
 from . import hand_perception as hp
 from . import person_parts as pp
 from .config import ControllerConfig
-from .hand_perception import perceive_hand
-from .limits import human_geoms
+from .hand_perception import perceive_points
 from .perceived_point import PerceivedPoint, believed_velocity
+from .scene_person import scene_person
 from .tick_lateness import TickLateness
 from .values import TrackedPoint
 
@@ -54,9 +54,6 @@ _PART_NAMES = (
     (pp.PREDICTED_HAND, "predicted"),
 )
 
-#: Forearm of a scene without one: from 6 to 28 cm behind the hand, 3.5 cm thick [m].
-_FOREARM = (0.06, 0.28, 0.035)
-
 
 class PerceivedPerson:
     """Tracks the observed person and hands the separation limit their body parts.
@@ -70,47 +67,14 @@ class PerceivedPerson:
 
     def __init__(self, model: mujoco.MjModel, config: ControllerConfig) -> None:
         self.config = config
-        self.tracker = HandTracker(config.tracker) if config.tracker is not None else None
-        data = mujoco.MjData(model)
-        mujoco.mj_kinematics(model, data)
-        hand_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, HAND_BODY)
-        head_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, HEAD_BODY)
-        self.hand_radius = HAND_RADIUS
-        forearm: tuple[FloatArray, FloatArray, float] | None = (
-            np.array((_FOREARM[0], 0.0, 0.0)),
-            np.array((_FOREARM[1], 0.0, 0.0)),
-            _FOREARM[2],
-        )
-        self._default_head: FloatArray | None = None
-        self.head_radius = 0.10
-        fixed = []
-        for g in human_geoms(model):
-            body = int(model.geom_bodyid[g])
-            radius = float(model.geom_size[g, 0])
-            name = (
-                (mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "part")
-                .removeprefix(HUMAN_PREFIX)
-                .removesuffix("_geom")
-            )
-            if body == hand_body:
-                if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
-                    self.hand_radius = radius
-                else:  # the forearm: its segment in the hand body's frame
-                    rot = np.zeros(9)
-                    mujoco.mju_quat2Mat(rot, model.geom_quat[g])
-                    axis = rot.reshape(3, 3)[:, 2] * model.geom_size[g, 1]
-                    forearm = (model.geom_pos[g] - axis, model.geom_pos[g] + axis, radius)
-            elif body == head_body:
-                self._default_head = data.xpos[body].copy()
-                self.head_radius = radius
-            elif model.body_mocapid[body] < 0:
-                centre = data.geom_xpos[g]
-                if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE:
-                    axis = data.geom_xmat[g].reshape(3, 3)[:, 2] * model.geom_size[g, 1]
-                    fixed.append(BodyPart.capsule(centre - axis, centre + axis, radius, name=name))
-                else:
-                    fixed.append(BodyPart.sphere(centre, radius, name=name))
-        self.fixed_parts = tuple(fixed)
+        # The hand's, the elbow's and the head's trackers, stepped in one call a tick.
+        self._bank = TrackerBank(config.tracker, 3) if config.tracker is not None else None
+        self.tracker: HandTracker | None = None if self._bank is None else self._bank.trackers[0]
+        scene = scene_person(model)
+        self.hand_radius, self.head_radius = scene.hand_radius, scene.head_radius
+        self._default_head = scene.head
+        forearm, fixed = scene.forearm, scene.fixed_parts
+        self.fixed_parts = fixed
         # The fixed parts' rows and the forearm's segment as the compiled rows take them.
         count = len(fixed)
         self._fixed_vectors = np.array(
@@ -127,9 +91,14 @@ class PerceivedPerson:
             np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
         )
         self._sizes, self._constants = self._kernel_constants(config, forearm)
-        self._perceived = np.zeros(hp.OUT_SIZE)
-        self.head = PerceivedPoint(config, self._constants, self._default_head)
-        self.elbow = PerceivedPoint(config, self._constants, None)
+        self._outs, self._measurements = (
+            np.zeros((3, hp.OUT_SIZE)),
+            np.zeros((3, hp.MEASUREMENT_SIZE)),
+        )
+        self._perceived, self._codes = self._outs[0], np.zeros(3, dtype=np.intp)
+        elbow, head = (None, None) if self._bank is None else self._bank.trackers[1:]
+        self.elbow = PerceivedPoint(config, self._constants, None, elbow)
+        self.head = PerceivedPoint(config, self._constants, self._default_head, head)
         self.ticks = TickLateness(config.dt)
         self._forearm_reach = float(np.linalg.norm(self._forearm_local, axis=1).max())
         self.reset()
@@ -187,21 +156,30 @@ class PerceivedPerson:
 
     # -- measurements ----------------------------------------------------------------
 
-    def update_hand(self, hand: TrackedPoint, position: FloatArray, now: float) -> str | None:
+    def update_hand(
+        self,
+        hand: TrackedPoint,
+        position: FloatArray,
+        now: float,
+        elbow: TrackedPoint | None,
+        head: TrackedPoint | None,
+    ) -> str | None:
         """Take the hand measurement; return why the arm must hold still, or ``None``.
 
         With the tracker, a non-finite, stale or out-of-order measurement is only not
         believed (the track coasts, then its reachable set grows); the arm holds still
         only while no hand was ever seen. The tracker's estimate at ``now`` is made here
-        (:func:`~.hand_perception.perceive_hand`), for :meth:`locate_hand`.
+        (:func:`~.hand_perception.perceive_hand`), for :meth:`locate_hand`; so are the
+        elbow's and the head's (``elbow``, ``head``: this tick's measurements), all three
+        in one compiled call. Without the tracker they are taken by :meth:`see_elbow` and
+        :meth:`see_head`.
         """
         t = float(hand.t)
         self._now = now
         self.ticks.see(now)
-        if self.tracker is not None:
+        if self._bank is not None:
+            code = self._perceive_points(t, position, elbow, head, now)
             out = self._perceived
-            x, y, z = position.tolist()
-            code = perceive_hand(*self.tracker.arrays, t, x, y, z, now, self._constants, out)
             self.hand_state = TRACK_STATES[code]
             if code == hand_filter.NONE:
                 self.hand_velocity = np.zeros(3)
@@ -233,6 +211,36 @@ class PerceivedPerson:
         self._hand_prev = (t, position.copy())
         return None
 
+    def _perceive_points(
+        self,
+        t: float,
+        position: FloatArray,
+        elbow: TrackedPoint | None,
+        head: TrackedPoint | None,
+        now: float,
+    ) -> int:
+        """The three trackers stepped (:func:`~.hand_perception.perceive_points`).
+
+        Returns:
+            The hand's track state.
+        """
+        assert self._bank is not None
+        rows = self._measurements
+        x, y, z = position.tolist()
+        rows[0] = (t, x, y, z, 1.0)
+        for row, point, measured in ((1, self.elbow, elbow), (2, self.head, head)):
+            m = point.measurement(measured)
+            if m is None:
+                rows[row, hp.STEPPED] = 0.0
+            else:
+                rows[row] = (*m, 1.0)
+        codes, outs = self._codes, self._outs
+        perceive_points(*self._bank.arrays, rows, now, self._constants, outs, codes)
+        hand, elbow_code, head_code = codes.tolist()
+        self.elbow.take(elbow_code, outs[1])
+        self.head.take(head_code, outs[2])
+        return int(hand)
+
     def locate_hand(self) -> tuple[FloatArray | None, float]:
         """Where the hand is and the measurement's age [s], at the last :meth:`update_hand`.
 
@@ -253,8 +261,7 @@ class PerceivedPerson:
         uncertainty (at most the forearm's reach); without, towards a finite elbow
         measurement. While the hand's track is lost the direction is kept.
         """
-        if self.tracker is not None:
-            self.elbow.see(elbow, self._now)
+        if self.tracker is not None:  # the elbow's tracker was stepped in update_hand
             self._elbow_uncertainty = min(self.elbow.uncertainty, self._forearm_reach)
             position = None if self.elbow.position is None else self.elbow.position.tolist()
         else:
@@ -272,8 +279,12 @@ class PerceivedPerson:
             self._forearm_direction = (dx / norm, dy / norm, dz / norm)
 
     def see_head(self, head: TrackedPoint | None) -> None:
-        """Take this tick's head measurement (``None``: none), at the last :meth:`update_hand`."""
-        self.head.see(head, self._now)
+        """Take this tick's head measurement (``None``: none), at the last :meth:`update_hand`.
+
+        With the tracker, :meth:`update_hand` took it already.
+        """
+        if self.tracker is None:
+            self.head.see(head, self._now)
 
     # -- the prediction ----------------------------------------------------------
 

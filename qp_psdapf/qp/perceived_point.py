@@ -45,6 +45,9 @@ class PerceivedPoint:
             (the separation's :math:`Z_d`, the tracker's nominal age, the delay window).
         default: Where the point is before it is seen [m] (the scene's head), or
             ``None`` (unknown until seen).
+        tracker: The tracker to use (a row of the person's
+            :class:`~qp_psdapf.human.tracker_bank.TrackerBank`); default one of its own
+            when the configuration has a tracker.
 
     Attributes:
         position: Where the point is at the last :meth:`see` [m], or ``None``.
@@ -53,9 +56,15 @@ class PerceivedPoint:
     """
 
     def __init__(
-        self, config: ControllerConfig, constants: FloatArray, default: FloatArray | None
+        self,
+        config: ControllerConfig,
+        constants: FloatArray,
+        default: FloatArray | None,
+        tracker: HandTracker | None = None,
     ) -> None:
-        self.tracker = HandTracker(config.tracker) if config.tracker is not None else None
+        if tracker is None and config.tracker is not None:
+            tracker = HandTracker(config.tracker)
+        self.tracker = tracker
         self._constants = constants
         self._default = default
         self._out = np.zeros(hp.OUT_SIZE)
@@ -77,27 +86,53 @@ class PerceivedPoint:
         A measurement whose time or position is not finite, or whose time is after
         ``now``, is not believed.
         """
-        t, position = math.inf, None
-        if point is None and not self._seen:
+        measured = self._measured(point)
+        if measured is None:
             return  # never measured: nothing to age
-        if point is not None:
-            t = float(point.t)
-            position = finite_three_floats(point.position)
-        if position is None or not math.isfinite(t):
-            t, position = math.inf, None  # not believed: the track only ages
+        t, position = measured
         if self.tracker is None:
             self._believe(point, t, position, now)
             return
         x, y, z = (math.nan,) * 3 if position is None else position
         out = self._out
-        code = perceive_hand(*self.tracker.arrays, t, x, y, z, now, self._constants, out)
-        if code == hand_filter.NONE:
+        self.take(perceive_hand(*self.tracker.arrays, t, x, y, z, now, self._constants, out), out)
+
+    def measurement(self, point: TrackedPoint | None) -> tuple[float, float, float, float] | None:
+        """``(t, x, y, z)`` for the tracker from this tick's ``point``, or ``None`` (nothing to do).
+
+        For a caller that steps the tracker itself (:meth:`see` does it all): a point not
+        believed is ``(inf, nan, nan, nan)`` (the track only ages); then :meth:`take`.
+        """
+        measured = self._measured(point)
+        if measured is None:
+            return None
+        t, position = measured
+        x, y, z = (math.nan,) * 3 if position is None else position
+        return t, x, y, z
+
+    def take(self, code: int, out: FloatArray) -> None:
+        """The tracker's estimate: ``code`` its state, ``out`` :func:`perceive_hand`'s."""
+        if code in (hand_filter.NONE, hp.NOT_STEPPED):
             return
         self._seen = True
         values = out.tolist()
         self.position = np.array(values[0:3])
         self.velocity = np.array(values[3:6])
         self.uncertainty = values[hp.HAND_UNCERTAINTY]
+
+    def _measured(
+        self, point: TrackedPoint | None
+    ) -> tuple[float, tuple[float, float, float] | None] | None:
+        """``(t, position)`` of ``point`` (``(inf, None)`` when not believed), or ``None``."""
+        if point is None and not self._seen:
+            return None
+        t, position = math.inf, None
+        if point is not None:
+            t = float(point.t)
+            position = finite_three_floats(point.position)
+        if position is None or not math.isfinite(t):
+            t, position = math.inf, None  # not believed: the track only ages
+        return t, position
 
     def _believe(
         self,
