@@ -124,7 +124,11 @@ class PsychologicalLimits:
         return state
 
     def advance(self, face: FaceState, dt: float) -> None:
-        """One period of the rules over ``dt`` [s]."""
+        """One period of the rules over ``dt`` [s].
+
+        The controller's tick does this, the bounds and the forces in one compiled call
+        (:class:`~qp_psdapf.qp.tick_fields.TickFields`, tested equal to these methods).
+        """
         rules = self.speed_step
         if not self.config.uses_psychology:
             rules.nominal()
