@@ -1,8 +1,8 @@
 r"""What reading one OpenFace frame costs: ``HumanStateEstimator.update``, timed per frame.
 
 The frames are those the closed loop hands the controller: the synthetic face of the
-``head_turn`` and ``facial`` scenarios (three seeds each, 20 s at 30 Hz, dropouts
-included). Each repetition feeds every episode's frames to a fresh estimator, as the
+``head_turn`` and ``facial`` scenarios (three seeds each, their whole duration at
+30 Hz). Each repetition feeds every episode's frames to a fresh estimator, as the
 controller reads them (``now`` one frame's latency after the capture), and takes the
 median time per frame; the least of the repetitions' medians is the cost on a quiet
 machine. The face states are hashed, so two versions can be checked to give the same
