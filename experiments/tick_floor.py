@@ -10,8 +10,10 @@ same phases of a shared machine):
 
 1. **as it is**: each tick's wall time (the tick, as ``qp-psdapf bench`` times it);
 2. **with every compiled call timed**: the package's numba kernels (every module
-   attribute of ``qp_psdapf`` that is a numba dispatcher), OSQP's data updates and
-   solve, and MuJoCo's kinematics and Jacobians. Each kernel call also costs numba's
+   attribute of ``qp_psdapf`` that is a numba dispatcher; OSQP's data updates and
+   solve are inside one, ``osqp_tick.load_and_solve``, through OSQP's C API), OSQP's
+   Python bindings' calls when those solve instead, and MuJoCo's kinematics and
+   Jacobians. Each kernel call also costs numba's
    entry into compiled code (typing and unboxing the arguments, 0.5–2.5 µs); a tick
    compiled as a whole would not pay it, so it is measured per kernel (a kernel that
    does nothing, called with the same arguments) and taken off.
@@ -57,7 +59,7 @@ from qp_psdapf.robot.scenes import load_scene
 
 #: MuJoCo's compiled calls in a tick (kinematics, Jacobians, collision).
 MUJOCO_CALLS = ("mj_kinematics", "mj_comPos", "mj_jacSite", "mj_jac", "mj_collision")
-#: OSQP's compiled calls in a tick.
+#: OSQP's calls in a tick through its Python bindings (without its C API).
 OSQP_CALLS = ("update_data_vec", "update_data_mat", "solve")
 
 

@@ -40,9 +40,11 @@ def test_the_clock_times_compiled_calls_inside_the_tick_and_puts_them_back():
 
     assert len(plain) == len(timed) == len(clock.ticks) == 30
     names = {name for tick in clock.ticks for name in tick}
-    assert {"osqp.solve", "mujoco.mj_kinematics", "qp_psdapf.qp.limits.fused_rows.human_rows"} <= (
-        names
-    )
+    assert {
+        "qp_psdapf.qp.osqp_tick.load_and_solve",
+        "mujoco.mj_kinematics",
+        "qp_psdapf.qp.limits.fused_rows.human_rows",
+    } <= names
     # Every tick's compiled time is part of that tick's wall time.
     for tick, wall in zip(clock.ticks, timed, strict=True):
         assert 0.0 < sum(tick.values()) * 1e6 < wall

@@ -9,13 +9,15 @@ from __future__ import annotations
 
 from typing import Any, Protocol
 
-import numba
 import numpy as np
 import numpy.typing as npt
 import scipy.sparse as sp
 
+from ..core.exceptions import SolverError
 from .active_set_polish import RESIDUALS, PolishWork, X, Y, polish
 from .limits import NO_BOUND
+from .osqp_c import CSolver, c_api
+from .osqp_tick import LOADED, gather, load_and_solve
 from .solver_settings import SolverSettings
 
 FloatArray = npt.NDArray[np.float64]
@@ -97,12 +99,23 @@ class OsqpWorkspace:
         self._load()
         p_csc.data = self._px.copy()
         a_csc.data = self._ax.copy()
-        self.solver = solver = self._setup(p_csc, a_csc)
-        # The raw workspace skips the Python wrapper's per-call bookkeeping (tens of
-        # µs); fall back to the public interface if a future osqp lacks it.
-        raw = getattr(solver, "_solver", None)
-        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
-        self._raw = raw if raw is not None and all(hasattr(raw, a) for a in needed) else None
+        # OSQP's Python interface validates the settings; the solver itself is then
+        # set up again through OSQP's C API, for one compiled call a tick
+        # (osqp_tick). Should this osqp's C types not be the ones known, the
+        # interface solves.
+        solver = self._setup(p_csc, a_csc)
+        library, self.c_api_unavailable = c_api()
+        self.c_solver: CSolver | None = None
+        self.solver: Any = solver
+        if library is not None:
+            try:
+                self.c_solver = CSolver(
+                    p_csc, self._q, a_csc, self._lower, self._upper, solver.settings,
+                    rho=s.osqp_options.get("rho"),
+                )  # fmt: skip
+                self.solver = None
+            except SolverError as error:  # the bindings took the same data and settings
+                self.c_api_unavailable = str(error)
         self._fresh = not ahead
         self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
         self._work = PolishWork(n, m)
@@ -191,21 +204,18 @@ class OsqpWorkspace:
         Returns:
             ``(x, status, iterations)``; ``x`` is ``None`` unless OSQP solved it.
         """
-        raw = self._raw
-        if not self._fresh:
+        load, self._fresh = not self._fresh, False
+        if self.c_solver is None and load:
             self._load()
-            q, lower, upper, px, ax = self._q, self._lower, self._upper, self._px, self._ax
-            if raw is not None:
-                # A refused update (a bound below its lower one, a matrix that is not
-                # quasi-definite) keeps the last tick's data: solving it would answer
-                # the wrong problem.
-                if raw.update_data_vec(q, lower, upper) or raw.update_data_mat(px, None, ax, None):
-                    self.dual = None
-                    return None, "osqp refused this tick's data", 0
-            else:
-                self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
-        self._fresh = False
-        x, y, status_val, status, iterations, exact = self._run()
+            self.solver.update(q=self._q, l=self._lower, u=self._upper, Px=self._px, Ax=self._ax)
+        ran = self._run(load)
+        if ran is None:
+            # A refused update (a bound below its lower one, a matrix that is not
+            # quasi-definite) keeps the last tick's data: solving it would answer
+            # the wrong problem.
+            self.dual = None
+            return None, "osqp refused this tick's data", 0
+        x, y, status_val, status, iterations, exact = ran
         uncertified = not exact and status_val in self._SOLVED and self._polish
         self.unfinished = uncertified or (
             status_val == self._MAX_ITER_REACHED and self._max_iter < self.qp.settings.max_iter
@@ -227,19 +237,26 @@ class OsqpWorkspace:
         """Start the next solve's ADMM from ``(x, y)`` (an exact answer found elsewhere)."""
         if self.anchor:
             x, y = np.append(x, 0.0), np.append(y, 1.0)  # the anchor's optimum
-        if self._raw is not None:
-            self._raw.warm_start(x, y)
+        if self.c_solver is not None:
+            self.c_solver.warm_start(x, y)
         else:
             self.solver.warm_start(x=x, y=y)
 
     def _refined(self) -> tuple[FloatArray, FloatArray, int, str, int, bool]:
         """Tighten the tolerances, go on from where ADMM stopped, and restore them."""
         s = self.qp.settings
-        self.solver.update_settings(eps_abs=s.refine_eps, eps_rel=s.refine_eps, max_iter=s.max_iter)
-        result = self._run()
-        self.solver.update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=self._max_iter)
+        self._update_settings(eps_abs=s.refine_eps, eps_rel=s.refine_eps, max_iter=s.max_iter)
+        result = self._run(load=False)
+        self._update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=self._max_iter)
         self.refinements += 1
+        assert result is not None  # nothing is loaded: nothing can be refused
         return result
+
+    def _update_settings(self, **values: float) -> None:
+        if self.c_solver is not None:
+            self.c_solver.update_settings(values)
+        else:
+            self.solver.update_settings(**values)
 
     def _answer(
         self, x: FloatArray, y: FloatArray, status_val: int, status: str, iterations: int
@@ -251,19 +268,26 @@ class OsqpWorkspace:
         self.dual = np.asarray(y, dtype=float)[: self.m]
         return np.asarray(x, dtype=float)[: self.n], status, iterations
 
-    def _run(self) -> tuple[FloatArray, FloatArray, int, str, int, bool]:
+    def _run(self, load: bool) -> tuple[FloatArray, FloatArray, int, str, int, bool] | None:
         """One OSQP solve: ``(x, y, status value, status, iterations, exact)``.
 
-        ``exact`` when polishing produced a KKT point.
+        ``exact`` when polishing produced a KKT point. With the C API, ``load`` reads
+        this tick's values in first (``None``: OSQP refused them).
         """
-        raw = self._raw
-        if raw is not None:
-            raw.solve()
-            info = raw.info
-            solution = raw.solution
-        else:
-            solution = self.solver.solve(raise_error=False)
-            info = solution.info
+        c, w = self.c_solver, self._work
+        if c is not None:
+            qp = self.qp
+            code, status_val, iterations, exact, x, y = load_and_solve(
+                load, c.address, qp.P, qp.A, qp.q, qp.lower, qp.upper, self._p_flat,
+                self._a_flat, self._px, self._ax, self._q, self._lower, self._upper, self.n,
+                self.m, c.x, c.y, c.info_ints, c.info_floats, self._dense_polish, w.matrices,
+                w.vectors, w.indices, self._kkt_tolerance,
+            )  # fmt: skip
+            if code != LOADED:
+                return None
+            return x, y, status_val, c.status(status_val), iterations, exact
+        solution = self.solver.solve(raise_error=False)
+        info = solution.info
         tol = self._kkt_tolerance
         x, y, status_val = solution.x, solution.y, int(info.status_val)
         if not self._dense_polish:
@@ -284,45 +308,11 @@ class OsqpWorkspace:
             qp.P, qp.q, qp.A, qp.lower, qp.upper, x, y, self.n, self.m, w.matrices, w.vectors,
             w.indices,
         )  # fmt: skip
-        vectors = w.vectors
-        primal, dual, wrong_sign = vectors[RESIDUALS, :3].tolist()
+        primal, dual, wrong_sign = w.vectors[RESIDUALS, :3].tolist()
         tol = self._kkt_tolerance
         if active < 0 or not (primal <= tol and dual <= tol and wrong_sign <= tol):
             return x, y, False
-        return vectors[X, : self.n].copy(), vectors[Y, : self.m].copy(), True
-
-
-@numba.njit(cache=True)
-def gather(
-    p_dense: FloatArray,
-    a_dense: FloatArray,
-    q: FloatArray,
-    lower: FloatArray,
-    upper: FloatArray,
-    p_flat: npt.NDArray[np.intp],
-    a_flat: npt.NDArray[np.intp],
-    px: FloatArray,
-    ax: FloatArray,
-    q_out: FloatArray,
-    lower_out: FloatArray,
-    upper_out: FloatArray,
-    n: int,
-    m: int,
-) -> None:
-    """The stored entries of the dense ``P``, ``A`` (flat) and the first ``n``/``m`` of the vectors.
-
-    ``px[i] = p_dense[p_flat[i]]`` (likewise ``ax``); entries past ``p_flat``'s length
-    (the anchor's) are left as they are.
-    """
-    for i in range(p_flat.shape[0]):
-        px[i] = p_dense[p_flat[i]]
-    for i in range(a_flat.shape[0]):
-        ax[i] = a_dense[a_flat[i]]
-    for i in range(n):
-        q_out[i] = q[i]
-    for i in range(m):
-        lower_out[i] = lower[i]
-        upper_out[i] = upper[i]
+        return w.vectors[X, : self.n].copy(), w.vectors[Y, : self.m].copy(), True
 
 
 def csc_index(matrix: sp.csc_matrix) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
@@ -332,4 +322,4 @@ def csc_index(matrix: sp.csc_matrix) -> tuple[npt.NDArray[np.intp], npt.NDArray[
     return rows, cols
 
 
-__all__ = ["OsqpWorkspace", "QpData", "csc_index", "gather"]
+__all__ = ["OsqpWorkspace", "QpData", "csc_index"]
