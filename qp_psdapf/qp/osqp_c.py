@@ -120,9 +120,29 @@ solve = types.ExternalFunction("osqp_solve", types.int32(_ADDRESS))
 
 @functools.cache
 def c_api() -> tuple[ctypes.CDLL | None, str]:
-    """OSQP's library, loaded for ctypes and for compiled kernels, or why it is not."""
+    """OSQP's library, loaded for ctypes and for compiled kernels, or why it is not usable.
+
+    Usable when its C types are the ones known here: the settings' layout (against the
+    Python bindings' defaults), and the solution's and information's (a small QP solved
+    both ways must give the same status, iterations, residuals and answer, to the bit).
+    """
+    library, reason = _load_library()
+    if library is None:
+        return None, reason
+    reason = _disagreement_with_bindings()
+    if reason:
+        return None, reason
+    import llvmlite.binding as llvm
+    import osqp.ext_builtin as ext
+
+    llvm.load_library_permanently(ext.__file__)
+    return library, ""
+
+
+@functools.cache
+def _load_library() -> tuple[ctypes.CDLL | None, str]:
+    """OSQP's library through ctypes, if its settings are laid out as known here."""
     try:
-        import llvmlite.binding as llvm
         import osqp.ext_builtin as ext
     except ImportError as error:  # pragma: no cover - osqp is a dependency
         return None, f"osqp's extension is not importable: {error}"
@@ -139,9 +159,35 @@ def c_api() -> tuple[ctypes.CDLL | None, str]:
     ext.osqp_set_default_settings(theirs)
     for name in _PUBLIC_SETTINGS:
         if float(getattr(mine, name)) != float(getattr(theirs, name)):
-            return None, f"OSQPSettings.{name} is not where osqp {ext.__name__} has it"
-    llvm.load_library_permanently(ext.__file__)
+            return None, f"OSQPSettings.{name} is not where this osqp has it"
     return library, ""
+
+
+def _disagreement_with_bindings() -> str:
+    """What differs between a small QP solved by the bindings and through the C API."""
+    import osqp
+
+    P = sp.csc_matrix(np.array([[4.0, 1.0], [0.0, 2.0]]))
+    A = sp.csc_matrix(np.array([[1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]))
+    q, lower, upper = np.array([1.0, 1.0]), np.array([1.0, 0.0, 0.0]), np.array([1.0, 0.7, 0.7])
+    reference = osqp.OSQP()
+    reference.setup(P=P, q=q, A=A, l=lower, u=upper, verbose=False, polishing=True)
+    solver = CSolver(P, q, A, lower, upper, reference.settings)
+    solver.solve()
+    result = reference.solve(raise_error=False)
+    info, ints, floats = result.info, solver.info_ints, solver.info_floats
+    read = {
+        "status_val": (int(ints[STATUS_VAL]), int(info.status_val)),
+        "status_polish": (int(ints[STATUS_POLISH]), int(info.status_polish)),
+        "iter": (int(ints[ITER]), int(info.iter)),
+        "prim_res": (float(floats[PRIM_RES]), float(info.prim_res)),
+        "dual_res": (float(floats[DUAL_RES]), float(info.dual_res)),
+        "status": (solver.status(int(ints[STATUS_VAL])), str(info.status)),
+        "x": (solver.x.tolist(), np.asarray(result.x).tolist()),
+        "y": (solver.y.tolist(), np.asarray(result.y).tolist()),
+    }
+    wrong = [name for name, (mine, theirs) in read.items() if mine != theirs]
+    return f"OSQP's C answer differs from its bindings' in {', '.join(wrong)}" if wrong else ""
 
 
 _SETTING_TYPES: dict[str, Any] = {field[0]: field[1] for field in Settings._fields_}
@@ -166,7 +212,7 @@ class CSolver:
         rho: An ADMM step to set after setup (as the Python interface does for ``rho``).
 
     Raises:
-        SolverError: If the C API is not usable (:func:`c_api`) or setup fails.
+        SolverError: If OSQP's library is not usable or its setup fails.
     """
 
     def __init__(
@@ -179,7 +225,7 @@ class CSolver:
         settings: Any,
         rho: float | None = None,
     ) -> None:
-        library, reason = c_api()
+        library, reason = _load_library()
         if library is None:
             raise SolverError(reason)
         self._library = library
@@ -245,6 +291,10 @@ class CSolver:
             text = self._info.status.decode()
             self._statuses[status_val] = text
         return text
+
+    def solve(self) -> None:
+        """``osqp_solve`` through ctypes (the tick's solve is compiled: ``osqp_tick``)."""
+        self._library.osqp_solve(ctypes.c_void_p(self.address))
 
     def update_settings(self, values: Mapping[str, float]) -> None:
         """Change some settings (``osqp_update_settings``: tolerances, ``max_iter``)."""

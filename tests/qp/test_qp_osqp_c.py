@@ -174,3 +174,13 @@ def test_without_the_c_api_the_controller_answers_the_same(scene, ready, monkeyp
             dqs.append(command.dq)
         answers.append(np.array(dqs))
     np.testing.assert_array_equal(answers[0], answers[1])
+
+
+def test_the_c_api_is_refused_when_its_answer_differs_from_the_bindings(monkeypatch):
+    """Information read at the wrong offsets (a future osqp's layout) is caught at load."""
+    from qp_psdapf.qp import osqp_c
+
+    monkeypatch.setattr(osqp_c, "ITER", osqp_c.ITER + 1)  # reads rho_updates instead
+    assert "iter" in osqp_c._disagreement_with_bindings()
+    monkeypatch.undo()
+    assert osqp_c._disagreement_with_bindings() == ""
