@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 import numpy.typing as npt
 
@@ -30,11 +31,29 @@ def active_constraints(
     """
     dual = qp.last_dual
     if dual is not None:
-        # In numpy: a Python loop over the rows cost some 650 bytecodes a tick.
-        active = np.flatnonzero(np.abs(dual) > 1e-9).tolist()
+        active = active_rows(dual, 1e-9).tolist()
     else:
         active = _tight_rows(qp, dq, slack, dt)
     return _names(qp, active, dof_names) if active else ()
+
+
+@numba.njit(cache=True)
+def active_rows(dual: FloatArray, tolerance: float) -> npt.NDArray[np.intp]:
+    """The rows whose multiplier is larger than ``tolerance`` in magnitude, in order.
+
+    One compiled call: numpy's ``flatnonzero(abs(dual) > tolerance)`` took four.
+    """
+    count = 0
+    for value in dual:
+        if abs(value) > tolerance:
+            count += 1
+    rows = np.empty(count, dtype=np.intp)
+    k = 0
+    for i in range(dual.shape[0]):
+        if abs(dual[i]) > tolerance:
+            rows[k] = i
+            k += 1
+    return rows
 
 
 def _tight_rows(qp: PsdapfQP, dq: FloatArray, slack: FloatArray, dt: float) -> list[int]:
@@ -86,4 +105,4 @@ def _block_row_name(qp: PsdapfQP, i: int, block_names: dict[int, list[str]]) -> 
     return []
 
 
-__all__ = ["active_constraints"]
+__all__ = ["active_constraints", "active_rows"]

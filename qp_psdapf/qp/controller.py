@@ -67,6 +67,7 @@ from .tasks import (
     VelocityRepulsionTask,
 )
 from .tick_fields import F_NET, F_REP, F_REV, TickFields
+from .tick_motion import tick_motion
 from .values import (
     Command,
     Observation,
@@ -259,6 +260,12 @@ class PsdapfController:
         self._set_costs_and_bounds(goal, q, sigma, bounds)
         result = self.qp.solve(self.configuration, dt)
         dq, fallback = self._displacement(result, hand_problem)
+        # The joints as the configuration holds them (q's values, in an array of the
+        # one type the compiled call takes).
+        dq, qdot, q_target = tick_motion(
+            dq, self.qp.box_lower, self.qp.box_upper, fallback is None,
+            self.configuration.data.qpos, dt,
+        )  # fmt: skip
         if fallback is not None:
             self.fallbacks += 1
         if self.smoothing is not None:
@@ -277,8 +284,8 @@ class PsdapfController:
         return Command(
             t=obs_t,
             dq=dq,
-            qdot=dq / dt,
-            q_target=q + dq,
+            qdot=qdot,
+            q_target=q_target,
             velocity_scale=bounds.velocity_scale,
             speed=rules.speed,
             step_size=rules.step,
@@ -350,10 +357,7 @@ class PsdapfController:
             return np.zeros(self.model.nv), hand_problem
         if result.dq is None:
             return retreat(self.separation_limit, self.qp), f"solver: {result.status}"
-        # The solver's tolerance may leave a joint a hair past the box it solved in.
-        dq = np.maximum(result.dq, self.qp.box_lower)
-        np.minimum(dq, self.qp.box_upper, out=dq)
-        return dq, None
+        return result.dq, None  # kept inside the joint box by tick_motion
 
 
 __all__ = ["Command", "ControllerConfig", "Observation", "PsdapfController", "TrackedPoint"]

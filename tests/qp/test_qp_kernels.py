@@ -130,3 +130,35 @@ def test_the_terms_kernels_are_their_numpy_forms() -> None:
     site_force_parts(buffer, -0.4, force)
     want[3:6] += -0.4 * force
     np.testing.assert_array_equal(buffer, want)
+
+
+def test_active_rows_are_numpys_nonzero_multipliers() -> None:
+    from qp_psdapf.qp.active_constraints import active_rows
+
+    rng = np.random.default_rng(5)
+    for size in (0, 1, 7, 45):
+        dual = rng.normal(size=size) * (rng.uniform(size=size) < 0.3)
+        dual[: size // 3] *= 1e-10  # below the tolerance
+        if size:
+            dual[-1] = np.nan if size > 1 else np.inf
+        rows = active_rows(dual, 1e-9)
+        np.testing.assert_array_equal(rows, np.flatnonzero(np.abs(dual) > 1e-9))
+        assert rows.dtype == np.intp
+
+
+def test_tick_motion_is_the_clamped_motion_its_rate_and_target() -> None:
+    from qp_psdapf.qp.tick_motion import tick_motion
+
+    rng = np.random.default_rng(6)
+    for clamp in (True, False):
+        dq = rng.normal(scale=0.02, size=8)
+        lower, upper = -rng.uniform(0.0, 0.015, 8), rng.uniform(0.0, 0.015, 8)
+        q, dt = rng.normal(size=8), 0.01
+        motion, qdot, target = tick_motion(dq, lower, upper, clamp, q, dt)
+        expected = np.minimum(np.maximum(dq, lower), upper) if clamp else dq
+        np.testing.assert_array_equal(motion, expected)
+        np.testing.assert_array_equal(qdot, expected / dt)
+        np.testing.assert_array_equal(target, q + expected)
+        assert motion is not dq and np.shares_memory(motion, qdot) is False
+        if clamp:
+            assert np.any(motion != dq)  # some joint was outside the box
