@@ -135,7 +135,10 @@ def c_api() -> tuple[ctypes.CDLL | None, str]:
     import llvmlite.binding as llvm
     import osqp.ext_builtin as ext
 
-    llvm.load_library_permanently(ext.__file__)
+    try:
+        llvm.load_library_permanently(ext.__file__)
+    except RuntimeError as error:  # the compiled kernels could not find OSQP's symbols
+        return None, f"LLVM does not load osqp's library: {error}"
     return library, ""
 
 

@@ -184,3 +184,22 @@ def test_the_c_api_is_refused_when_its_answer_differs_from_the_bindings(monkeypa
     assert "iter" in osqp_c._disagreement_with_bindings()
     monkeypatch.undo()
     assert osqp_c._disagreement_with_bindings() == ""
+
+
+def test_the_c_api_is_refused_when_llvm_cannot_load_the_library(monkeypatch):
+    import llvmlite.binding as llvm
+
+    from qp_psdapf.qp import osqp_c
+
+    def refuse(path: str) -> None:
+        raise RuntimeError(f"cannot load {path}")
+
+    monkeypatch.setattr(llvm, "load_library_permanently", refuse)
+    osqp_c.c_api.cache_clear()
+    try:
+        library, reason = osqp_c.c_api()
+        assert library is None and "LLVM does not load" in reason
+    finally:
+        monkeypatch.undo()
+        osqp_c.c_api.cache_clear()
+    assert osqp_c.c_api()[0] is not None
