@@ -205,10 +205,8 @@ class OsqpWorkspace:
             ``(x, status, iterations)``; ``x`` is ``None`` unless OSQP solved it.
         """
         load, self._fresh = not self._fresh, False
-        if self.c_solver is None and load:
-            self._load()
-            self.solver.update(q=self._q, l=self._lower, u=self._upper, Px=self._px, Ax=self._ax)
-        ran = self._run(load)
+        refused = self.c_solver is None and load and self._bindings_refuse_update()
+        ran = None if refused else self._run(load)
         if ran is None:
             # A refused update (a bound below its lower one, a matrix that is not
             # quasi-definite) keeps the last tick's data: solving it would answer
@@ -224,6 +222,20 @@ class OsqpWorkspace:
             x, y, status_val, status, more, exact = self._refined()
             iterations += more
         return self._answer(x, y, status_val, status, iterations)
+
+    def _bindings_refuse_update(self) -> bool:
+        """This tick's values into OSQP through its Python bindings; whether it refused them.
+
+        The bindings' own solver returns OSQP's codes (the interface's ``update`` drops
+        them); without it, no refusal can be seen.
+        """
+        self._load()
+        q, lower, upper, px, ax = self._q, self._lower, self._upper, self._px, self._ax
+        raw = getattr(self.solver, "_solver", None)
+        if raw is None or not hasattr(raw, "update_data_mat"):
+            self.solver.update(q=q, l=lower, u=upper, Px=px, Ax=ax)
+            return False
+        return bool(raw.update_data_vec(q, lower, upper) or raw.update_data_mat(px, None, ax, None))
 
     def refine(self) -> tuple[FloatArray | None, str, int]:
         """Finish the last :meth:`solve`'s ADMM iterations at ``refine_eps``, polish again.

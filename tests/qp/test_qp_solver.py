@@ -247,10 +247,16 @@ def test_the_elastic_workspace_built_ahead_solves_as_one_built_at_its_first_use(
     np.testing.assert_allclose(x_ahead, x_fresh, rtol=0.0, atol=1e-12)
 
 
-def test_a_refused_osqp_update_is_no_answer_not_the_last_ticks(scene, ready):
+@pytest.mark.parametrize("c_api", [True, False])
+def test_a_refused_osqp_update_is_no_answer_not_the_last_ticks(scene, ready, monkeypatch, c_api):
     """OSQP keeps the last tick's data when it refuses an update (a lower bound above
     its upper one); the workspace reports no answer rather than solving that stale
-    problem, and takes the next good update."""
+    problem, and takes the next good update. Through OSQP's C API and through its
+    Python bindings alike."""
+    if not c_api:
+        from qp_psdapf.qp import osqp_workspace
+
+        monkeypatch.setattr(osqp_workspace, "c_api", lambda: (None, "a test says so"))
     controller = PsdapfController(scene)
     controller.reset(ready)
     hand = gripper(scene, ready) + np.array([0.4, 0.0, 0.0])
@@ -258,6 +264,7 @@ def test_a_refused_osqp_update_is_no_answer_not_the_last_ticks(scene, ready):
     qp = controller.qp
     hard = qp._hard
     assert hard is not None and not qp.elastic
+    assert (hard.c_solver is not None) == c_api
     good_lower, good_upper = qp.lower.copy(), qp.upper.copy()
     qp.lower[0], qp.upper[0] = 1.0, -1.0
     x, status, _ = hard.solve()
