@@ -106,6 +106,22 @@ def polish(
 
 
 @numba.njit(cache=True)
+def is_kkt_point(active: int, vectors: FloatArray, tolerance: float) -> bool:
+    """Whether :func:`polish` (which returned ``active``) found a KKT point.
+
+    Its primal and dual residuals and worst multiplier sign (``vectors[RESIDUALS, :3]``)
+    are all within ``tolerance`` (a NaN is not).
+    """
+    residuals = vectors[RESIDUALS]
+    return (
+        active >= 0
+        and residuals[0] <= tolerance
+        and residuals[1] <= tolerance
+        and residuals[2] <= tolerance
+    )
+
+
+@numba.njit(cache=True)
 def _solve_on_active_set(
     P: FloatArray,
     q: FloatArray,

@@ -17,7 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import osqp_c
-from .active_set_polish import RESIDUALS, X, Y, polish
+from .active_set_polish import X, Y, is_kkt_point, polish
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -149,13 +149,7 @@ def load_and_solve(
         return LOADED, status, iterations, exact, x_osqp.copy(), y_osqp.copy()
     if solved:
         active = polish(P, q, A, lower, upper, x_osqp, y_osqp, n, m, matrices, vectors, indices)
-        residuals = vectors[RESIDUALS]
-        if (
-            active >= 0
-            and residuals[0] <= kkt_tolerance
-            and residuals[1] <= kkt_tolerance
-            and residuals[2] <= kkt_tolerance
-        ):
+        if is_kkt_point(active, vectors, kkt_tolerance):
             return LOADED, status, iterations, True, vectors[X, :n].copy(), vectors[Y, :m].copy()
     return LOADED, status, iterations, False, x_osqp.copy(), y_osqp.copy()
 

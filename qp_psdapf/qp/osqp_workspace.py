@@ -14,7 +14,7 @@ import numpy.typing as npt
 import scipy.sparse as sp
 
 from ..core.exceptions import SolverError
-from .active_set_polish import RESIDUALS, PolishWork, X, Y, polish
+from .active_set_polish import PolishWork, X, Y, is_kkt_point, polish
 from .limits import NO_BOUND
 from .osqp_c import CSolver, c_api
 from .osqp_tick import LOADED, gather, load_and_solve
@@ -320,9 +320,7 @@ class OsqpWorkspace:
             qp.P, qp.q, qp.A, qp.lower, qp.upper, x, y, self.n, self.m, w.matrices, w.vectors,
             w.indices,
         )  # fmt: skip
-        primal, dual, wrong_sign = w.vectors[RESIDUALS, :3].tolist()
-        tol = self._kkt_tolerance
-        if active < 0 or not (primal <= tol and dual <= tol and wrong_sign <= tol):
+        if not is_kkt_point(active, w.vectors, self._kkt_tolerance):
             return x, y, False
         return w.vectors[X, : self.n].copy(), w.vectors[Y, : self.m].copy(), True
 
