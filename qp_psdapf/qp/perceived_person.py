@@ -17,6 +17,11 @@ limit keeps from:
   ``path_horizon`` (speeding up at ``path_acceleration``), kept from by the arm; while
   the track is lost, on from where the hand was last seen, the way it was going, at
   the largest hand speed.
+
+With the tracker, the person's state lives in arrays (the trackers' bank, the elbow's
+and the head's rows, the parts' vectors and sizes) that one compiled call a tick
+writes (:func:`~.person_perception.perceive_person`); a second draws the parts
+(:func:`~.person_parts.person_parts`).
 """
 
 from __future__ import annotations
@@ -34,9 +39,10 @@ from ..human.tracker_bank import TrackerBank
 from ..human.tracking import DELAY_WINDOW, TRACK_STATES, HandTracker
 from . import hand_perception as hp
 from . import person_parts as pp
+from . import person_perception as ppc
 from .config import ControllerConfig
-from .hand_perception import perceive_points
-from .perceived_point import PerceivedPoint, believed_velocity
+from .perceived_point import PerceivedPoint, believed_velocity, measurement_row
+from .person_perception import forearm_direction, perceive_person
 from .scene_person import scene_person
 from .tick_lateness import TickLateness
 from .values import TrackedPoint
@@ -90,17 +96,21 @@ class PerceivedPerson:
         self._forearm_local = (
             np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
         )
+        self._forearm_reach = float(np.linalg.norm(self._forearm_local, axis=1).max())
         self._sizes, self._constants = self._kernel_constants(config, forearm)
         self._outs, self._measurements = (
             np.zeros((3, hp.OUT_SIZE)),
             np.zeros((3, hp.MEASUREMENT_SIZE)),
         )
-        self._perceived, self._codes = self._outs[0], np.zeros(3, dtype=np.intp)
-        elbow, head = (None, None) if self._bank is None else self._bank.trackers[1:]
-        self.elbow = PerceivedPoint(config, self._constants, None, elbow)
-        self.head = PerceivedPoint(config, self._constants, self._default_head, head)
+        self._measured = self._measurements.reshape(-1)  # a view, written in one go
+        self._codes = np.zeros(3, dtype=np.intp)
+        # The person's state as the compiled call keeps it: the elbow's and the head's
+        # rows, and person_parts' vectors (the forearm's direction, the heading persist).
+        self._points = np.zeros((2, ppc.POINT_SIZE))
+        self._vectors = np.zeros((len(pp.VECTORS), 3))
+        self.elbow = PerceivedPoint(self._points[ppc.ELBOW], None)
+        self.head = PerceivedPoint(self._points[ppc.HEAD], self._default_head)
         self.ticks = TickLateness(config.dt)
-        self._forearm_reach = float(np.linalg.norm(self._forearm_local, axis=1).max())
         self.reset()
 
     def _kernel_constants(
@@ -114,11 +124,13 @@ class PerceivedPerson:
         sizes[pp.PATH_ACCELERATION] = config.path_acceleration
         sizes[pp.PATH_MIN_SPEED] = config.path_min_speed
         sizes[pp.MAX_SPEED] = 0.0 if self.tracker is None else self.tracker.config.max_speed
-        constants = np.zeros(hp.CONSTANTS_SIZE)
+        constants = np.zeros(ppc.CONSTANTS_SIZE)
         constants[hp.HUMAN_UNCERTAINTY] = config.separation.human_uncertainty
         if config.tracker is not None:
             constants[hp.NOMINAL_AGE] = config.tracker.nominal_age
         constants[hp.DELAY_WINDOW] = DELAY_WINDOW
+        constants[ppc.PATH_HORIZON] = config.path_horizon
+        constants[ppc.FOREARM_REACH] = self._forearm_reach
         return sizes, constants
 
     def reset(self) -> None:
@@ -128,15 +140,16 @@ class PerceivedPerson:
         self.head.reset()
         self.elbow.reset()
         self.ticks.reset()
-        self._elbow_uncertainty = 0.0
         self._hand_prev: tuple[float, FloatArray] | None = None
         self.hand_velocity = np.zeros(3)
         self.hand_state = "none"
         self.hand_uncertainty = 0.0
-        self._path_uncertainty = 0.0
-        self._heading = np.zeros(3)
-        self._lost_for = 0.0
-        self._forearm_direction = (1.0, 0.0, 0.0)
+        vectors, sizes = self._vectors, self._sizes
+        vectors[:] = 0.0
+        vectors[ppc.DIRECTION_ROW] = (1.0, 0.0, 0.0)
+        for entry in (pp.HAND_UNCERTAINTY, pp.PATH_UNCERTAINTY, pp.PATH_HORIZON, pp.LOST):
+            sizes[entry] = 0.0
+        sizes[pp.HEAD_UNCERTAINTY] = sizes[pp.ELBOW_UNCERTAINTY] = 0.0
         self.extra_delay = 0.0
         self._now = 0.0
         self._located: FloatArray | None = None
@@ -168,38 +181,46 @@ class PerceivedPerson:
 
         With the tracker, a non-finite, stale or out-of-order measurement is only not
         believed (the track coasts, then its reachable set grows); the arm holds still
-        only while no hand was ever seen. The tracker's estimate at ``now`` is made here
-        (:func:`~.hand_perception.perceive_hand`), for :meth:`locate_hand`; so are the
-        elbow's and the head's (``elbow``, ``head``: this tick's measurements), all three
-        in one compiled call. Without the tracker they are taken by :meth:`see_elbow` and
-        :meth:`see_head`.
+        only while no hand was ever seen. The tracker's estimate at ``now`` is made here,
+        for :meth:`locate_hand`; so are the elbow's and the head's (``elbow``, ``head``:
+        this tick's measurements), the forearm's direction and the rows' entries, all in
+        one compiled call (:func:`~.person_perception.perceive_person`). Without the
+        tracker the elbow and the head are taken by :meth:`see_elbow` and :meth:`see_head`.
         """
         t = float(hand.t)
         self._now = now
         self.ticks.see(now)
-        if self._bank is not None:
-            code = self._perceive_points(t, position, elbow, head, now)
-            out = self._perceived
-            self.hand_state = TRACK_STATES[code]
-            if code == hand_filter.NONE:
-                self.hand_velocity = np.zeros(3)
-                self.hand_uncertainty = 0.0
-                self._located = None
-                return "no hand measurement yet: holding still"
-            values = out.tolist()
-            self._located = np.array(values[0:3])
-            self.hand_velocity = np.array(values[3:6])  # zero while lost
-            self._heading = np.array(values[8:11])
-            self._lost_for = values[hand_filter.OUT_LOST_FOR]
-            self.hand_uncertainty = values[hp.HAND_UNCERTAINTY]
-            self._path_uncertainty = values[hp.PATH_UNCERTAINTY]
-            if code == hand_filter.TRACKING:
-                # A perception later than usual lengthens the reaction time of the
-                # bound; changes under 5 ms are ignored.
-                late = values[hp.LATE]
-                if abs(late - self.extra_delay) >= 0.005:
-                    self.extra_delay = late
-            return None
+        if self._bank is None:
+            return self._believe_hand(hand, t, position, now)
+        x, y, z = position.tolist()
+        self._measured[:] = (t, x, y, z, 1.0, *measurement_row(elbow), *measurement_row(head))
+        outs = self._outs
+        code = perceive_person(
+            *self._bank.arrays, self._measurements, now, self._constants, outs, self._codes,
+            self._points, self._vectors, self._sizes,
+        )  # fmt: skip
+        self.hand_state = TRACK_STATES[code]
+        if code == hand_filter.NONE:
+            self.hand_velocity = np.zeros(3)
+            self.hand_uncertainty = 0.0
+            self._located = None
+            return "no hand measurement yet: holding still"
+        out = outs[0]
+        self._located = out[hand_filter.OUT_POSITION : hand_filter.OUT_POSITION + 3].copy()
+        self.hand_velocity = out[hand_filter.OUT_VELOCITY : hand_filter.OUT_VELOCITY + 3].copy()
+        self.hand_uncertainty = float(out[hp.HAND_UNCERTAINTY])
+        if code == hand_filter.TRACKING:
+            # A perception later than usual lengthens the reaction time of the bound;
+            # changes under 5 ms are ignored.
+            late = float(out[hp.LATE])
+            if abs(late - self.extra_delay) >= 0.005:
+                self.extra_delay = late
+        return None
+
+    def _believe_hand(
+        self, hand: TrackedPoint, t: float, position: FloatArray, now: float
+    ) -> str | None:
+        """Without the tracker: the hand measurement as given, or why the arm holds still."""
         if not (math.isfinite(sum(position.tolist())) and math.isfinite(t)):
             return "hand measurement is not finite: holding still"
         if now - t > self.config.max_hand_age:
@@ -210,36 +231,6 @@ class PerceivedPerson:
         self.hand_velocity = believed_velocity(hand, t, position, previous, self.hand_velocity)
         self._hand_prev = (t, position.copy())
         return None
-
-    def _perceive_points(
-        self,
-        t: float,
-        position: FloatArray,
-        elbow: TrackedPoint | None,
-        head: TrackedPoint | None,
-        now: float,
-    ) -> int:
-        """The three trackers stepped (:func:`~.hand_perception.perceive_points`).
-
-        Returns:
-            The hand's track state.
-        """
-        assert self._bank is not None
-        rows = self._measurements
-        x, y, z = position.tolist()
-        rows[0] = (t, x, y, z, 1.0)
-        for row, point, measured in ((1, self.elbow, elbow), (2, self.head, head)):
-            m = point.measurement(measured)
-            if m is None:
-                rows[row, hp.STEPPED] = 0.0
-            else:
-                rows[row] = (*m, 1.0)
-        codes, outs = self._codes, self._outs
-        perceive_points(*self._bank.arrays, rows, now, self._constants, outs, codes)
-        hand, elbow_code, head_code = codes.tolist()
-        self.elbow.take(elbow_code, outs[1])
-        self.head.take(head_code, outs[2])
-        return int(hand)
 
     def locate_hand(self) -> tuple[FloatArray | None, float]:
         """Where the hand is and the measurement's age [s], at the last :meth:`update_hand`.
@@ -255,28 +246,23 @@ class PerceivedPerson:
         return (hand + self.hand_velocity * age if age > 0.0 else hand), age
 
     def see_elbow(self, elbow: TrackedPoint | None, hand: FloatArray | None, age: float) -> None:
-        """Point the forearm from the ``hand`` (``None``: never seen) towards the elbow.
+        """Without the tracker: point the forearm from the ``hand`` towards the elbow.
 
-        With the tracker, towards the tracked elbow, the forearm widened by the elbow's
-        uncertainty (at most the forearm's reach); without, towards a finite elbow
-        measurement. While the hand's track is lost the direction is kept.
+        Towards a finite elbow measurement, carried with the hand over ``age`` [s]
+        (``hand``: ``None`` when never seen). With the tracker the forearm was pointed
+        in :meth:`update_hand`, towards the tracked elbow and widened by its uncertainty
+        (at most the forearm's reach), and kept while the hand's track is lost.
         """
-        if self.tracker is not None:  # the elbow's tracker was stepped in update_hand
-            self._elbow_uncertainty = min(self.elbow.uncertainty, self._forearm_reach)
-            position = None if self.elbow.position is None else self.elbow.position.tolist()
-        else:
-            position = None if elbow is None else finite_three_floats(elbow.position)
-        if position is None or hand is None or self.hand_state == "lost":
+        if self.tracker is not None:
+            return
+        position = None if elbow is None else finite_three_floats(elbow.position)
+        if position is None or hand is None:
             return
         ex, ey, ez = position
-        if age > 0.0:  # without the tracker: the forearm moves with the hand
+        if age > 0.0:  # the forearm moves with the hand
             vx, vy, vz = self.hand_velocity.tolist()
             ex, ey, ez = ex + vx * age, ey + vy * age, ez + vz * age
-        hx, hy, hz = hand.tolist()
-        dx, dy, dz = ex - hx, ey - hy, ez - hz
-        norm = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if norm >= 1e-9:
-            self._forearm_direction = (dx / norm, dy / norm, dz / norm)
+        forearm_direction(np.array((ex, ey, ez)), hand, self._vectors[ppc.DIRECTION_ROW])
 
     def see_head(self, head: TrackedPoint | None) -> None:
         """Take this tick's head measurement (``None``: none), at the last :meth:`update_hand`.
@@ -284,7 +270,7 @@ class PerceivedPerson:
         With the tracker, :meth:`update_hand` took it already.
         """
         if self.tracker is None:
-            self.head.see(head, self._now)
+            self.head.believe(head, self._now)
 
     # -- the prediction ----------------------------------------------------------
 
@@ -329,8 +315,7 @@ class PerceivedPerson:
     ) -> HumanBodies:
         """The parts for this tick's rows (see the module docstring)."""
         present = 0
-        head = self.head.position
-        if head is not None:
+        if self._points[ppc.HEAD, ppc.KNOWN] != 0.0:
             present |= pp.HEAD
         if hand is not None:
             present |= pp.HAND | (pp.FOREARM if self._forearm is not None else 0)
@@ -338,29 +323,12 @@ class PerceivedPerson:
             present |= pp.PREDICTED_HAND
         if present == 0 and not self.fixed_parts:
             return HumanBodies(extra_delay=self.delay)
-        z = _ZERO3
-        vectors = np.array(
-            (
-                z if head is None else head,
-                z if hand is None else hand,
-                z if predicted is None else predicted,
-                self.head.velocity,
-                self.hand_velocity,
-                self._forearm_direction,
-                self._heading,
-            ),
-            dtype=float,
-        )
-        cfg, sizes = self.config, self._sizes
+        vectors, sizes = self._vectors, self._sizes
+        if self._bank is None:
+            self._write_believed(hand)
+        if predicted is not None:
+            vectors[ppc.PREDICTED_ROW] = predicted
         sizes[pp.PREDICTED_RADIUS] = predicted_radius
-        sizes[pp.HAND_UNCERTAINTY] = self.hand_uncertainty
-        sizes[pp.HEAD_UNCERTAINTY] = self.head.uncertainty
-        sizes[pp.ELBOW_UNCERTAINTY] = self._elbow_uncertainty
-        sizes[pp.PATH_UNCERTAINTY] = max(self._path_uncertainty, 0.0)
-        # No path for a hand never seen (no track), or while lost, along the heading.
-        tracked = cfg.path_horizon > 0.0 and self.hand_state != "none"
-        sizes[pp.PATH_HORIZON] = cfg.path_horizon + self._lost_for if tracked else 0.0
-        sizes[pp.LOST] = 1.0 if self.hand_state == "lost" else 0.0
         rows = self._rows
         out_vectors, out_scalars = np.empty((3, rows, 3)), np.empty((2, rows))
         present = pp.person_parts(
@@ -380,6 +348,20 @@ class PerceivedPerson:
             names,
             self.delay,
         )
+
+    def _write_believed(self, hand: FloatArray | None) -> None:
+        """Without the tracker: the head, the hand and their velocities into the rows.
+
+        The compiled call writes them with the tracker; without, the uncertainties stay
+        zero and there is no path (no track).
+        """
+        vectors = self._vectors
+        head = self._points[ppc.HEAD]
+        vectors[ppc.HEAD_ROW] = head[ppc.POSITION : ppc.POSITION + 3]
+        vectors[ppc.HEAD_VELOCITY_ROW] = head[ppc.VELOCITY : ppc.VELOCITY + 3]
+        if hand is not None:
+            vectors[ppc.HAND_ROW] = hand
+        vectors[ppc.HAND_VELOCITY_ROW] = self.hand_velocity
 
     def _layout(self, present: int) -> tuple[tuple[str, ...], npt.NDArray[np.intp]]:
         """The rows' names and kinds: the fixed parts', then those ``present`` (by bit)."""

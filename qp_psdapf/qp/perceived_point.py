@@ -1,11 +1,11 @@
 r"""A tracked point of the person other than the hand (the head, the elbow), as perceived.
 
 With a tracker configuration the point's measurements go through a tracker of their
-own, the hand's filter (:class:`~qp_psdapf.human.tracking.HandTracker`), so the point
-is held to the same worst plausible case as the hand: a measurement no person could
-have moved it to is an outlier, a late one leaves room for the speed gained unseen, and
-a point no longer measured (a lost track) may be anywhere in a set growing at
-:math:`v_{h,max}`:
+own, the hand's filter (:class:`~qp_psdapf.human.tracking.HandTracker`), stepped with
+the hand's (:func:`~.person_perception.perceive_person`), so the point is held to the
+same worst plausible case as the hand: a measurement no person could have moved it to
+is an outlier, a late one leaves room for the speed gained unseen, and a point no
+longer measured (a lost track) may be anywhere in a set growing at :math:`v_{h,max}`:
 
 .. math::
 
@@ -14,8 +14,11 @@ a point no longer measured (a lost track) may be anywhere in a set growing at
 with :math:`r` the track's room and :math:`\sigma` the measured noise, as for the hand
 (:mod:`~qp_psdapf.qp.hand_perception`). Before the first measurement the point is at
 its default (the scene's head), or unknown. Without a tracker configuration the point is
-believed as given: its last finite position, its velocity (the successive positions'
-when none is given).
+believed as given (:meth:`PerceivedPoint.believe`): its last finite position, its
+velocity (the successive positions' when none is given).
+
+The point's state is a row of the person's arrays (layout in
+:mod:`~.person_perception`), which the compiled call writes.
 """
 
 from __future__ import annotations
@@ -25,136 +28,96 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from ..core.vectors import finite_three_floats
-from ..human import hand_filter
-from ..human.tracking import HandTracker
-from . import hand_perception as hp
-from .config import ControllerConfig
-from .hand_perception import perceive_hand
+from ..core.exceptions import ConfigError
+from ..core.vectors import finite_three_floats, three_floats
+from . import person_perception as ppc
 from .values import TrackedPoint
 
 FloatArray = npt.NDArray[np.float64]
 
+#: A measurement row (:func:`~.hand_perception.perceive_points`) of a point not given.
+NOT_GIVEN = (math.inf, math.nan, math.nan, math.nan, 0.0)
+_NAN3 = (math.nan, math.nan, math.nan)
+
+
+def measurement_row(point: TrackedPoint | None) -> tuple[float, float, float, float, float]:
+    """``(t, x, y, z, given)``: this tick's measurement of a point, for its tracker.
+
+    A position that is not three numbers is NaN (not believed, as a non-finite one or
+    one from after the tick: the tracker only ages); ``None`` is :data:`NOT_GIVEN`.
+    The time was checked to be a number (:func:`~.values.checked_observation`).
+    """
+    if point is None:
+        return NOT_GIVEN
+    x, y, z = three_floats(point.position) or _NAN3
+    return float(point.t), x, y, z, 1.0
+
 
 class PerceivedPoint:
-    """Tracks one observed point of the person (the head, the elbow) for the separation rows.
+    """One observed point of the person (the head, the elbow) for the separation rows.
 
     Args:
-        config: The controller's parameters (its tracker configuration).
-        constants: :func:`~qp_psdapf.qp.hand_perception.perceive_hand`'s constants
-            (the separation's :math:`Z_d`, the tracker's nominal age, the delay window).
+        state: Its row of the person's arrays (``POINT_SIZE`` entries), kept as a view.
         default: Where the point is before it is seen [m] (the scene's head), or
             ``None`` (unknown until seen).
-        tracker: The tracker to use (a row of the person's
-            :class:`~qp_psdapf.human.tracker_bank.TrackerBank`); default one of its own
-            when the configuration has a tracker.
-
-    Attributes:
-        position: Where the point is at the last :meth:`see` [m], or ``None``.
-        velocity: Its velocity [m/s] (zero while lost).
-        uncertainty: Its uncertainty [m] (the track's room, the reachable set once lost).
     """
 
-    def __init__(
-        self,
-        config: ControllerConfig,
-        constants: FloatArray,
-        default: FloatArray | None,
-        tracker: HandTracker | None = None,
-    ) -> None:
-        if tracker is None and config.tracker is not None:
-            tracker = HandTracker(config.tracker)
-        self.tracker = tracker
-        self._constants = constants
+    def __init__(self, state: FloatArray, default: FloatArray | None) -> None:
+        if state.shape != (ppc.POINT_SIZE,):
+            raise ConfigError(f"a point's state has {ppc.POINT_SIZE} entries, got {state.shape}")
+        self._state = state
         self._default = default
-        self._out = np.zeros(hp.OUT_SIZE)
         self.reset()
 
     def reset(self) -> None:
         """Forget the point."""
-        if self.tracker is not None:
-            self.tracker.reset()
-        self.position = self._default
-        self.velocity = np.zeros(3)
-        self.uncertainty = 0.0
+        state = self._state
+        state[:] = 0.0
+        if self._default is not None:
+            state[ppc.POSITION : ppc.POSITION + 3] = self._default
+            state[ppc.KNOWN] = 1.0
         self._previous: tuple[float, FloatArray] | None = None
-        self._seen = False
 
-    def see(self, point: TrackedPoint | None, now: float) -> None:
-        """Take this tick's measurement (``None``: none) and estimate the point at ``now`` [s].
-
-        A measurement whose time or position is not finite, or whose time is after
-        ``now``, is not believed.
-        """
-        measured = self._measured(point)
-        if measured is None:
-            return  # never measured: nothing to age
-        t, position = measured
-        if self.tracker is None:
-            self._believe(point, t, position, now)
-            return
-        x, y, z = (math.nan,) * 3 if position is None else position
-        out = self._out
-        self.take(perceive_hand(*self.tracker.arrays, t, x, y, z, now, self._constants, out), out)
-
-    def measurement(self, point: TrackedPoint | None) -> tuple[float, float, float, float] | None:
-        """``(t, x, y, z)`` for the tracker from this tick's ``point``, or ``None`` (nothing to do).
-
-        For a caller that steps the tracker itself (:meth:`see` does it all): a point not
-        believed is ``(inf, nan, nan, nan)`` (the track only ages); then :meth:`take`.
-        """
-        measured = self._measured(point)
-        if measured is None:
+    @property
+    def position(self) -> FloatArray | None:
+        """Where the point is at the last tick [m], or ``None`` (never seen, no default)."""
+        if self._state[ppc.KNOWN] == 0.0:
             return None
-        t, position = measured
-        x, y, z = (math.nan,) * 3 if position is None else position
-        return t, x, y, z
+        return self._state[ppc.POSITION : ppc.POSITION + 3].copy()
 
-    def take(self, code: int, out: FloatArray) -> None:
-        """The tracker's estimate: ``code`` its state, ``out`` :func:`perceive_hand`'s."""
-        if code in (hand_filter.NONE, hp.NOT_STEPPED):
-            return
-        self._seen = True
-        values = out.tolist()
-        self.position = np.array(values[0:3])
-        self.velocity = np.array(values[3:6])
-        self.uncertainty = values[hp.HAND_UNCERTAINTY]
+    @property
+    def velocity(self) -> FloatArray:
+        """Its velocity [m/s] (zero while lost)."""
+        return self._state[ppc.VELOCITY : ppc.VELOCITY + 3].copy()
 
-    def _measured(
-        self, point: TrackedPoint | None
-    ) -> tuple[float, tuple[float, float, float] | None] | None:
-        """``(t, position)`` of ``point`` (``(inf, None)`` when not believed), or ``None``."""
-        if point is None and not self._seen:
-            return None
-        t, position = math.inf, None
-        if point is not None:
-            t = float(point.t)
-            position = finite_three_floats(point.position)
-        if position is None or not math.isfinite(t):
-            t, position = math.inf, None  # not believed: the track only ages
-        return t, position
+    @property
+    def uncertainty(self) -> float:
+        """Its uncertainty [m] (the track's room, the reachable set once lost)."""
+        return float(self._state[ppc.UNCERTAINTY])
 
-    def _believe(
-        self,
-        point: TrackedPoint | None,
-        t: float,
-        position: tuple[float, float, float] | None,
-        now: float,
-    ) -> None:
-        """Without a tracker: the measurement as given.
+    def believe(self, point: TrackedPoint | None, now: float) -> None:
+        """Without a tracker: take this tick's measurement (``None``: none) as given.
 
-        A velocity that is not given or not finite is the successive positions'.
+        A measurement whose time or position is not finite, whose time is after ``now``
+        [s] or before the one believed, is not believed. A velocity that is not given
+        or not finite is the successive positions'.
         """
+        if point is None:
+            return
+        t = float(point.t)
+        position = finite_three_floats(point.position)
         previous = self._previous
-        if point is None or position is None or t > now + 1e-9:
+        if position is None or not math.isfinite(t) or t > now + 1e-9:
             return
         if previous is not None and t < previous[0]:
             return  # older than the one believed
         at = np.array(position)
-        self.velocity = believed_velocity(point, t, at, previous, self.velocity)
-        self.position = at
+        velocity = believed_velocity(point, t, at, previous, self.velocity)
+        state = self._state
+        state[ppc.POSITION : ppc.POSITION + 3] = at
+        state[ppc.VELOCITY : ppc.VELOCITY + 3] = velocity
+        state[ppc.KNOWN] = 1.0
         self._previous = (t, at)
-        self._seen = True
 
 
 def believed_velocity(
@@ -177,4 +140,4 @@ def believed_velocity(
     return last
 
 
-__all__ = ["PerceivedPoint", "believed_velocity"]
+__all__ = ["NOT_GIVEN", "PerceivedPoint", "believed_velocity", "measurement_row"]

@@ -1,0 +1,153 @@
+r"""The tracked person for one tick, compiled: the three trackers, the points, the forearm.
+
+One call steps the hand's, the elbow's and the head's trackers
+(:func:`~.hand_perception.perceive_points`), keeps the elbow's and the head's last
+estimates, points the forearm from the hand towards the elbow,
+
+.. math::
+
+    \hat d = \frac{e - h}{\lVert e - h \rVert} \quad (\lVert e - h \rVert \ge 10^{-9};
+    \text{else, and while the hand's track is lost, } \hat d \text{ is kept}),
+
+widens it by the elbow's uncertainty (at most the forearm's reach), and writes the
+rows :func:`~.person_parts.person_parts` reads (its ``vectors`` and ``sizes``): the
+state of the person lives in arrays, and nothing is handed back but the hand's track
+state. The same float operations as the Python they replace (tested bit for bit).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from ..core.python_minmax import py_max, py_min
+from ..human import hand_filter as hf
+from . import hand_perception as hp
+from . import person_parts as pp
+from .hand_perception import perceive_points
+
+FloatArray = npt.NDArray[np.float64]
+
+#: ``points``: a row per point (the elbow's, the head's); in each, the position [m],
+#: the velocity [m/s], the uncertainty [m], whether the position is known (1.0: seen,
+#: or the head's default) and whether the point was ever estimated by its tracker.
+ELBOW, HEAD = 0, 1
+POSITION, VELOCITY, UNCERTAINTY, KNOWN, SEEN = 0, 3, 6, 7, 8
+POINT_SIZE = 9
+#: ``constants``: :func:`~.hand_perception.perceive_hand`'s, then the path's horizon
+#: [s] and the forearm's reach from the hand [m].
+PATH_HORIZON, FOREARM_REACH = hp.CONSTANTS_SIZE, hp.CONSTANTS_SIZE + 1
+CONSTANTS_SIZE = hp.CONSTANTS_SIZE + 2
+#: The rows of ``vectors`` (:data:`~.person_parts.VECTORS`).
+(
+    HEAD_ROW,
+    HAND_ROW,
+    PREDICTED_ROW,
+    HEAD_VELOCITY_ROW,
+    HAND_VELOCITY_ROW,
+    DIRECTION_ROW,
+    HEADING_ROW,
+) = range(len(pp.VECTORS))
+
+
+@numba.njit(cache=True)
+def forearm_direction(elbow: FloatArray, hand: FloatArray, direction: FloatArray) -> None:
+    r""":math:`\hat d` of the module docstring into ``direction`` (kept when too short)."""
+    dx, dy, dz = elbow[0] - hand[0], elbow[1] - hand[1], elbow[2] - hand[2]
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if norm >= 1e-9:
+        direction[0], direction[1], direction[2] = dx / norm, dy / norm, dz / norm
+
+
+@numba.njit(cache=True)
+def perceive_person(
+    states: FloatArray,
+    rings: FloatArray,
+    ordered: FloatArray,
+    params: FloatArray,
+    ages: FloatArray,
+    measurements: FloatArray,
+    now: float,
+    constants: FloatArray,
+    outs: FloatArray,
+    codes: npt.NDArray[np.intp],
+    points: FloatArray,
+    vectors: FloatArray,
+    sizes: FloatArray,
+) -> int:
+    """The hand's, the elbow's and the head's measurements in, the person's rows out.
+
+    Args:
+        states: The bank's tracker states (rows: the hand, the elbow, the head).
+        rings: Their noise windows in arrival order.
+        ordered: The same, sorted.
+        params: Their parameters.
+        ages: Their delay windows.
+        measurements: A row per tracker, the columns of
+            :func:`~.hand_perception.perceive_points`; a point's row whose ``STEPPED``
+            is 0.0 (no measurement given) is stepped all the same, as not believed,
+            once the point was seen (its track ages). Rewritten so.
+        now: The tick's time [s].
+        constants: The entries named above.
+        outs: Written: each tracker's estimate (:func:`~.hand_perception.perceive_hand`).
+        codes: Written: each tracker's state, or ``NOT_STEPPED``.
+        points: The elbow's and the head's rows (layout above), updated from their
+            estimates.
+        vectors: :func:`~.person_parts.person_parts`'s rows, written but for the
+            predicted hand's; the forearm's direction and the heading persist.
+        sizes: Its sizes, written: the uncertainties, the path's horizon, lost.
+
+    Returns:
+        The hand's track state (``hand_filter.NONE``, ``TRACKING`` or ``LOST``).
+    """
+    for p in range(2):
+        row = measurements[p + 1]
+        if row[hp.STEPPED] == 0.0 and points[p, SEEN] != 0.0:
+            row[hp.MEASURED_T] = math.inf
+            row[hp.MEASURED_X] = row[hp.MEASURED_Y] = row[hp.MEASURED_Z] = math.nan
+            row[hp.STEPPED] = 1.0
+    perceive_points(states, rings, ordered, params, ages, measurements, now, constants, outs, codes)
+    for p in range(2):
+        code = codes[p + 1]
+        if code not in (hf.NONE, hp.NOT_STEPPED):
+            out, point = outs[p + 1], points[p]
+            point[POSITION : POSITION + 3] = out[hf.OUT_POSITION : hf.OUT_POSITION + 3]
+            point[VELOCITY : VELOCITY + 3] = out[hf.OUT_VELOCITY : hf.OUT_VELOCITY + 3]
+            point[UNCERTAINTY] = out[hp.HAND_UNCERTAINTY]
+            point[KNOWN] = point[SEEN] = 1.0
+    head, elbow = points[HEAD], points[ELBOW]
+    vectors[HEAD_ROW] = head[POSITION : POSITION + 3]
+    vectors[HEAD_VELOCITY_ROW] = head[VELOCITY : VELOCITY + 3]
+    sizes[pp.HEAD_UNCERTAINTY] = head[UNCERTAINTY]
+    sizes[pp.ELBOW_UNCERTAINTY] = py_min(elbow[UNCERTAINTY], constants[FOREARM_REACH])
+    code = codes[0]
+    if code == hf.NONE:
+        vectors[HAND_VELOCITY_ROW] = 0.0
+        sizes[pp.HAND_UNCERTAINTY] = sizes[pp.PATH_HORIZON] = sizes[pp.LOST] = 0.0
+        return code
+    out, hand = outs[0], vectors[HAND_ROW]
+    hand[:] = out[hf.OUT_POSITION : hf.OUT_POSITION + 3]
+    vectors[HAND_VELOCITY_ROW] = out[hf.OUT_VELOCITY : hf.OUT_VELOCITY + 3]  # zero while lost
+    vectors[HEADING_ROW] = out[hf.OUT_HEADING : hf.OUT_HEADING + 3]
+    sizes[pp.HAND_UNCERTAINTY] = out[hp.HAND_UNCERTAINTY]
+    sizes[pp.PATH_UNCERTAINTY] = py_max(out[hp.PATH_UNCERTAINTY], 0.0)
+    horizon = constants[PATH_HORIZON]
+    # A lost track's path goes on from where the hand was last seen, the way it went.
+    sizes[pp.PATH_HORIZON] = horizon + out[hf.OUT_LOST_FOR] if horizon > 0.0 else 0.0
+    sizes[pp.LOST] = 1.0 if code == hf.LOST else 0.0
+    if code != hf.LOST and elbow[KNOWN] != 0.0:
+        forearm_direction(elbow[POSITION : POSITION + 3], hand, vectors[DIRECTION_ROW])
+    return code
+
+
+__all__ = [
+    "CONSTANTS_SIZE",
+    "ELBOW",
+    "HEAD",
+    "POINT_SIZE",
+    "forearm_direction",
+    "perceive_person",
+]
