@@ -189,7 +189,10 @@ class PsdapfController:
         x = self.configuration.data.site_xpos[self._site].copy()
         far = x + np.array([0.0, 0.0, 100.0])
         others = HumanBodies.hand(far + 1.0, (1.0, 0.0, 0.0))  # their paths' kernel too
-        self.step(Observation(t=0.0, q=q, goal=x, hand=TrackedPoint(0.0, far), others=others))
+        elbow = TrackedPoint(0.0, far + np.array([0.25, 0.0, 0.0]))  # the forearm's too
+        self.step(
+            Observation(t=0.0, q=q, goal=x, hand=TrackedPoint(0.0, far), elbow=elbow, others=others)
+        )
         self.reset()
         if self.posture is not None:
             self.posture.target_q = None

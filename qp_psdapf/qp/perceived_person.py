@@ -134,9 +134,10 @@ class PerceivedPerson:
         return sizes, constants
 
     def reset(self) -> None:
-        """Forget the person."""
-        if self.tracker is not None:
-            self.tracker.reset()
+        """Forget the person (the hand's, the elbow's and the head's tracks too)."""
+        if self._bank is not None:
+            for tracker in self._bank.trackers:
+                tracker.reset()
         self.head.reset()
         self.elbow.reset()
         self.ticks.reset()

@@ -119,3 +119,42 @@ def test_a_phantom_elbow_does_not_swing_the_forearm_and_a_lost_one_widens_it(sce
     reach = max(np.linalg.norm(forearm.start - hand), np.linalg.norm(forearm.end - hand))
     assert rooms[-1] <= steady_room + reach + 1e-9
     assert rooms[-1] >= steady_room + reach - 0.01
+
+
+def _bodies_over(controller, ready, hand, elbow, head, ticks):
+    """The parts the controller hands its limit over ``ticks`` ticks, tick by tick."""
+    out = []
+    for k in range(ticks):
+        t = k * 0.01
+        obs = observation(t, ready, hand, goal=hand)._replace(
+            elbow=TrackedPoint(t, elbow + np.array([0.0, 0.002 * k, 0.0])),
+            head=TrackedPoint(t, head + np.array([0.0, 0.0, 0.001 * k])),
+        )
+        controller.step(obs)
+        bodies = controller.separation_limit.bodies
+        out.append(
+            (bodies.names, bodies.start.copy(), bodies.end.copy(), bodies.uncertainty.copy())
+        )
+    return out
+
+
+@pytest.mark.parametrize("tracked", [True, False])
+def test_after_a_reset_the_elbow_and_the_head_are_forgotten(scene, ready, tracked):
+    config = ControllerConfig() if tracked else ControllerConfig(tracker=None)
+    x0 = gripper(scene, ready)
+    hand = x0 + np.array([0.5, 0.0, 0.0])
+    elbow, head = hand + np.array([0.25, 0.0, 0.0]), x0 + np.array([0.6, 0.0, 0.5])
+    used = PsdapfController(scene, config)
+    used.reset(ready)
+    _bodies_over(used, ready, hand + 0.1, elbow + 0.2, head - 0.1, 40)  # another person
+    used.reset(ready)
+    fresh = PsdapfController(scene, config)
+    fresh.reset(ready)
+    for mine, theirs in zip(
+        _bodies_over(used, ready, hand, elbow, head, 40),
+        _bodies_over(fresh, ready, hand, elbow, head, 40),
+        strict=True,
+    ):
+        assert mine[0] == theirs[0]
+        for a, b in zip(mine[1:], theirs[1:], strict=True):
+            np.testing.assert_array_equal(a, b)

@@ -17,6 +17,7 @@ import json, sys
 from numba.core.registry import CPUDispatcher
 from qp_psdapf.robot.servo import ServoReference
 from qp_psdapf.safety.meter import SeparationMeter
+from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim.methods import QpMethod
 from qp_psdapf.sim.runner import SimConfig, run_episode
 from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
@@ -32,19 +33,21 @@ def signatures():
 
 model = scenario_model()
 method = QpMethod(model, "qp_psdapf")
+believing = QpMethod(model, "qp_psdapf", ControllerConfig(tracker=None))  # no tracker
 SeparationMeter(model)
 ServoReference(model)
 built = signatures()
 faults = SimConfig(dropout=0.3, outlier_rate=0.2)
 elastic = 0
 two_hands = ScenarioOptions(second_hand="right")
-for name, config, options in (
-    ("strike", None, ScenarioOptions()),
-    ("strike", faults, ScenarioOptions()),
-    ("head_turn", None, ScenarioOptions()),
-    ("strike", None, two_hands),
+for name, config, options, runner in (
+    ("strike", None, ScenarioOptions(), method),
+    ("strike", faults, ScenarioOptions(), method),
+    ("head_turn", None, ScenarioOptions(), method),
+    ("strike", None, two_hands, method),
+    ("strike", None, ScenarioOptions(), believing),
 ):
-    log = run_episode(model, build_scenario(name, 1, options), method, config)
+    log = run_episode(model, build_scenario(name, 1, options), runner, config)
     elastic += int(log.elastic.sum())
 grew = {k: [built.get(k, 0), n] for k, n in signatures().items() if n > built.get(k, 0)}
 print(json.dumps({"elastic": elastic, "grew": grew}))
