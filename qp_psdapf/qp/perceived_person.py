@@ -51,6 +51,15 @@ FloatArray = npt.NDArray[np.float64]
 
 _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
+#: The entries of person_parts' sizes the tracking writes (the rest are the scene's).
+_TRACKED_SIZES = (
+    pp.HAND_UNCERTAINTY,
+    pp.PATH_UNCERTAINTY,
+    pp.PATH_HORIZON,
+    pp.LOST,
+    pp.HEAD_UNCERTAINTY,
+    pp.ELBOW_UNCERTAINTY,
+)
 #: The names of the parts :func:`~.person_parts.person_parts` adds, by its bits.
 _PART_NAMES = (
     (pp.HEAD, "head"),
@@ -148,9 +157,8 @@ class PerceivedPerson:
         vectors, sizes = self._vectors, self._sizes
         vectors[:] = 0.0
         vectors[ppc.DIRECTION_ROW] = (1.0, 0.0, 0.0)
-        for entry in (pp.HAND_UNCERTAINTY, pp.PATH_UNCERTAINTY, pp.PATH_HORIZON, pp.LOST):
+        for entry in _TRACKED_SIZES:
             sizes[entry] = 0.0
-        sizes[pp.HEAD_UNCERTAINTY] = sizes[pp.ELBOW_UNCERTAINTY] = 0.0
         self.extra_delay = 0.0
         self._now = 0.0
         self._located: FloatArray | None = None
@@ -314,7 +322,15 @@ class PerceivedPerson:
         predicted: FloatArray | None,
         predicted_radius: float,
     ) -> HumanBodies:
-        """The parts for this tick's rows (see the module docstring)."""
+        """The parts for this tick's rows (see the module docstring).
+
+        Args:
+            hand: Where the hand is [m] (:meth:`locate_hand`), ``None`` when never seen.
+                With the tracker it is the estimate :meth:`update_hand` already wrote
+                into the rows, and only says whether there is a hand.
+            predicted: :math:`P_{pre}` [m], or ``None``.
+            predicted_radius: The predicted hand's radius [m].
+        """
         present = 0
         if self._points[ppc.HEAD, ppc.KNOWN] != 0.0:
             present |= pp.HEAD
