@@ -4,7 +4,10 @@ r"""The QP's objective: mink's, assembled in place each tick.
 assembles from the same tasks (tested), times a scale. When every task is an
 :class:`~qp_psdapf.qp.tasks.ObjectiveTerm` and the joints are hinges and slides, each
 adds itself into the preallocated arrays (the fast path); otherwise mink's own
-residuals and objectives are summed, task by task, through mink's contract.
+residuals and objectives are summed, task by task, through mink's contract. When every
+term keeps its parameters in a row of a compiled form
+(:mod:`~qp_psdapf.qp.tasks.term_parameters`), the whole objective is one compiled
+call (:func:`objective_from_rows`).
 """
 
 from __future__ import annotations
@@ -18,6 +21,11 @@ import numpy.typing as npt
 from mink.tasks import BaseTask
 
 from .tasks import ObjectiveParts, ObjectiveTerm
+from .tasks.cartesian_force import site_force_row
+from .tasks.goal_attraction import attraction_row
+from .tasks.regularisation import damping_row, posture_row
+from .tasks.smoothing import smoothing_row
+from .tasks.term_parameters import ATTRACTION, DAMPING, NO_ROW, POSTURE, SITE_FORCE, SMOOTHING
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -52,6 +60,13 @@ class Objective:
             and len(terms) == len(self.tasks)
             and all(t.site_id in (-1, site_id) for t in terms)
         )
+        self._site = site_id
+        #: The terms' rows and kinds, when every term has one (one compiled call).
+        self.rows: tuple[FloatArray, ...] | None = None
+        if self.fast and terms and all(t.row_kind != NO_ROW for t in terms):
+            self.rows = tuple(t.row for t in terms)
+            self._kinds = np.array([t.row_kind for t in terms], dtype=np.intp)
+        self._views: tuple[object, FloatArray, FloatArray] | None = None
 
     def write(
         self,
@@ -71,6 +86,18 @@ class Objective:
             self._generic(configuration, scale, H, c)
             return
         parts = self._parts
+        if self.rows is not None:
+            data = configuration.data
+            views = self._views
+            if views is None or views[0] is not data:
+                views = self._views = (data, data.site_xpos[self._site], data.qpos)
+            refused = objective_from_rows(
+                self._kinds, self.rows, views[1], views[2], jac, parts.buffer, self.damping,
+                scale, H, c,
+            )  # fmt: skip
+            if refused < 0:
+                return
+            self._terms[refused].add_to_objective(configuration, parts)  # raises mink's error
         parts.buffer[:] = 0.0
         for term in self._terms:
             term.add_to_objective(configuration, parts)
@@ -102,6 +129,55 @@ class Objective:
         H.flat[:: nv + 1] += self.damping + mu_total
         H *= scale
         c *= scale
+
+
+@numba.njit(cache=True)
+def objective_from_rows(
+    kinds: npt.NDArray[np.intp],
+    rows: tuple[FloatArray, ...],
+    x: FloatArray,
+    q: FloatArray,
+    jac: FloatArray,
+    buffer: FloatArray,
+    damping: float,
+    scale: float,
+    H: FloatArray,
+    c: FloatArray,
+) -> int:
+    r"""Every term's parts from its row, then :func:`combine_parts`: the objective in one call.
+
+    Args:
+        kinds: Each term's row kind (:mod:`~qp_psdapf.qp.tasks.term_parameters`).
+        rows: Each term's row, in the tasks' order.
+        x: The site's position [m], (3,).
+        q: The joints (hinges and slides) [rad, m], (nv,).
+        jac: The site's translational Jacobian, (3, nv).
+        buffer: An :class:`ObjectiveParts` buffer (cleared, then written).
+        damping: :math:`\mu`, mink's Levenberg-Marquardt damping.
+        scale: :math:`s`.
+        H: Written, (nv, nv).
+        c: Written, (nv,).
+
+    Returns:
+        -1; or the first term whose row cannot be added (a posture with a pull and no
+        target), ``H`` and ``c`` then not written.
+    """
+    buffer[:] = 0.0
+    for i in range(kinds.shape[0]):
+        kind, row = kinds[i], rows[i]
+        if kind == ATTRACTION:
+            attraction_row(buffer, row, x)
+        elif kind == SITE_FORCE:
+            site_force_row(buffer, row)
+        elif kind == POSTURE:
+            if not posture_row(buffer, row, q):
+                return i
+        elif kind == DAMPING:
+            damping_row(buffer, row)
+        elif kind == SMOOTHING:
+            smoothing_row(buffer, row)
+    combine_parts(jac, buffer, damping, scale, H, c)
+    return -1
 
 
 @numba.njit(cache=True)
@@ -137,4 +213,4 @@ def combine_parts(
         c[a] = linear * scale
 
 
-__all__ = ["Objective", "combine_parts"]
+__all__ = ["Objective", "combine_parts", "objective_from_rows"]

@@ -13,8 +13,14 @@ from ...core.exceptions import ConfigError
 from ...core.names import GRIPPER_SITE
 from .objective_term import ObjectiveParts, ObjectiveTerm
 from .sites import site_id
+from .term_parameters import SITE_FORCE, TermParameter, row_layout
 
 FloatArray = npt.NDArray[np.float64]
+
+#: A force's row (:func:`~.term_parameters.row_layout`), as :func:`site_force_row` reads it.
+SITE_FORCE_ROW = (("weight", 0), ("reference", 0), ("sigma", 0), ("dt", 0), ("force", 3))
+_LAYOUT, _SIZE = row_layout(SITE_FORCE_ROW)
+_WEIGHT, _REFERENCE, _SIGMA, _DT, _FORCE = (_LAYOUT[name].start for name, _ in SITE_FORCE_ROW)
 
 
 class CartesianForceTask(BaseTask, ObjectiveTerm):
@@ -33,7 +39,18 @@ class CartesianForceTask(BaseTask, ObjectiveTerm):
         force: :math:`F` [m/s], set by :meth:`set_force` each tick.
         weight: :math:`\lambda` [-], the force's individual weight.
         reference: :math:`w`, the attraction cost squared [1/m²].
+        sigma: :math:`\sigma` [-], set by :meth:`set_force`.
+        dt: :math:`\Delta t` [s], set by :meth:`set_force`.
+
+    All five are kept in :attr:`row`.
     """
+
+    row_kind = SITE_FORCE
+    weight = TermParameter()
+    reference = TermParameter()
+    sigma = TermParameter()
+    dt = TermParameter()
+    force = TermParameter()
 
     def __init__(
         self,
@@ -50,9 +67,10 @@ class CartesianForceTask(BaseTask, ObjectiveTerm):
         self.model = model
         self.site = site
         self.site_id = site_id(model, site)
+        self.row_layout = _LAYOUT
+        self.row = np.zeros(_SIZE)
         self.weight = float(weight)
         self.reference = float(reference)
-        self.force = np.zeros(3)
         self.sigma = 1.0
         self.dt = 0.01
         self._jac = np.zeros((3, model.nv))
@@ -65,9 +83,10 @@ class CartesianForceTask(BaseTask, ObjectiveTerm):
             sigma: Speed scale [-].
             dt: Control period [s].
         """
-        self.force = np.array(force, dtype=float)
-        self.sigma = float(sigma)
-        self.dt = float(dt)
+        row = self.row  # the slots written directly: this runs every tick
+        row[_FORCE : _FORCE + 3] = force
+        row[_SIGMA] = sigma
+        row[_DT] = dt
 
     def linear_term(self, jacobian: FloatArray) -> FloatArray:
         """:math:`c` for a given site Jacobian (shared with the persistent solver)."""
@@ -106,6 +125,13 @@ class VelocityRepulsionTask(CartesianForceTask):
 
 
 @numba.njit(cache=True)
+def site_force_row(buffer: FloatArray, row: FloatArray) -> None:
+    """:meth:`CartesianForceTask.add_to_objective` with the parameters of its row."""
+    scale = -row[_WEIGHT] * row[_REFERENCE] * row[_SIGMA] * row[_DT]
+    site_force_parts(buffer, scale, row[_FORCE : _FORCE + 3])
+
+
+@numba.njit(cache=True)
 def site_force_parts(buffer: FloatArray, scale: float, force: FloatArray) -> None:
     r""":math:`f_s \mathrel{+}= s F` in an :class:`ObjectiveParts` buffer."""
     for k in range(3):
@@ -113,8 +139,10 @@ def site_force_parts(buffer: FloatArray, scale: float, force: FloatArray) -> Non
 
 
 __all__ = [
+    "SITE_FORCE_ROW",
     "CartesianForceTask",
     "DistanceRepulsionTask",
     "VelocityRepulsionTask",
     "site_force_parts",
+    "site_force_row",
 ]

@@ -12,8 +12,15 @@ from ...core.exceptions import ConfigError
 from ...core.names import GRIPPER_SITE
 from .objective_term import ObjectiveParts, ObjectiveTerm
 from .sites import site_id
+from .term_parameters import ATTRACTION, TermParameter, row_layout
 
 FloatArray = npt.NDArray[np.float64]
+
+#: The attraction's row (:func:`~.term_parameters.row_layout`), as
+#: :func:`attraction_row` reads it.
+ATTRACTION_ROW = (("gain", 0), ("lm_damping", 0), ("cost", 3), ("goal", 3))
+_LAYOUT, _SIZE = row_layout(ATTRACTION_ROW)
+_GAIN, _LM_DAMPING, _COST, _GOAL = (_LAYOUT[name].start for name, _ in ATTRACTION_ROW)
 
 
 class GoalAttractionTask(mink.Task, ObjectiveTerm):
@@ -32,8 +39,15 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
     Attributes:
         site: Site name.
         k_att: Attraction gain :math:`k_{att}` [1/s].
-        goal: Goal position :math:`x_g` [m].
+        goal: Goal position :math:`x_g` [m] (kept in :attr:`row`, as are ``cost``,
+            ``gain`` and ``lm_damping``).
     """
+
+    row_kind = ATTRACTION
+    cost = TermParameter()
+    gain = TermParameter()
+    lm_damping = TermParameter()
+    goal = TermParameter()
 
     def __init__(
         self,
@@ -54,6 +68,8 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
             raise ConfigError(f"GoalAttractionTask cost must be > 0, got {cost!r}")
         if not k_att > 0.0:
             raise ConfigError(f"GoalAttractionTask k_att must be > 0, got {k_att!r}")
+        self.row_layout = _LAYOUT
+        self.row = np.zeros(_SIZE)
         super().__init__(cost=np.full(3, float(cost)), gain=0.0)
         self.model = model
         self.site = site
@@ -71,7 +87,7 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
 
     def set_scale(self, sigma: float, dt: float) -> None:
         r"""Set :math:`\alpha = \sigma k_{att} \Delta t` (clipped to mink's [0, 1])."""
-        self.gain = float(min(max(sigma * self.k_att * dt, 0.0), 1.0))
+        self.row[_GAIN] = min(max(sigma * self.k_att * dt, 0.0), 1.0)
 
     def compute_error(self, configuration: mink.Configuration) -> FloatArray:
         """:math:`x - x_g` [m] (NaN until :meth:`set_goal`)."""
@@ -92,6 +108,13 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
             self.goal,
             self.lm_damping,
         )
+
+
+@numba.njit(cache=True)
+def attraction_row(buffer: FloatArray, row: FloatArray, x: FloatArray) -> None:
+    """:func:`attraction_parts` with the parameters of an :data:`ATTRACTION_ROW` row."""
+    cost, goal = row[_COST : _COST + 3], row[_GOAL : _GOAL + 3]
+    attraction_parts(buffer, cost, row[_GAIN], x, goal, row[_LM_DAMPING])
 
 
 @numba.njit(cache=True)
@@ -121,4 +144,4 @@ def attraction_parts(
             buffer[6 + j] += lm_damping * squared
 
 
-__all__ = ["GoalAttractionTask", "attraction_parts"]
+__all__ = ["ATTRACTION_ROW", "GoalAttractionTask", "attraction_parts", "attraction_row"]

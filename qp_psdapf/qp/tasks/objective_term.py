@@ -16,16 +16,22 @@ joint weights :math:`w_j` and joint linear part :math:`c_j` to
 for all of them. The solver uses the fast
 path when every task is an ``ObjectiveTerm`` (and the joints are hinges and slides),
 mink's own residuals otherwise: it never needs to know a task's type.
+
+A term whose parameters are kept in a row (:mod:`.term_parameters`) and whose form
+is one of the compiled ones (its :attr:`ObjectiveTerm.row_kind`) is added with all
+the others in one compiled call; any other term adds itself.
 """
 
 from __future__ import annotations
 
 import abc
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import mink
 import numpy as np
 import numpy.typing as npt
+
+from .term_parameters import NO_ROW, Slot
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -60,9 +66,16 @@ class ObjectiveTerm(abc.ABC):
     Attributes:
         site_id: The site whose Jacobian the term acts through (-1: none); the fast
             path applies when it is the solver's end-effector site.
+        row_kind: The compiled form that reads :attr:`row`
+            (:data:`~.term_parameters.NO_ROW`: none, the term adds itself).
+        row: The term's parameters, laid out by :attr:`row_layout`.
+        row_layout: Where each parameter is in :attr:`row`.
     """
 
     site_id: int = -1
+    row_kind: ClassVar[int] = NO_ROW
+    row: FloatArray
+    row_layout: dict[str, Slot]
 
     @abc.abstractmethod
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:

@@ -15,6 +15,7 @@ import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
 from .objective_term import ObjectiveParts, ObjectiveTerm, diagonal_mask
+from .term_parameters import DAMPING, POSTURE, Slot, TermParameter, row_layout
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -25,13 +26,38 @@ def _check_cost(model: mujoco.MjModel, cost: npt.ArrayLike, name: str) -> None:
         raise ConfigError(f"{name} cost must be finite and >= 0, got {cost!r}")
 
 
+#: The posture's (and the damping's) row (:func:`~.term_parameters.row_layout`), as
+#: :func:`posture_row` and :func:`damping_row` read it; ``target_set`` says whether
+#: ``target_q`` is set (mink's ``None``).
+POSTURE_ROW = (("gain", 0), ("lm_damping", 0), ("target_set", 0))
+_V = len(POSTURE_ROW)  # where the vectors start: cost, mask, target (nv each here)
+
+
+def _posture_row(model: mujoco.MjModel) -> tuple[dict[str, Slot], npt.NDArray[np.float64]]:
+    slots = (*POSTURE_ROW, ("cost", model.nv), ("_mask", model.nv), ("target_q", model.nq))
+    layout, size = row_layout(slots, flags={"target_q": "target_set"})
+    return layout, np.zeros(size)
+
+
 class PostureTask(mink.PostureTask, ObjectiveTerm):
-    """:class:`mink.PostureTask` that also adds itself to a preallocated objective."""
+    """:class:`mink.PostureTask` that also adds itself to a preallocated objective.
+
+    Its ``cost``, ``gain``, ``lm_damping``, ``target_q`` and joint mask are kept in
+    :attr:`row`.
+    """
+
+    row_kind = POSTURE
+    cost = TermParameter()
+    gain = TermParameter()
+    lm_damping = TermParameter()
+    target_q = TermParameter()
+    _mask = TermParameter()
 
     def __init__(
         self, model: mujoco.MjModel, cost: npt.ArrayLike, gain: float = 1.0, lm_damping: float = 0.0
     ) -> None:
         _check_cost(model, cost, "PostureTask")
+        self.row_layout, self.row = _posture_row(model)
         super().__init__(model, cost, gain=gain, lm_damping=lm_damping)
         self._mask = diagonal_mask(self, mink.Configuration(model))
 
@@ -57,16 +83,52 @@ class PostureTask(mink.PostureTask, ObjectiveTerm):
 
 
 class DampingTask(mink.DampingTask, ObjectiveTerm):
-    """:class:`mink.DampingTask` that also adds itself to a preallocated objective."""
+    """:class:`mink.DampingTask` that also adds itself to a preallocated objective.
+
+    Its parameters are kept in :attr:`row`, laid out as the posture's.
+    """
+
+    row_kind = DAMPING
+    cost = TermParameter()
+    gain = TermParameter()
+    lm_damping = TermParameter()
+    target_q = TermParameter()
+    _mask = TermParameter()
 
     def __init__(self, model: mujoco.MjModel, cost: npt.ArrayLike) -> None:
         _check_cost(model, cost, "DampingTask")
+        self.row_layout, self.row = _posture_row(model)
         super().__init__(model, cost)
         self._mask = diagonal_mask(self, mink.Configuration(model))
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_j \mathrel{+}= W^2` (no pull: the damping task's error is zero)."""
         damping_parts(parts.buffer, self.cost, self._mask)
+
+
+@numba.njit(cache=True)
+def posture_row(buffer: FloatArray, row: FloatArray, q: FloatArray) -> bool:
+    """:func:`posture_parts` with the parameters of a posture row (hinges and slides).
+
+    Returns:
+        ``False``, adding nothing, for a pull (gain > 0) with no target: mink's
+        error is not defined then, and the task's own method raises.
+    """
+    nv = (buffer.shape[0] - 6) // 2
+    gain, lm_damping, target_set = row[0], row[1], row[2]
+    if gain > 0.0 and target_set == 0.0:
+        return False
+    cost, mask = row[_V : _V + nv], row[_V + nv : _V + 2 * nv]
+    target = row[_V + 2 * nv : _V + 3 * nv] if target_set != 0.0 else q
+    posture_parts(buffer, cost, mask, gain, q, target, lm_damping)
+    return True
+
+
+@numba.njit(cache=True)
+def damping_row(buffer: FloatArray, row: FloatArray) -> None:
+    """:func:`damping_parts` with the parameters of a damping (posture) row."""
+    nv = (buffer.shape[0] - 6) // 2
+    damping_parts(buffer, row[_V : _V + nv], row[_V + nv : _V + 2 * nv])
 
 
 @numba.njit(cache=True)
@@ -106,4 +168,12 @@ def damping_parts(buffer: FloatArray, cost: FloatArray, mask: FloatArray) -> Non
         buffer[6 + j] += cost[j] * cost[j] * mask[j]
 
 
-__all__ = ["DampingTask", "PostureTask", "damping_parts", "posture_parts"]
+__all__ = [
+    "POSTURE_ROW",
+    "DampingTask",
+    "PostureTask",
+    "damping_parts",
+    "damping_row",
+    "posture_parts",
+    "posture_row",
+]

@@ -11,6 +11,7 @@ from mink.tasks import BaseTask
 
 from ...core.exceptions import ConfigError
 from .objective_term import ObjectiveParts, ObjectiveTerm
+from .term_parameters import SMOOTHING, TermParameter, row_layout
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -34,7 +35,13 @@ class SmoothingTask(BaseTask, ObjectiveTerm):
     Attributes:
         cost: Per-joint weights :math:`W`, shape (nv,) [1/rad].
         previous: :math:`\Delta q_{prev}` [rad], set by :meth:`set_previous`.
+
+    Both are kept in :attr:`row`.
     """
+
+    row_kind = SMOOTHING
+    cost = TermParameter()
+    previous = TermParameter()
 
     def __init__(self, model: mujoco.MjModel, cost: npt.ArrayLike) -> None:
         """Build the task (``cost`` >= 0: one weight for every joint, or one each)."""
@@ -45,15 +52,13 @@ class SmoothingTask(BaseTask, ObjectiveTerm):
         if not np.all(np.isfinite(weights) & (weights >= 0.0)):
             raise ConfigError(f"SmoothingTask cost must be finite and >= 0, got {cost!r}")
         self.model = model
+        self.row_layout, size = row_layout((("cost", model.nv), ("previous", model.nv)))
+        self.row = np.zeros(size)
         self.cost = weights
-        self.previous = np.zeros(model.nv)
 
     def set_previous(self, dq: npt.ArrayLike | None) -> None:
         r"""Set :math:`\Delta q_{prev}` [rad] (``None``: start from rest)."""
-        if dq is None:
-            self.previous[:] = 0.0
-        else:
-            self.previous[:] = np.asarray(dq, dtype=float)
+        self.previous = 0.0 if dq is None else dq
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{-}= W^2 \Delta q_{prev}`."""
@@ -66,6 +71,13 @@ class SmoothingTask(BaseTask, ObjectiveTerm):
 
 
 @numba.njit(cache=True)
+def smoothing_row(buffer: FloatArray, row: FloatArray) -> None:
+    """:func:`smoothing_parts` with the parameters of a smoothing row (``cost``, ``previous``)."""
+    nv = (buffer.shape[0] - 6) // 2
+    smoothing_parts(buffer, row[:nv], row[nv : 2 * nv])
+
+
+@numba.njit(cache=True)
 def smoothing_parts(buffer: FloatArray, cost: FloatArray, previous: FloatArray) -> None:
     r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{-}= W^2 \Delta q_{prev}` (a buffer)."""
     nv = cost.shape[0]
@@ -75,4 +87,4 @@ def smoothing_parts(buffer: FloatArray, cost: FloatArray, previous: FloatArray) 
         buffer[6 + nv + j] -= w2 * previous[j]
 
 
-__all__ = ["SmoothingTask", "smoothing_parts"]
+__all__ = ["SmoothingTask", "smoothing_parts", "smoothing_row"]
