@@ -49,8 +49,8 @@ class OsqpWorkspace:
     on. Without it, OSQP prints "Polishing not needed" to stdout from C on every
     tick at which no constraint is active. Its cost and multiplier of one also put a
     floor under the norms OSQP's relative tolerance is taken of, so ADMM stops
-    sooner (10 against 18 iterations a tick on the benchmark's stream, the same
-    polished answers): polishing is what makes the answer exact.
+    sooner (10 against 18 iterations a tick on the benchmark's stream, checked every
+    5, the same polished answers): polishing is what makes the answer exact.
 
     With ``ahead``, the workspace is built before its first use (its setup, about a
     millisecond, stays out of the loop): the first :meth:`solve` loads the values of
@@ -180,7 +180,7 @@ class OsqpWorkspace:
             warm_starting=True,
             check_termination=s.check_termination,
             max_iter=self._max_iter,
-            **{"scaling": s.scaling, **s.osqp_options},
+            **{"scaling": s.scaling, "alpha": s.alpha, **s.osqp_options},
         )
         return solver
 

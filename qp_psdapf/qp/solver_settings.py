@@ -53,15 +53,23 @@ class SolverSettings:
             on which DAQP, at its default 1e-6, can report infeasibility; at 1e-5 it
             solves them, and 10 µm on a separation row is far inside the bound's
             margins (and tighter than the OSQP workspace tried next).
-        check_termination: OSQP checks convergence every this many iterations; the
-            problem is small, so checking often pays.
+        check_termination: OSQP checks convergence every this many iterations; 1:
+            warm-started from the last tick and without over-relaxation, ADMM has
+            found the active set after one iteration at most ticks, and polishing
+            makes the answer exact.
+        alpha: OSQP's relaxation parameter :math:`\alpha \in (0, 2)` [-]. OSQP's
+            default of 1.6 over-relaxes, which speeds ADMM from a cold start; from the
+            last tick's solution it overshoots. On the benchmark's stream of 3000
+            ticks ADMM took 9.3 iterations a tick at the mean with 1.6 and a check
+            every 5, 1.1 with 1.0 and a check every iteration, with the same
+            polished answers to the bit and no more ticks left to DAQP.
         scaling: OSQP's Ruiz equilibration iterations. OSQP redoes them at every
             matrix update, each tick; the objective is already scaled to order one
             (:attr:`PsdapfQP.cost_scale`), so one is enough: at OSQP's default of 10
             they were a fifth of the solve (55 against 44 µs median on the
             benchmark's stream), and the polished answers agree to 1e-9.
         max_iter: OSQP iteration cap.
-        admm_budget: ADMM iterations the hard QP gets per tick [-] (it needs 10 at the
+        admm_budget: ADMM iterations the hard QP gets per tick [-] (it needs 1 at the
             median). Its problem goes to DAQP when ADMM has not converged by then, or
             its answer cannot be polished into an optimum: DAQP's exact active-set
             method, on the same dense problem, in microseconds. Only if DAQP fails
@@ -97,7 +105,8 @@ class SolverSettings:
     kkt_tolerance: float = 1e-7
     refine_eps: float = 1e-7
     daqp_retry_primal_tol: float = 1e-5
-    check_termination: int = 5
+    check_termination: int = 1
+    alpha: float = 1.0
     scaling: int = 1
     max_iter: int = 4000
     admm_budget: int = 50
@@ -142,6 +151,8 @@ class SolverSettings:
         # OSQP takes these as integers: a float failed at its setup, not here.
         check_count("SolverSettings.scaling", self.scaling, 0, 1000)
         check_count("SolverSettings.check_termination", self.check_termination, 1, 10**6)
+        if not (math.isfinite(self.alpha) and 0.0 < self.alpha < 2.0):
+            raise ConfigError(f"SolverSettings.alpha must be in (0, 2), got {self.alpha!r}")
         check_count("SolverSettings.max_iter", self.max_iter, 1, 10**8)
         check_count("SolverSettings.admm_budget", self.admm_budget, 1, 10**8)
         if not (math.isfinite(self.damping) and self.damping >= 0.0):

@@ -284,6 +284,9 @@ def test_a_refused_osqp_update_is_no_answer_not_the_last_ticks(scene, ready, mon
         ("max_iter", 10**9),
         ("damping", float("nan")),
         ("damping", -1e-9),
+        ("alpha", 2.0),
+        ("alpha", 0.0),
+        ("alpha", float("nan")),
     ],
 )
 def test_settings_osqp_would_reject_or_misread_fail_at_construction(field, value):
