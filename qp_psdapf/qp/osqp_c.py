@@ -309,6 +309,12 @@ class CSolver:
         if code != 0:
             raise SolverError(f"osqp_update_settings failed (code {code})")
 
+    def update_rho(self, rho: float) -> None:
+        """Set the ADMM step (``osqp_update_rho``: the KKT matrix is factorised again)."""
+        code = self._library.osqp_update_rho(ctypes.c_void_p(self.address), _FLOAT(rho))
+        if code != 0:
+            raise SolverError(f"osqp_update_rho failed (code {code})")
+
     def warm_start(self, x: FloatArray, y: FloatArray) -> None:
         """Start the next solve from ``(x, y)``."""
         x = np.ascontiguousarray(x, dtype=np.float64)

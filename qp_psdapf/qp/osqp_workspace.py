@@ -104,6 +104,10 @@ class OsqpWorkspace:
         # (osqp_tick). Should this osqp's C types not be the ones known, the
         # interface solves.
         solver = self._setup(p_csc, a_csc)
+        settings = solver.settings
+        #: OSQP's step at setup, and after how many iterations it may have adapted it.
+        self._rho = float(settings.rho)
+        self._adapts_after = int(settings.adaptive_rho_interval) if settings.adaptive_rho else 0
         library, self.c_api_unavailable = c_api()
         self.c_solver: CSolver | None = None
         self.solver: Any = solver
@@ -180,7 +184,12 @@ class OsqpWorkspace:
             warm_starting=True,
             check_termination=s.check_termination,
             max_iter=self._max_iter,
-            **{"scaling": s.scaling, "alpha": s.alpha, **s.osqp_options},
+            **{
+                "scaling": s.scaling,
+                "alpha": s.alpha,
+                "adaptive_rho_interval": s.adaptive_rho_interval,
+                **s.osqp_options,
+            },
         )
         return solver
 
@@ -214,6 +223,7 @@ class OsqpWorkspace:
             self.dual = None
             return None, "osqp refused this tick's data", 0
         x, y, status_val, status, iterations, exact = ran
+        self._restore_step(iterations)
         uncertified = not exact and status_val in self._SOLVED and self._polish
         self.unfinished = uncertified or (
             status_val == self._MAX_ITER_REACHED and self._max_iter < self.qp.settings.max_iter
@@ -262,7 +272,20 @@ class OsqpWorkspace:
         self._update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=self._max_iter)
         self.refinements += 1
         assert result is not None  # nothing is loaded: nothing can be refused
+        self._restore_step(result[4])
         return result
+
+    def _restore_step(self, iterations: int) -> None:
+        """Set OSQP's step back to the setup's after a solve long enough to adapt it.
+
+        The next tick starts from this one's solution, and ADMM from a warm start
+        converges fastest at the step of the setup (SolverSettings.adaptive_rho_interval).
+        """
+        if self._adapts_after and iterations >= self._adapts_after:
+            if self.c_solver is not None:
+                self.c_solver.update_rho(self._rho)
+            else:
+                self.solver.update_settings(rho=self._rho)
 
     def _update_settings(self, **values: float) -> None:
         if self.c_solver is not None:

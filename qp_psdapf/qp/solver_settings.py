@@ -63,6 +63,13 @@ class SolverSettings:
             ticks ADMM took 9.3 iterations a tick at the mean with 1.6 and a check
             every 5, 1.1 with 1.0 and a check every iteration, with the same
             polished answers to the bit and no more ticks left to DAQP.
+        adaptive_rho_interval: OSQP adapts its step :math:`\rho` every this many ADMM
+            iterations [-]. Above ``admm_budget``, so a hard tick's ADMM runs at the
+            step of the setup; a long solve (a refinement, the elastic workspace)
+            adapts it, and the workspace sets it back afterwards. A step adapted in one
+            solve and kept slowed the warm starts of the ticks after it (on the strike
+            suite's 56 strikes of seed 0, 4 ADMM iterations a hard tick at the median
+            with OSQP's interval of 50 and a budget of 50, against 1).
         scaling: OSQP's Ruiz equilibration iterations. OSQP redoes them at every
             matrix update, each tick; the objective is already scaled to order one
             (:attr:`PsdapfQP.cost_scale`), so one is enough: at OSQP's default of 10
@@ -75,7 +82,10 @@ class SolverSettings:
             method, on the same dense problem, in microseconds. Only if DAQP fails
             does ADMM go on, to ``max_iter`` and ``refine_eps``. On the strike suite's
             ticks it bounded the solve's tail: an uncertified tick took 0.5 ms at the
-            median and 4.8 ms at worst when ADMM refined it.
+            median and 4.8 ms at worst when ADMM refined it. 10: on those 56 strikes,
+            the hard ticks ADMM had not finished by 20 iterations it had not by 50
+            either (1447 of 17563 went to DAQP with either budget, 1770 with 10),
+            and the solve's p99 was 234 µs with 10 against 360 µs with 50.
         slack_quadratic: :math:`\rho_2`, quadratic slack penalty [1/(m² s²)].
         slack_linear: :math:`\rho_1` for rows of the tracked hand and forearm
             [1/(m s²)]; the objective is scaled by :math:`1/\Delta t^2`
@@ -107,9 +117,10 @@ class SolverSettings:
     daqp_retry_primal_tol: float = 1e-5
     check_termination: int = 1
     alpha: float = 1.0
+    adaptive_rho_interval: int = 25
     scaling: int = 1
     max_iter: int = 4000
-    admm_budget: int = 50
+    admm_budget: int = 10
     slack_quadratic: float = 100.0
     slack_linear: float = 1e4
     slack_linear_predicted: float = 10.0
@@ -155,6 +166,7 @@ class SolverSettings:
             raise ConfigError(f"SolverSettings.alpha must be in (0, 2), got {self.alpha!r}")
         check_count("SolverSettings.max_iter", self.max_iter, 1, 10**8)
         check_count("SolverSettings.admm_budget", self.admm_budget, 1, 10**8)
+        check_count("SolverSettings.adaptive_rho_interval", self.adaptive_rho_interval, 1, 10**8)
         if not (math.isfinite(self.damping) and self.damping >= 0.0):
             # A NaN made every tick's objective NaN: every tick a fall-back.
             raise ConfigError(f"SolverSettings.damping must be >= 0, got {self.damping!r}")
