@@ -309,6 +309,11 @@ class CSolver:
         if code != 0:
             raise SolverError(f"osqp_update_settings failed (code {code})")
 
+    @property
+    def rho(self) -> float:
+        """The ADMM step the solver runs at now (OSQP's own settings: it adapts the step)."""
+        return float(Solver.from_address(self.address).settings.contents.rho)
+
     def update_rho(self, rho: float) -> None:
         """Set the ADMM step (``osqp_update_rho``: the KKT matrix is factorised again)."""
         code = self._library.osqp_update_rho(ctypes.c_void_p(self.address), _FLOAT(rho))

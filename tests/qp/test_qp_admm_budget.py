@@ -76,6 +76,32 @@ def test_admm_refines_an_unfinished_tick_when_daqp_fails(scene, ready, monkeypat
     assert hard >= 30 and qp.exact_answers == before and qp.refinements >= hard
 
 
+def test_a_step_adapted_in_a_refinement_is_set_back(scene, ready, monkeypatch):
+    """OSQP adapts its step in a long solve; the next tick's warm start needs the setup's."""
+    controller = _controller(scene, ready, **_UNREACHABLE)
+    qp = controller.qp
+    exact = qp._solve_daqp
+    monkeypatch.setattr(
+        qp, "_solve_daqp", lambda elastic=None: (None, "injected", 0) if elastic is False
+        else exact(elastic),
+    )  # fmt: skip
+    hard = qp._hard_workspace()
+    assert hard.c_solver is not None
+    setup_rho = hard.c_solver.rho
+    adapted = []
+    restore = hard._restore_step
+
+    def watched(iterations: int) -> None:
+        adapted.append(hard.c_solver.rho != setup_rho)
+        restore(iterations)
+
+    monkeypatch.setattr(hard, "_restore_step", watched)
+    for *_, command in run(controller, ready, _hand_at(gripper(scene, ready)), 40):
+        assert command.fallback is None
+        assert hard.c_solver.rho == setup_rho
+    assert qp.refinements >= 20 and any(adapted)  # OSQP did adapt it, and it was set back
+
+
 def test_the_osqp_status_codes_read_are_osqps():
     from osqp import SolverStatus
 
