@@ -39,7 +39,20 @@ def _posture_row(model: mujoco.MjModel) -> tuple[dict[str, Slot], npt.NDArray[np
     return layout, np.zeros(size)
 
 
-class PostureTask(mink.PostureTask, ObjectiveTerm):
+class _PostureRow:
+    """The posture's and the damping's parameters, kept in the task's row.
+
+    mink's ``cost``, ``gain``, ``lm_damping`` and ``target_q``, and the joint mask.
+    """
+
+    cost = TermParameter()
+    gain = TermParameter()
+    lm_damping = TermParameter()
+    target_q = TermParameter()
+    _mask = TermParameter()
+
+
+class PostureTask(_PostureRow, mink.PostureTask, ObjectiveTerm):
     """:class:`mink.PostureTask` that also adds itself to a preallocated objective.
 
     Its ``cost``, ``gain``, ``lm_damping``, ``target_q`` and joint mask are kept in
@@ -47,11 +60,6 @@ class PostureTask(mink.PostureTask, ObjectiveTerm):
     """
 
     row_kind = POSTURE
-    cost = TermParameter()
-    gain = TermParameter()
-    lm_damping = TermParameter()
-    target_q = TermParameter()
-    _mask = TermParameter()
 
     def __init__(
         self, model: mujoco.MjModel, cost: npt.ArrayLike, gain: float = 1.0, lm_damping: float = 0.0
@@ -82,18 +90,13 @@ class PostureTask(mink.PostureTask, ObjectiveTerm):
                 joint_weight += self.lm_damping * float(weighted_error @ weighted_error)
 
 
-class DampingTask(mink.DampingTask, ObjectiveTerm):
+class DampingTask(_PostureRow, mink.DampingTask, ObjectiveTerm):
     """:class:`mink.DampingTask` that also adds itself to a preallocated objective.
 
     Its parameters are kept in :attr:`row`, laid out as the posture's.
     """
 
     row_kind = DAMPING
-    cost = TermParameter()
-    gain = TermParameter()
-    lm_damping = TermParameter()
-    target_q = TermParameter()
-    _mask = TermParameter()
 
     def __init__(self, model: mujoco.MjModel, cost: npt.ArrayLike) -> None:
         _check_cost(model, cost, "DampingTask")
