@@ -24,6 +24,11 @@ FloatArray = npt.NDArray[np.float64]
 
 _INF = NO_BOUND
 
+#: A solve from far (the elastic workspace, a refinement): OSQP's own relaxation and
+#: step adaptation, a convergence check every 5 iterations (the settings before
+#: 2026-12-24). The warm-started hard workspace takes the settings' instead.
+_COLD = {"alpha": 1.6, "check_termination": 5}
+
 
 class QpData(Protocol):
     """What a workspace reads: the QP's dense images and its settings."""
@@ -56,6 +61,13 @@ class OsqpWorkspace:
     millisecond, stays out of the loop): the first :meth:`solve` loads the values of
     that moment, as every later one does.
 
+    With ``warm``, the workspace is solved every tick from the last tick's answer, with
+    the settings' ``alpha``, ``check_termination`` and ``adaptive_rho_interval``; a
+    refinement switches to :data:`_COLD`'s for its iterations. Without, OSQP's own
+    relaxation and step adaptation, checked every 5 iterations: the elastic problem
+    comes with emergencies, from a warm start long past (on 28 strikes' 1523 elastic
+    ticks, the warm settings left 44 unsolved at 4000 iterations, these 4).
+
     With ``dense_polish`` (and the settings' ``polish``), OSQP's own polishing is off
     and the answer is polished on the dense problem instead
     (:func:`~qp_psdapf.qp.active_set_polish.polish`): the same method without a sparse
@@ -79,8 +91,10 @@ class OsqpWorkspace:
         ahead: bool = False,
         dense_polish: bool = False,
         max_iter: int | None = None,
+        warm: bool = False,
     ) -> None:
         self.qp = qp
+        self.warm = warm
         self.n = n
         self.m = m
         s = qp.settings
@@ -107,6 +121,11 @@ class OsqpWorkspace:
         settings = solver.settings
         #: OSQP's step at setup, and after how many iterations it may have adapted it.
         self._rho = float(settings.rho)
+        #: What a refinement of the warm workspace sets back (as set up: the options win).
+        self._tuning = {
+            "alpha": float(settings.alpha),
+            "check_termination": int(settings.check_termination),
+        }
         self._adapts_after = int(settings.adaptive_rho_interval) if settings.adaptive_rho else 0
         library, self.c_api_unavailable = c_api()
         self.c_solver: CSolver | None = None
@@ -170,6 +189,15 @@ class OsqpWorkspace:
         import osqp
 
         s = self.qp.settings
+        tuned = (
+            {
+                "alpha": s.alpha,
+                "check_termination": s.check_termination,
+                "adaptive_rho_interval": s.adaptive_rho_interval,
+            }
+            if self.warm
+            else dict(_COLD)
+        )
         solver = osqp.OSQP()
         solver.setup(
             P=p_csc,
@@ -182,14 +210,8 @@ class OsqpWorkspace:
             eps_rel=s.eps_rel,
             polishing=bool(s.polish) and not self._dense_polish,
             warm_starting=True,
-            check_termination=s.check_termination,
             max_iter=self._max_iter,
-            **{
-                "scaling": s.scaling,
-                "alpha": s.alpha,
-                "adaptive_rho_interval": s.adaptive_rho_interval,
-                **s.osqp_options,
-            },
+            **{"scaling": s.scaling, **tuned, **s.osqp_options},
         )
         return solver
 
@@ -267,9 +289,12 @@ class OsqpWorkspace:
     def _refined(self) -> tuple[FloatArray, FloatArray, int, str, int, bool]:
         """Tighten the tolerances, go on from where ADMM stopped, and restore them."""
         s = self.qp.settings
-        self._update_settings(eps_abs=s.refine_eps, eps_rel=s.refine_eps, max_iter=s.max_iter)
+        cold, warm = (_COLD, self._tuning) if self.warm else ({}, {})
+        self._update_settings(
+            eps_abs=s.refine_eps, eps_rel=s.refine_eps, max_iter=s.max_iter, **cold
+        )
         result = self._run(load=False)
-        self._update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=self._max_iter)
+        self._update_settings(eps_abs=s.eps_abs, eps_rel=s.eps_rel, max_iter=self._max_iter, **warm)
         self.refinements += 1
         assert result is not None  # nothing is loaded: nothing can be refused
         self._restore_step(result[4])

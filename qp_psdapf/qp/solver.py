@@ -353,7 +353,7 @@ class PsdapfQP:
             nv, rows = self.nv, self.nv + self.n_ee + self.n_sep
             self._hard = OsqpWorkspace(
                 self, nv, rows, self._p_mask[:nv, :nv], self._a_mask[:rows, :nv], anchor=True,
-                dense_polish=True, max_iter=self.settings.admm_budget,
+                dense_polish=True, max_iter=self.settings.admm_budget, warm=True,
             )  # fmt: skip
         return self._hard
 

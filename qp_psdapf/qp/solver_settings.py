@@ -53,16 +53,19 @@ class SolverSettings:
             on which DAQP, at its default 1e-6, can report infeasibility; at 1e-5 it
             solves them, and 10 µm on a separation row is far inside the bound's
             margins (and tighter than the OSQP workspace tried next).
-        check_termination: OSQP checks convergence every this many iterations; 1:
-            warm-started from the last tick and without over-relaxation, ADMM has
-            found the active set after one iteration at most ticks, and polishing
-            makes the answer exact.
-        alpha: OSQP's relaxation parameter :math:`\alpha \in (0, 2)` [-]. OSQP's
-            default of 1.6 over-relaxes, which speeds ADMM from a cold start; from the
-            last tick's solution it overshoots. On the benchmark's stream of 3000
-            ticks ADMM took 9.3 iterations a tick at the mean with 1.6 and a check
-            every 5, 1.1 with 1.0 and a check every iteration, with the same
-            polished answers to the bit and no more ticks left to DAQP.
+        check_termination: OSQP checks convergence every this many iterations in the
+            hard problem's workspace, warm-started each tick (the elastic workspace
+            and a refinement, which start from far, check every 5 with OSQP's own
+            relaxation and step adaptation). 1: from the last tick's answer and
+            without over-relaxation, ADMM has found the active set after one
+            iteration at most ticks, and polishing makes the answer exact.
+        alpha: OSQP's relaxation parameter :math:`\alpha \in (0, 2)` in the hard
+            problem's workspace [-]. OSQP's default of 1.6 over-relaxes, which speeds
+            ADMM from a cold start; from the last tick's solution it overshoots. On
+            the benchmark's stream of 3000 ticks ADMM took 9.3 iterations a tick at
+            the mean with 1.6 and a check every 5, 1.1 with 1.0 and a check every
+            iteration, with the same polished answers to the bit and no more ticks
+            left to DAQP.
         adaptive_rho_interval: OSQP adapts its step :math:`\rho` every this many ADMM
             iterations [-]. Above ``admm_budget``, so a hard tick's ADMM runs at the
             step of the setup; a long solve (a refinement, the elastic workspace)

@@ -102,6 +102,41 @@ def test_a_step_adapted_in_a_refinement_is_set_back(scene, ready, monkeypatch):
     assert qp.refinements >= 20 and any(adapted)  # OSQP did adapt it, and it was set back
 
 
+def _osqp_settings(workspace):
+    from qp_psdapf.qp.osqp_c import Solver
+
+    assert workspace.c_solver is not None
+    return Solver.from_address(workspace.c_solver.address).settings.contents
+
+
+def test_the_warm_workspace_takes_the_warm_settings_and_the_elastic_osqps(scene, ready):
+    """The hard problem, solved from the last tick's answer, runs without over-relaxation;
+    the elastic one (an emergency, from far) and a refinement with OSQP's relaxation."""
+    controller = _controller(scene, ready, **_UNREACHABLE)
+    qp, settings = controller.qp, controller.config.solver
+    hard, elastic = _osqp_settings(qp._hard_workspace()), _osqp_settings(qp._elastic)
+    assert (hard.alpha, hard.check_termination) == (settings.alpha, settings.check_termination)
+    assert hard.adaptive_rho_interval == settings.adaptive_rho_interval
+    assert (elastic.alpha, elastic.check_termination) == (1.6, 5)
+    seen = []
+    workspace = qp._hard_workspace()
+    run_once = workspace._run
+
+    def watched(load: bool):
+        seen.append((_osqp_settings(workspace).alpha, load))
+        return run_once(load)
+
+    workspace._run = watched  # type: ignore[method-assign]
+    exact = qp._solve_daqp
+    qp._solve_daqp = lambda elastic=None: (  # type: ignore[method-assign]
+        (None, "injected", 0) if elastic is False else exact(elastic)
+    )
+    for *_, command in run(controller, ready, _hand_at(gripper(scene, ready)), 10):
+        assert command.fallback is None
+    assert (1.6, False) in seen and (settings.alpha, True) in seen  # refined cold, loaded warm
+    assert _osqp_settings(workspace).alpha == settings.alpha
+
+
 def test_the_osqp_status_codes_read_are_osqps():
     from osqp import SolverStatus
 
