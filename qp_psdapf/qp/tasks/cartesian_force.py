@@ -95,8 +95,7 @@ class CartesianForceTask(BaseTask, ObjectiveTerm):
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`f_s \mathrel{+}= -\lambda w \sigma \Delta t F` (no quadratic part)."""
-        scale = -self.weight * self.reference * self.sigma * self.dt
-        site_force_parts(parts.buffer, scale, self.force)
+        site_force_row(parts.buffer, self.row)
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
         r""":math:`(H, c) = (0, -\lambda w \sigma \Delta t J_p^T F)`."""

@@ -100,14 +100,7 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_s \mathrel{+}= W^2`, :math:`f_s \mathrel{+}= \alpha W^2 e`."""
-        attraction_parts(
-            parts.buffer,
-            self.cost,
-            self.gain,
-            configuration.data.site_xpos[self.site_id],
-            self.goal,
-            self.lm_damping,
-        )
+        attraction_row(parts.buffer, self.row, configuration.data.site_xpos[self.site_id])
 
 
 @numba.njit(cache=True)

@@ -106,7 +106,7 @@ class DampingTask(_PostureRow, mink.DampingTask, ObjectiveTerm):
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_j \mathrel{+}= W^2` (no pull: the damping task's error is zero)."""
-        damping_parts(parts.buffer, self.cost, self._mask)
+        damping_row(parts.buffer, self.row)
 
 
 @numba.njit(cache=True)

@@ -62,7 +62,7 @@ class SmoothingTask(BaseTask, ObjectiveTerm):
 
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{-}= W^2 \Delta q_{prev}`."""
-        smoothing_parts(parts.buffer, self.cost, self.previous)
+        smoothing_row(parts.buffer, self.row)
 
     def compute_qp_objective(self, configuration: mink.Configuration) -> mink.Objective:
         r""":math:`(H, c) = (W^2, -W^2 \Delta q_{prev})`."""
