@@ -100,7 +100,7 @@ def polish(
     """
     rows, sides = indices[ROWS], vectors[SIDES]
     active = _guess_active_set(A, lower, upper, x, y, n, m, rows, sides)
-    if not _solve_on_active_set(P, q, A, lower, upper, n, m, active, matrices, vectors, indices):
+    if not solve_on_active_set(P, q, A, lower, upper, n, m, active, matrices, vectors, indices):
         return -1
     return active
 
@@ -122,7 +122,52 @@ def is_kkt_point(active: int, vectors: FloatArray, tolerance: float) -> bool:
 
 
 @numba.njit(cache=True)
-def _solve_on_active_set(
+def active_set_of(y: FloatArray, m: int, vectors: FloatArray, indices: npt.NDArray[np.intp]) -> int:
+    """The active set of multipliers ``y[:m]``: how many rows, written as :func:`polish` does.
+
+    The rows of nonzero multipliers go into ``indices[ROWS]``, their bounds' sides
+    (+1 upper, -1 lower) into ``vectors[SIDES]``.
+    """
+    active = 0
+    for i in range(m):
+        if y[i] != 0.0:
+            indices[ROWS, active] = i
+            vectors[SIDES, active] = 1.0 if y[i] > 0.0 else -1.0
+            active += 1
+    return active
+
+
+@numba.njit(cache=True)
+def certify_active_set(
+    P: FloatArray,
+    q: FloatArray,
+    A: FloatArray,
+    lower: FloatArray,
+    upper: FloatArray,
+    n: int,
+    m: int,
+    active: int,
+    matrices: FloatArray,
+    vectors: FloatArray,
+    indices: npt.NDArray[np.intp],
+    tolerance: float,
+) -> bool:
+    """Whether the ``active`` rows left in ``indices[ROWS]`` give this problem's optimum.
+
+    The active set of an earlier answer (:func:`polish` leaves it in ``indices[ROWS]``
+    and ``vectors[SIDES]``) is taken as this problem's guess: its equality problem is
+    solved (:func:`solve_on_active_set`) and the answer kept when it is a KKT point
+    (:func:`is_kkt_point`), which for a convex QP is its optimum. ``active < 0``: none.
+    """
+    if active < 0:
+        return False
+    if not solve_on_active_set(P, q, A, lower, upper, n, m, active, matrices, vectors, indices):
+        return False
+    return is_kkt_point(active, vectors, tolerance)
+
+
+@numba.njit(cache=True)
+def solve_on_active_set(
     P: FloatArray,
     q: FloatArray,
     A: FloatArray,
@@ -135,8 +180,10 @@ def _solve_on_active_set(
     vectors: FloatArray,
     indices: npt.NDArray[np.intp],
 ) -> bool:
-    """The equality problem of the active set in ``indices[ROWS]``, its answer and residuals.
+    """The equality problem of the ``active`` rows in ``indices[ROWS]``, its answer and residuals.
 
+    The rows' bounds are in ``vectors[SIDES]`` (-1 lower, +1 upper), as :func:`polish`
+    leaves them; the answer and residuals are written as :func:`polish` writes them.
     ``False`` when its KKT matrix is singular.
     """
     rows, sides = indices[ROWS], vectors[SIDES]
@@ -326,4 +373,13 @@ def _lu_solve(lu: FloatArray, pivots: npt.NDArray[np.intp], b: FloatArray, size:
         b[a] = value / lu[a, a]
 
 
-__all__ = ["DELTA", "REFINE_STEPS", "PolishWork", "polish"]
+__all__ = [
+    "DELTA",
+    "REFINE_STEPS",
+    "PolishWork",
+    "active_set_of",
+    "certify_active_set",
+    "is_kkt_point",
+    "polish",
+    "solve_on_active_set",
+]

@@ -116,6 +116,7 @@ update_data_mat = types.ExternalFunction(
     types.int32(_ADDRESS, _ADDRESS, _ADDRESS, types.int32, _ADDRESS, _ADDRESS, types.int32),
 )
 solve = types.ExternalFunction("osqp_solve", types.int32(_ADDRESS))
+warm_start = types.ExternalFunction("osqp_warm_start", types.int32(_ADDRESS, _ADDRESS, _ADDRESS))
 
 
 @functools.cache

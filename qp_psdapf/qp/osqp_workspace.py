@@ -14,10 +14,10 @@ import numpy.typing as npt
 import scipy.sparse as sp
 
 from ..core.exceptions import SolverError
-from .active_set_polish import PolishWork, X, Y, is_kkt_point, polish
+from .active_set_polish import PolishWork, X, Y, active_set_of, is_kkt_point, polish
 from .limits import NO_BOUND
 from .osqp_c import CSolver, c_api
-from .osqp_tick import LOADED, gather, load_and_solve
+from .osqp_tick import KEPT, REFUSED, gather, load_and_solve
 from .solver_settings import SolverSettings
 
 FloatArray = npt.NDArray[np.float64]
@@ -62,19 +62,18 @@ class OsqpWorkspace:
     that moment, as every later one does.
 
     With ``warm``, the workspace is solved every tick from the last tick's answer, with
-    the settings' ``alpha``, ``check_termination`` and ``adaptive_rho_interval``; a
-    refinement switches to :data:`_COLD`'s for its iterations. Without, OSQP's own
+    the settings' ``alpha``, ``check_termination`` and ``adaptive_rho_interval`` (a
+    refinement switches to :data:`_COLD`'s for its iterations). Without, OSQP's own
     relaxation and step adaptation, checked every 5 iterations: the elastic problem
     comes with emergencies, from a warm start long past (on 28 strikes' 1523 elastic
     ticks, the warm settings left 44 unsolved at 4000 iterations, these 4).
 
-    With ``dense_polish`` (and the settings' ``polish``), OSQP's own polishing is off
-    and the answer is polished on the dense problem instead
-    (:func:`~qp_psdapf.qp.active_set_polish.polish`): the same method without a sparse
-    factorisation, and the multipliers' signs checked too. For the controller's hard
-    problem (8 unknowns) it takes about 7.5 µs inside the tick (3 µs alone), where
-    OSQP's took 9-12 µs. The dense KKT system grows with the active set, so a large
-    problem (the elastic one) keeps OSQP's sparse polishing.
+    With ``dense_polish`` (and the settings' ``polish``), the answer is polished on the
+    dense problem (:func:`~qp_psdapf.qp.active_set_polish.polish`) instead of by OSQP:
+    the same method without a sparse factorisation, the multipliers' signs checked too
+    (7.5 µs inside the tick for the hard problem's 8 unknowns, where OSQP's took 9-12
+    µs; the elastic problem's large active set keeps OSQP's). With ``warm`` too, the
+    last answer's active set is tried before ADMM (``SolverSettings.keep_active_set``).
     """
 
     _SOLVED = (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
@@ -142,6 +141,15 @@ class OsqpWorkspace:
         self._fresh = not ahead
         self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
         self._work = PolishWork(n, m)
+        # The active set kept (osqp_tick): tried first by the compiled call of a warm
+        # workspace that polishes.
+        self._keep = bool(s.keep_active_set) and warm and self._dense_polish
+        self._kept = np.array([-1, 0], dtype=np.intp)
+        self._warm_x, self._warm_y = np.zeros(n + extra), np.zeros(m + extra)
+        if anchor:
+            self._warm_y[m] = 1.0  # the anchor's optimum: z = 0, multiplier 1
+        #: Solves the active set kept answered without OSQP (:mod:`.osqp_tick`).
+        self.kept_active_sets = 0
         #: ADMM refinements run (:meth:`refine`).
         self.refinements = 0
         #: Whether the last :meth:`solve` ended uncertified or at its own iteration cap
@@ -278,7 +286,12 @@ class OsqpWorkspace:
         return self._answer(x, y, status_val, status, iterations)
 
     def warm_start(self, x: FloatArray, y: FloatArray) -> None:
-        """Start the next solve's ADMM from ``(x, y)`` (an exact answer found elsewhere)."""
+        """Start the next solve's ADMM from ``(x, y)`` (an exact answer found elsewhere).
+
+        Its active set (the rows of nonzero multipliers) is the one kept for that solve.
+        """
+        if self._keep:  # OSQP itself is warm-started below
+            self._kept[:] = active_set_of(y, self.m, self._work.vectors, self._work.indices), 0
         if self.anchor:
             x, y = np.append(x, 0.0), np.append(y, 1.0)  # the anchor's optimum
         if self.c_solver is not None:
@@ -341,10 +354,14 @@ class OsqpWorkspace:
                 load, c.address, qp.P, qp.A, qp.q, qp.lower, qp.upper, self._p_flat,
                 self._a_flat, self._px, self._ax, self._q, self._lower, self._upper, self.n,
                 self.m, c.x, c.y, c.info_ints, c.info_floats, self._dense_polish, w.matrices,
-                w.vectors, w.indices, self._kkt_tolerance,
+                w.vectors, w.indices, self._kkt_tolerance, self._keep and load, self._kept,
+                self._warm_x, self._warm_y,
             )  # fmt: skip
-            if code != LOADED:
+            if code == REFUSED:
                 return None
+            if code == KEPT:  # OSQP did not run: its information is the last solve's
+                self.kept_active_sets += 1
+                return x, y, status_val, "solved", iterations, exact
             return x, y, status_val, c.status(status_val), iterations, exact
         solution = self.solver.solve(raise_error=False)
         info = solution.info

@@ -78,6 +78,12 @@ class SolverSettings:
             (:attr:`PsdapfQP.cost_scale`), so one is enough: at OSQP's default of 10
             they were a fifth of the solve (55 against 44 µs median on the
             benchmark's stream), and the polished answers agree to 1e-9.
+        keep_active_set: Try the last tick's active set before ADMM, in the hard
+            problem's workspace (:mod:`~qp_psdapf.qp.osqp_tick`). The rows that bind
+            rarely change from one tick to the next: when the equality problem of last
+            tick's active rows has a KKT point (to ``kkt_tolerance``, multipliers'
+            signs checked), that is this tick's optimum, and OSQP does not run; else
+            OSQP solves, warm-started from that last answer. ``False``: OSQP every tick.
         max_iter: OSQP iteration cap.
         admm_budget: ADMM iterations the hard QP gets per tick [-] (it needs 1 at the
             median). Its problem goes to DAQP when ADMM has not converged by then, or
@@ -122,6 +128,7 @@ class SolverSettings:
     alpha: float = 1.0
     adaptive_rho_interval: int = 25
     scaling: int = 1
+    keep_active_set: bool = True
     max_iter: int = 4000
     admm_budget: int = 10
     slack_quadratic: float = 100.0

@@ -103,3 +103,32 @@ def solve_from_scratch(problem: qpsolvers.Problem, solver: str) -> np.ndarray:
         )
     assert solution.found, solver
     return np.asarray(solution.x)
+
+
+#: No bound, as the QP's rows write it.
+INF = 1e30
+
+
+def random_qp(rng: np.random.Generator, n: int = 8, m: int = 30):
+    """A strictly convex QP whose optimum leaves some rows active (box rows first)."""
+    root = rng.normal(size=(n, n))
+    P = root @ root.T + 0.1 * np.eye(n)
+    q = rng.normal(size=n) * 5.0
+    A = np.vstack([np.eye(n), rng.normal(size=(m - n, n))])
+    lower = np.concatenate([-np.ones(n), np.full(m - n, -INF)])
+    upper = np.concatenate([np.ones(n), rng.uniform(0.0, 1.0, m - n)])
+    return P, q, A, lower, upper
+
+
+def exact_qp(P, q, A, lower, upper):
+    """The optimum and its multipliers (OSQP's sign convention), by DAQP."""
+    import daqp
+
+    n = P.shape[0]
+    bounded = np.ascontiguousarray(A[n:])
+    sense = np.zeros(len(upper), dtype=np.intc)
+    x, _, flag, info = daqp.solve(P, q, bounded, upper.copy(), lower.copy(), sense)
+    assert flag == 1
+    x, y = np.asarray(x), np.asarray(info["lam"])  # the box first, as in A
+    assert np.abs(P @ x + q + A.T @ y).max() < 1e-9  # OSQP's sign convention
+    return x, y

@@ -4,38 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _qp_helpers import gripper, run
+from _qp_helpers import exact_qp, gripper, random_qp, run
 
 from qp_psdapf.qp import PsdapfController
 from qp_psdapf.qp.active_set_polish import RESIDUALS, PolishWork, X, Y, polish
 from qp_psdapf.qp.osqp_workspace import OsqpWorkspace
-
-INF = 1e30
-
-
-def _random_qp(rng: np.random.Generator, n: int = 8, m: int = 30):
-    """A strictly convex QP whose optimum leaves some rows active (box rows first)."""
-    root = rng.normal(size=(n, n))
-    P = root @ root.T + 0.1 * np.eye(n)
-    q = rng.normal(size=n) * 5.0
-    A = np.vstack([np.eye(n), rng.normal(size=(m - n, n))])
-    lower = np.concatenate([-np.ones(n), np.full(m - n, -INF)])
-    upper = np.concatenate([np.ones(n), rng.uniform(0.0, 1.0, m - n)])
-    return P, q, A, lower, upper
-
-
-def _exact(P, q, A, lower, upper):
-    """The optimum and its multipliers (OSQP's sign convention), by DAQP."""
-    import daqp
-
-    n = P.shape[0]
-    bounded = np.ascontiguousarray(A[n:])
-    sense = np.zeros(len(upper), dtype=np.intc)
-    x, _, flag, info = daqp.solve(P, q, bounded, upper.copy(), lower.copy(), sense)
-    assert flag == 1
-    x, y = np.asarray(x), np.asarray(info["lam"])  # the box first, as in A
-    assert np.abs(P @ x + q + A.T @ y).max() < 1e-9  # OSQP's sign convention
-    return x, y
 
 
 def _polish(P, q, A, lower, upper, x, y):
@@ -53,8 +26,8 @@ def _polish(P, q, A, lower, upper, x, y):
 @pytest.mark.parametrize("seed", range(20))
 def test_polishing_a_near_answer_gives_the_exact_optimum(seed):
     rng = np.random.default_rng(seed)
-    P, q, A, lower, upper = _random_qp(rng)
-    x_star, y_star = _exact(P, q, A, lower, upper)
+    P, q, A, lower, upper = random_qp(rng)
+    x_star, y_star = exact_qp(P, q, A, lower, upper)
     assert np.count_nonzero(np.abs(y_star) > 1e-9) >= 1  # some row binds
     # What ADMM at a loose tolerance hands over: near the optimum, near its multipliers.
     x0 = x_star + rng.normal(scale=1e-4, size=x_star.shape)
@@ -69,8 +42,8 @@ def test_polishing_a_near_answer_gives_the_exact_optimum(seed):
 def _wrong_guess(seed: int):
     """A QP, its optimum, and ADMM's multipliers with a slack row seen at its bound."""
     rng = np.random.default_rng(seed)
-    P, q, A, lower, upper = _random_qp(rng)
-    x_star, y_star = _exact(P, q, A, lower, upper)
+    P, q, A, lower, upper = random_qp(rng)
+    x_star, y_star = exact_qp(P, q, A, lower, upper)
     free = [i for i in range(8, 30) if abs(y_star[i]) < 1e-9 and A[i] @ x_star < upper[i] - 0.05]
     y0 = y_star.copy()
     r = free[0]
@@ -89,8 +62,8 @@ def test_a_row_guessed_active_that_is_not_is_refused():
 
 def test_an_active_row_missed_is_refused():
     rng = np.random.default_rng(4)
-    P, q, A, lower, upper = _random_qp(rng)
-    x_star, y_star = _exact(P, q, A, lower, upper)
+    P, q, A, lower, upper = random_qp(rng)
+    x_star, y_star = exact_qp(P, q, A, lower, upper)
     binding = int(np.flatnonzero(np.abs(y_star) > 1e-6)[0])
     y0 = y_star.copy()
     y0[binding] = 0.0

@@ -17,8 +17,9 @@ def _hand_at(x0: np.ndarray):
     return hand_at
 
 
-#: One ADMM iteration towards tolerances no iteration meets: every hard tick unfinished.
-_UNREACHABLE = {"admm_budget": 1, "eps_abs": 1e-14, "eps_rel": 1e-14}
+#: One ADMM iteration towards tolerances no iteration meets: every hard tick unfinished
+#: (ADMM runs every tick: the last tick's active set is not tried first).
+_UNREACHABLE = {"admm_budget": 1, "eps_abs": 1e-14, "eps_rel": 1e-14, "keep_active_set": False}
 
 
 def _controller(scene, ready, **settings) -> PsdapfController:

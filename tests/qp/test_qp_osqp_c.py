@@ -57,7 +57,7 @@ def _c_solve(c: CSolver, n: int, m: int, load_from=None):
     return load_and_solve(
         args[0], c.address, *args[1:], p_flat, a_flat, px, ax, q_in, lower_in, upper_in, n, m,
         c.x, c.y, c.info_ints, c.info_floats, False, work.matrices, work.vectors, work.indices,
-        1e-9,
+        1e-9, False, np.array([-1, 0], dtype=np.intp), np.zeros(n), np.zeros(m),
     )  # fmt: skip
 
 
