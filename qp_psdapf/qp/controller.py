@@ -66,7 +66,7 @@ from .tasks import (
     SmoothingTask,
     VelocityRepulsionTask,
 )
-from .tick_fields import F_NET, F_REP, F_REV, TickFields
+from .tick_fields import F_NET, TickFields
 from .tick_motion import tick_motion
 from .values import (
     Command,
@@ -106,7 +106,6 @@ class PsdapfController:
 
         self.configuration = mink.Configuration(model)
         self.psychology = PsychologicalLimits(cfg)
-        self.fields = TickFields(cfg)
         self.attraction = GoalAttractionTask(model, cost=cfg.attraction_cost, k_att=cfg.k_att)
         reference = cfg.attraction_cost**2
         self.repulsion = DistanceRepulsionTask(model, cfg.repulsion_weight, reference)
@@ -129,6 +128,8 @@ class PsdapfController:
         self.smoothing = (
             SmoothingTask(model, cfg.smoothing_cost) if cfg.smoothing_cost > 0 else None
         )
+        # The forces go into the attraction and repulsion tasks in the fields' compiled call.
+        self.fields = TickFields(cfg, self.attraction, self.repulsion, self.velocity_repulsion)
         tasks: list[BaseTask] = [self.attraction, self.repulsion, self.velocity_repulsion]
         tasks += [t for t in (self.posture, self.damping, self.smoothing) if t is not None]
         self.tasks = tasks
@@ -253,14 +254,14 @@ class PsdapfController:
         hand, predicted = self._perceive(observation, face, obs_t, others)
         self.configuration.update(q)
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
-        bounds, sigma, goal_distance = self.fields.compute(
+        bounds, _, goal_distance = self.fields.compute(
             self.psychology, face, self.configuration.data.site_xpos[self._site], goal, points,
             self.separation_limit.bodies,
         )  # fmt: skip
         t2 = time.perf_counter()
 
-        # 4. Forces -> task parameters; limits. 5. Solve, or fall back.
-        self._set_costs_and_bounds(goal, q, sigma, bounds)
+        # 4. The bounds into the limits (the forces are in the tasks). 5. Solve, or fall back.
+        self._set_bounds(q, bounds)
         result = self.qp.solve(self.configuration, dt)
         dq, fallback = self._displacement(result, hand_problem)
         # The joints as the configuration holds them (q's values, in an array of the
@@ -337,16 +338,11 @@ class PsdapfController:
         self.separation_limit.update(bodies, trusted=True, rows=rows)
         return hand, predicted
 
-    def _set_costs_and_bounds(
-        self, goal: FloatArray, q: FloatArray, sigma: float, bounds: MotionBounds
-    ) -> None:
-        r"""The forces into the tasks, scaled by :math:`\sigma`; the bounds into the limits."""
-        dt = self.config.dt
-        forces = self.fields.forces
-        self.attraction.goal = goal  # validated
-        self.attraction.set_scale(sigma, dt)
-        self.repulsion.set_force(forces[F_REP], sigma, dt)
-        self.velocity_repulsion.set_force(forces[F_REV], sigma, dt)
+    def _set_bounds(self, q: FloatArray, bounds: MotionBounds) -> None:
+        r"""The bounds into the limits; the posture's target when it has none.
+
+        The forces, scaled by :math:`\sigma`, are in the tasks already (:class:`TickFields`).
+        """
         if self.posture is not None and self.posture.target_q is None:
             self.posture.set_target(q)
         self.velocity_limit.scale = max(bounds.velocity_scale, 1e-6)

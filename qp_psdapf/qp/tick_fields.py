@@ -51,6 +51,8 @@ from .psychological_limits import (
     nearest_measured_part,
     weighted_speed_and_step,
 )
+from .tasks.cartesian_force import CartesianForceTask, write_force_row
+from .tasks.goal_attraction import GoalAttractionTask, write_attraction_row
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -96,8 +98,12 @@ def tick_fields(
     kind: npt.NDArray[np.intp],
     out: FloatArray,
     forces: FloatArray,
+    k_att: float,
+    attraction_row: FloatArray,
+    repulsion_row: FloatArray,
+    velocity_repulsion_row: FloatArray,
 ) -> bool:
-    """The rules, the bounds and the forces of one tick (module docstring).
+    r"""The rules, the bounds and the forces of one tick (module docstring).
 
     Args:
         mode: ``NOMINAL``, ``CAUTIOUS`` or ``ADVANCE``.
@@ -124,10 +130,17 @@ def tick_fields(
         kind: Their kinds.
         out: Written, (``OUT_SIZE``,), the entries above.
         forces: Written, (3, 3), the rows above.
+        k_att: The attraction task's :math:`k_{att}` [1/s].
+        attraction_row: The attraction task's parameters; its goal and
+            :math:`\alpha` written (:func:`~.tasks.goal_attraction.write_attraction_row`).
+        repulsion_row: The distance repulsion task's; :math:`F_{rep}`, :math:`\sigma`
+            and :math:`\Delta t` written (:func:`~.tasks.cartesian_force.write_force_row`).
+        velocity_repulsion_row: The velocity repulsion task's; :math:`F_{rev}` ...
 
     Returns:
-        Whether the forces were computed: ``False`` when an input of theirs is not
-        finite (the caller then takes the fields' functions, which propagate NaN).
+        Whether the forces were computed and written into the rows: ``False`` when an
+        input of theirs is not finite (the caller then takes the fields' functions,
+        which propagate NaN).
     """
     r = rules
     if mode == NOMINAL:
@@ -166,7 +179,11 @@ def tick_fields(
     out[GOAL_DISTANCE] = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
     if not point_forces(vectors, count, force_params, forces):
         return False
-    out[SIGMA] = net_force_and_scale(x, goal, forces, gains, ee_bound)
+    sigma = net_force_and_scale(x, goal, forces, gains, ee_bound)
+    out[SIGMA] = sigma
+    write_attraction_row(attraction_row, goal, sigma, k_att, dt)
+    write_force_row(repulsion_row, forces[F_REP], sigma, dt)
+    write_force_row(velocity_repulsion_row, forces[F_REV], sigma, dt)
     return True
 
 
@@ -200,10 +217,13 @@ def net_force_and_scale(
 
 
 class TickFields:
-    """The buffers of :func:`tick_fields`, and the values it hands the controller.
+    r"""The buffers of :func:`tick_fields`, and the values it hands the controller.
 
     Args:
         config: The controller's parameters (the P-SDAPF gains, the psychology).
+        attraction: The task the goal and :math:`\sigma` go into (``None``: none).
+        repulsion: The task :math:`F_{rep}` and :math:`\sigma` go into.
+        velocity_repulsion: The task :math:`F_{rev}` and :math:`\sigma` go into.
 
     Attributes:
         forces: :math:`F_{rep}`, :math:`F_{rev}` and the net force of the last
@@ -211,8 +231,16 @@ class TickFields:
         gripper_velocity: The gripper's velocity at the last :meth:`compute` [m/s].
     """
 
-    def __init__(self, config: ControllerConfig) -> None:
+    def __init__(
+        self,
+        config: ControllerConfig,
+        attraction: GoalAttractionTask | None = None,
+        repulsion: CartesianForceTask | None = None,
+        velocity_repulsion: CartesianForceTask | None = None,
+    ) -> None:
         self.config = config
+        self._terms = attraction, repulsion, velocity_repulsion
+        self._rows = tuple(np.zeros(8) if t is None else t.row for t in self._terms)
         self._gains = np.array(
             (config.k_att, config.repulsion_weight, config.velocity_repulsion_weight), dtype=float
         )
@@ -268,12 +296,13 @@ class TickFields:
             count = 0
         rules = psychology.speed_step
         last_speed, last_step = psychology.weighted
+        attraction = self._terms[0]
         computed = tick_fields(
             mode, self._weighted, float(face.e_x), float(face.attention), float(face.a_h),
             bool(face.abnormal), float(rules.speed), float(rules.step), last_speed, last_step,
             dt, psychology.rule_parameters, self._force_params, self._gains, vectors,
             max(count, 1), self._previous, bodies.start, bodies.end, bodies.radius,
-            bodies.kind, out, forces,
+            bodies.kind, out, forces, 1.0 if attraction is None else attraction.k_att, *self._rows,
         )  # fmt: skip
         values = out.tolist()
         rules.speed, rules.step = values[SPEED], values[STEP]
@@ -286,7 +315,20 @@ class TickFields:
         x, v_ee = vectors[GRIPPER].copy(), vectors[GRIPPER_VELOCITY].copy()
         forces[F_REP], forces[F_REV] = repulsive_forces(cfg.psdapf, x, v_ee, goal, points)
         sigma = net_force_and_scale(vectors[GRIPPER], vectors[GOAL], forces, self._gains, ee_bound)
+        self._set_terms(goal, sigma)
         return bounds, sigma, values[GOAL_DISTANCE]
+
+    def _set_terms(self, goal: FloatArray, sigma: float) -> None:
+        """The forces into the tasks through their setters (the compiled call writes them)."""
+        attraction, repulsion, velocity_repulsion = self._terms
+        dt = self.config.dt
+        if attraction is not None:
+            attraction.goal = goal
+            attraction.set_scale(sigma, dt)
+        if repulsion is not None:
+            repulsion.set_force(self.forces[F_REP], sigma, dt)
+        if velocity_repulsion is not None:
+            velocity_repulsion.set_force(self.forces[F_REV], sigma, dt)
 
 
 __all__ = ["OUT_SIZE", "TickFields", "net_force_and_scale", "tick_fields"]

@@ -21,6 +21,7 @@ from qp_psdapf.human.bodies import BodyPart, HumanBodies
 from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.qp.forces import repulsive_forces
 from qp_psdapf.qp.psychological_limits import PsychologicalLimits, nearest_measured_part
+from qp_psdapf.qp.tasks import DistanceRepulsionTask, GoalAttractionTask, VelocityRepulsionTask
 from qp_psdapf.qp.tick_fields import F_NET, F_REP, F_REV, TickFields
 from qp_psdapf.speed_step import SpeedAndStep
 
@@ -102,9 +103,12 @@ def _faces(rng: np.random.Generator, t: float) -> FaceState:
     [ControllerConfig(), ControllerConfig(psych="paper"), ControllerConfig(method="qp_no_psych")],
     ids=["distance", "paper", "no psychology"],
 )
-def test_the_compiled_tick_equals_the_python_it_replaced(config: ControllerConfig) -> None:
+def test_the_compiled_tick_equals_the_python_it_replaced(config: ControllerConfig, scene) -> None:
+    """The tasks' rows too: the forces the call writes in, the setters' bits."""
     rng = np.random.default_rng(11)
-    fields, reference = TickFields(config), Reference(config)
+    terms = _force_tasks(scene, config)
+    setters = _force_tasks(scene, config)
+    fields, reference = TickFields(config, *terms), Reference(config)
     psychology = PsychologicalLimits(config)
     person = HumanBodies.of(
         [
@@ -133,6 +137,13 @@ def test_the_compiled_tick_equals_the_python_it_replaced(config: ControllerConfi
         assert _same(bounds, want[0]) and _same(sigma, want[1]) and _same(distance, want[2])
         assert _same(fields.forces[F_REP], want[3]) and _same(fields.forces[F_REV], want[4])
         assert _same(fields.forces[F_NET], want[5])
+        attraction, repulsion, velocity_repulsion = setters
+        attraction.goal = goal
+        attraction.set_scale(want[1], config.dt)
+        repulsion.set_force(want[3], want[1], config.dt)
+        velocity_repulsion.set_force(want[4], want[1], config.dt)
+        for mine, theirs in zip(terms, setters, strict=True):
+            assert mine.row.tobytes() == theirs.row.tobytes()
         rules = psychology.speed_step
         assert (rules.speed, rules.step) == (reference.rules.speed, reference.rules.step)
         if config.psych != "paper":
@@ -142,6 +153,16 @@ def test_the_compiled_tick_equals_the_python_it_replaced(config: ControllerConfi
     if config.uses_psychology:  # the faces moved the rules over most of their range
         f = config.psdapf
         assert max(speeds) - min(speeds) > 0.5 * (f.speed - f.speed_min) and len(seen) > 20
+
+
+def _force_tasks(scene, config: ControllerConfig):
+    """The attraction and the two repulsions, as the controller builds them."""
+    reference = config.attraction_cost**2
+    return (
+        GoalAttractionTask(scene, cost=config.attraction_cost, k_att=config.k_att),
+        DistanceRepulsionTask(scene, config.repulsion_weight, reference),
+        VelocityRepulsionTask(scene, config.velocity_repulsion_weight, reference),
+    )
 
 
 def test_a_gripper_without_a_last_position_is_still() -> None:

@@ -124,6 +124,19 @@ class VelocityRepulsionTask(CartesianForceTask):
 
 
 @numba.njit(cache=True)
+def write_force_row(row: FloatArray, force: FloatArray, sigma: float, dt: float) -> None:
+    r""":meth:`CartesianForceTask.set_force`, compiled: :math:`F`, :math:`\sigma`, :math:`\Delta t`.
+
+    For :class:`~qp_psdapf.qp.tick_fields.TickFields`' call, which computes the force
+    [m/s]; :math:`\Delta t` [s].
+    """
+    for c in range(3):
+        row[_FORCE + c] = force[c]
+    row[_SIGMA] = sigma
+    row[_DT] = dt
+
+
+@numba.njit(cache=True)
 def site_force_row(buffer: FloatArray, row: FloatArray) -> None:
     """:meth:`CartesianForceTask.add_to_objective` with the parameters of its row."""
     scale = -row[_WEIGHT] * row[_REFERENCE] * row[_SIGMA] * row[_DT]
@@ -144,4 +157,5 @@ __all__ = [
     "VelocityRepulsionTask",
     "site_force_parts",
     "site_force_row",
+    "write_force_row",
 ]

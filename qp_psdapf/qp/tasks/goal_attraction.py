@@ -10,6 +10,7 @@ import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
 from ...core.names import GRIPPER_SITE
+from ...core.python_minmax import py_max, py_min
 from .objective_term import ObjectiveParts, ObjectiveTerm
 from .sites import site_id
 from .term_parameters import ATTRACTION, TermParameter, row_layout
@@ -104,6 +105,19 @@ class GoalAttractionTask(mink.Task, ObjectiveTerm):
 
 
 @numba.njit(cache=True)
+def write_attraction_row(
+    row: FloatArray, goal: FloatArray, sigma: float, k_att: float, dt: float
+) -> None:
+    r"""The goal [m] and :math:`\alpha = \min(\max(\sigma k_{att} \Delta t, 0), 1)` into ``row``.
+
+    :meth:`GoalAttractionTask.set_scale`'s clip, as Python's ``min`` and ``max`` take it.
+    """
+    for c in range(3):
+        row[_GOAL + c] = goal[c]
+    row[_GAIN] = py_min(py_max(sigma * k_att * dt, 0.0), 1.0)
+
+
+@numba.njit(cache=True)
 def attraction_row(buffer: FloatArray, row: FloatArray, x: FloatArray) -> None:
     """:func:`attraction_parts` with the parameters of an :data:`ATTRACTION_ROW` row."""
     cost, goal = row[_COST : _COST + 3], row[_GOAL : _GOAL + 3]
@@ -137,4 +151,10 @@ def attraction_parts(
             buffer[6 + j] += lm_damping * squared
 
 
-__all__ = ["ATTRACTION_ROW", "GoalAttractionTask", "attraction_parts", "attraction_row"]
+__all__ = [
+    "ATTRACTION_ROW",
+    "GoalAttractionTask",
+    "attraction_parts",
+    "attraction_row",
+    "write_attraction_row",
+]
