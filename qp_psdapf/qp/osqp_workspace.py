@@ -15,14 +15,13 @@ import scipy.sparse as sp
 
 from ..core.exceptions import SolverError
 from .active_set_polish import PolishWork, X, Y, active_set_of, is_kkt_point, polish
-from .limits import NO_BOUND
+from .limits import NO_BOUND as _INF
 from .osqp_c import CSolver, c_api
-from .osqp_tick import KEPT, REFUSED, gather, load_and_solve
+from .osqp_tick import KEPT, KEPT_SIZE, REFUSED, WARM_PENDING, gather, load_and_solve
 from .solver_settings import SolverSettings
 
 FloatArray = npt.NDArray[np.float64]
 
-_INF = NO_BOUND
 
 #: A solve from far (the elastic workspace, a refinement): OSQP's own relaxation and
 #: step adaptation, a convergence check every 5 iterations (the settings before
@@ -148,10 +147,9 @@ class OsqpWorkspace:
         self._warm_x, self._warm_y = np.zeros(n + extra), np.zeros(m + extra)
         if anchor:
             self._warm_y[m] = 1.0  # the anchor's optimum: z = 0, multiplier 1
-        #: Solves the active set kept answered without OSQP (:mod:`.osqp_tick`).
-        self.kept_active_sets = 0
+        #: Solves the active set kept answered without OSQP (:mod:`.osqp_tick`), and
         #: ADMM refinements run (:meth:`refine`).
-        self.refinements = 0
+        self.kept_active_sets = self.refinements = 0
         #: Whether the last :meth:`solve` ended uncertified or at its own iteration cap
         #: (``max_iter``, below the settings'): :meth:`refine` goes on.
         self.unfinished = False
@@ -288,16 +286,18 @@ class OsqpWorkspace:
     def warm_start(self, x: FloatArray, y: FloatArray) -> None:
         """Start the next solve's ADMM from ``(x, y)`` (an exact answer found elsewhere).
 
-        Its active set (the rows of nonzero multipliers) is the one kept for that solve.
+        With the C API, OSQP takes it at its next run (ctypes at once: 38 µs in the loop),
+        and the answer's active set (rows of nonzero multipliers) is tried first.
         """
-        if self._keep:  # OSQP itself is warm-started below
-            self._kept[:] = active_set_of(y, self.m, self._work.vectors, self._work.indices), 0
-        if self.anchor:
-            x, y = np.append(x, 0.0), np.append(y, 1.0)  # the anchor's optimum
-        if self.c_solver is not None:
-            self.c_solver.warm_start(x, y)
-        else:
+        if self.c_solver is None:
+            if self.anchor:
+                x, y = np.append(x, 0.0), np.append(y, 1.0)  # the anchor's optimum
             self.solver.warm_start(x=x, y=y)
+            return
+        self._warm_x[: self.n], self._warm_y[: self.m] = x[: self.n], y[: self.m]
+        self._kept[WARM_PENDING] = 1
+        if self._keep:
+            self._kept[KEPT_SIZE] = active_set_of(y, self.m, self._work.vectors, self._work.indices)
 
     def _refined(self) -> tuple[FloatArray, FloatArray, int, str, int, bool]:
         """Tighten the tolerances, go on from where ADMM stopped, and restore them."""

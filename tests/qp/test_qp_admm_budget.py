@@ -78,8 +78,11 @@ def test_admm_refines_an_unfinished_tick_when_daqp_fails(scene, ready, monkeypat
 
 
 def test_a_step_adapted_in_a_refinement_is_set_back(scene, ready, monkeypatch):
-    """OSQP adapts its step in a long solve; the next tick's warm start needs the setup's."""
-    controller = _controller(scene, ready, **_UNREACHABLE)
+    """OSQP adapts its step in a long solve; the next tick's warm start needs the setup's.
+
+    (Every 3 iterations here: a refinement from an exact warm start may take fewer than 25.)
+    """
+    controller = _controller(scene, ready, **_UNREACHABLE, adaptive_rho_interval=3)
     qp = controller.qp
     exact = qp._solve_daqp
     monkeypatch.setattr(

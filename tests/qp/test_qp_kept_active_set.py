@@ -120,6 +120,8 @@ def test_the_kept_active_set_gives_the_motion_of_osqp_every_tick(scene, ready):
             assert mine.status == "solved"  # not the text of OSQP's last run
             names = mine.active_constraints
             kept_binding += any(name.startswith(_ROWS_OF_BLOCKS) for name in names)
+        elif "daqp;" in mine.status:  # DAQP's answer: OSQP starts from it at its next run
+            assert int(hard._kept[WARM_PENDING]) == 1
         elif pending_before:
             osqp_after_kept += 1
             assert int(hard._kept[WARM_PENDING]) == 0  # OSQP started from the kept answer
@@ -138,8 +140,10 @@ def test_an_answer_found_elsewhere_gives_the_next_active_set_to_try(scene, ready
     x = np.zeros(hard.n)
     y = np.zeros(hard.m)
     y[[2, 9, hard.m - 1]] = (-0.5, 2.0, 1e-3)
+    x[4] = 0.25
     hard.warm_start(x, y)
     size = int(hard._kept[KEPT_SIZE])
-    assert size == 3 and int(hard._kept[WARM_PENDING]) == 0
+    assert size == 3 and int(hard._kept[WARM_PENDING]) == 1  # OSQP takes it at its next run
+    assert hard._warm_x.tolist() == [*x, 0.0] and hard._warm_y.tolist() == [*y, 1.0]
     assert hard._work.indices[ROWS, :size].tolist() == [2, 9, hard.m - 1]
     assert hard._work.vectors[SIDES, :size].tolist() == [-1.0, 1.0, 1.0]
