@@ -79,6 +79,7 @@ def test_bench_reports_the_contract_keys_from_a_real_run():
     ):
         assert result[key] > 0.0, key
     assert set(result["scaling"]) == {"1_hand", "2_hands", "2_people"}
+    assert 0 < result["kept_active_sets"] <= result["ticks"]
     assert all(v > 0.0 for v in result["scaling"].values())
     controller_factor, null_factor = realtime_factors(duration=0.5)
     assert controller_factor > 0.0 and null_factor > 0.0

@@ -73,6 +73,7 @@ class BenchResult:
     realtime_factor: float = math.nan
     realtime_factor_null: float = math.nan
     daqp_exact_answers: int = 0
+    kept_active_sets: int = 0
 
     @property
     def speedup_vs_mink_osqp(self) -> float:
@@ -107,6 +108,7 @@ class BenchResult:
             "fallbacks": self.fallbacks,
             "osqp_refinements": self.osqp_refinements,
             "daqp_exact_answers": self.daqp_exact_answers,
+            "kept_active_sets": self.kept_active_sets,
             "ticks": self.ticks,
         }
 
@@ -332,6 +334,7 @@ def _result(
         fallbacks=int(ours.fallbacks),
         osqp_refinements=ours.qp.refinements,
         daqp_exact_answers=ours.qp.exact_answers,
+        kept_active_sets=ours.qp.kept_active_sets,
         first_tick_us=first_tick,
         scaling={
             "1_hand": median["ours"],

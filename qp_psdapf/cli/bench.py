@@ -55,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"separation rows (median) {result.rows_median:.0f}; elastic ticks {result.elastic_ticks}; "
         f"fallbacks {result.fallbacks}; OSQP refinements {result.osqp_refinements}; "
-        f"unfinished OSQP ticks answered by DAQP {result.daqp_exact_answers}"
+        f"unfinished OSQP ticks answered by DAQP {result.daqp_exact_answers}; "
+        f"hard ticks the last active set answered {result.kept_active_sets}"
     )
     scaling = ", ".join(f"{k} {v:.1f}" for k, v in (result.scaling or {}).items())
     print(f"first tick {result.first_tick_us:.0f} us; tick median by people [us]: {scaling}")

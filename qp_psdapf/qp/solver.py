@@ -256,11 +256,13 @@ class PsdapfQP:
 
     @property
     def refinements(self) -> int:
-        """How many OSQP answers ADMM went on to ``refine_eps`` for (all ticks).
-
-        Hard ticks do only when DAQP failed them too (:attr:`exact_answers`).
-        """
+        """OSQP answers ADMM went on to ``refine_eps`` for (hard ticks: DAQP failed them too)."""
         return sum(w.refinements for w in (self._hard, self._elastic) if w is not None)
+
+    @property
+    def kept_active_sets(self) -> int:
+        """Hard ticks the last active set answered, OSQP not run (``keep_active_set``)."""
+        return 0 if self._hard is None else self._hard.kept_active_sets
 
     def solve(self, configuration: mink.Configuration, dt: float) -> SolveResult:
         """Assemble and solve this tick's QP. Never raises on solver failure."""
