@@ -34,6 +34,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from .active_set_polish import PolishWork, X, Y, active_set_of, certify_active_set
 from .limits import NO_BOUND
 
 FloatArray = npt.NDArray[np.float64]
@@ -144,10 +145,25 @@ class DaqpProblem:
         nv: Degrees of freedom.
         n_ee: End-effector rows.
         n_sep: Separation rows.
+        keep_active_set: Whether :meth:`kept_answer` tries the last hard answer's
+            active set (``SolverSettings.keep_active_set``, under DAQP).
+        kkt_tolerance: The residuals under which its answer is a KKT point.
     """
 
-    def __init__(self, nv: int, n_ee: int, n_sep: int) -> None:
+    def __init__(
+        self,
+        nv: int,
+        n_ee: int,
+        n_sep: int,
+        keep_active_set: bool = False,
+        kkt_tolerance: float = 1e-7,
+    ) -> None:
         self.nv, self.n_ee, self.n_sep = nv, n_ee, n_sep
+        self._keep, self._kkt_tolerance = keep_active_set, kkt_tolerance
+        self._work = PolishWork(nv, nv + n_ee + n_sep) if keep_active_set else None
+        self._kept = -1  # the size of the active set kept (in _work), -1: none
+        #: Hard problems the kept active set answered (:meth:`kept_answer`).
+        self.kept_answers = 0
         nx, rows = nv + n_sep, n_ee + n_sep
         self._variables = np.zeros(nx, dtype=np.intp)
         self._rows = np.zeros(rows, dtype=np.intp)
@@ -171,6 +187,10 @@ class DaqpProblem:
         they were, and the buffers are overwritten by the next :meth:`write`.
         """
         self.write(P, q, A, lower, upper, elastic=True)
+        # The active set kept's kernels too (this class's and OSQP's workspace's).
+        w = PolishWork(1, 1)
+        certify_active_set(P, q, A, lower, upper, 1, 1, -1, w.matrices, w.vectors, w.indices, 1.0)
+        active_set_of(np.zeros(1), 1, w.vectors, w.indices)
         daqp.solve(
             np.eye(1), np.zeros(1), np.zeros((0, 1)), np.ones(1), -np.ones(1),
             np.zeros(1, dtype=np.int32),
@@ -208,6 +228,29 @@ class DaqpProblem:
             self._sense[: n + m],
         )
 
+    def kept_answer(
+        self, P: FloatArray, q: FloatArray, A: FloatArray, lower: FloatArray, upper: FloatArray
+    ) -> DaqpAnswer | None:
+        """The hard problem's optimum on the last hard answer's active set, or ``None``.
+
+        As OSQP's workspace does (:mod:`~qp_psdapf.qp.osqp_tick`): the rows that bound
+        the last answer, as equalities, give this tick's optimum when their answer is a
+        KKT point (:func:`~qp_psdapf.qp.active_set_polish.certify_active_set`); else
+        DAQP solves (:meth:`write`, :meth:`solve`).
+        """
+        w = self._work
+        if w is None or self._kept < 0:
+            return None
+        n, m = self.nv, self.nv + self.n_ee + self.n_sep
+        if not certify_active_set(
+            P, q, A, lower, upper, n, m, self._kept, w.matrices, w.vectors, w.indices,
+            self._kkt_tolerance,
+        ):  # fmt: skip
+            self._kept = -1
+            return None
+        self.kept_answers += 1
+        return DaqpAnswer(w.vectors[X, :n].copy(), w.vectors[Y, :m].copy(), "solved", 0, False)
+
     def solve(self, retry_primal_tol: float) -> DaqpAnswer:
         """Solve the problem last written (:meth:`write`) with DAQP; again, looser, on failure.
 
@@ -228,6 +271,11 @@ class DaqpProblem:
                 )
         lam = info.get("lam") if isinstance(info, dict) else None
         multipliers = None if lam is None else self.row_multipliers(np.asarray(lam))
+        if self._work is not None and not self.elastic:
+            w, rows = self._work, self.nv + self.n_ee + self.n_sep
+            self._kept = -1 if multipliers is None else active_set_of(
+                multipliers, rows, w.vectors, w.indices
+            )  # fmt: skip
         full = self.expand(np.asarray(x, dtype=float))
         return DaqpAnswer(full, multipliers, "solved", iterations, retried)
 

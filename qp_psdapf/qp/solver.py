@@ -115,15 +115,14 @@ class PsdapfQP:
         self._jac_ee = np.zeros((3, nv))
         self.joint_box = JointBox(model, configuration_limit)
         #: DAQP's compact problem of this tick (:mod:`~qp_psdapf.qp.daqp_problem`).
-        self.daqp_problem = DaqpProblem(nv, self.n_ee, self.n_sep)
+        s = self.settings
+        keep = s.solver == "daqp" and s.keep_active_set
+        self.daqp_problem = DaqpProblem(nv, self.n_ee, self.n_sep, keep, s.kkt_tolerance)
         self.daqp_problem.warm_up(self.P, self.q, self.A, self.lower, self.upper)
-        self.objective = Objective(
-            tasks, self._ee_site, self._simple_joints, self.settings.damping, nv
-        )
+        self.objective = Objective(tasks, self._ee_site, self._simple_joints, s.damping, nv)
         self._solution = np.zeros(self.nx)
         self._no_slack = np.zeros(k)
         self._no_slack.setflags(write=False)
-        s = self.settings
         self._kind_weight = np.array(
             [
                 {"predicted": s.slack_linear_predicted, "path": s.slack_linear_path}.get(
@@ -138,8 +137,7 @@ class PsdapfQP:
         #: Ticks the chosen back end did not solve and another did: elastic ticks whose
         #: DAQP answer failed (the OSQP workspace then), or a qpsolvers back end's (DAQP).
         self.retries = 0
-        #: Hard ticks OSQP left unfinished (out of its ``admm_budget``, or an answer
-        #: polishing could not certify), solved by DAQP.
+        #: Hard ticks OSQP left unfinished (its ``admm_budget``, or uncertified), DAQP solved.
         self.exact_answers = 0
         #: Ticks DAQP solved only at ``daqp_retry_primal_tol``.
         self.daqp_retries = 0
@@ -363,14 +361,16 @@ class PsdapfQP:
         """DAQP's dual active-set method, called directly on the dense problem.
 
         Same problem as OSQP's (hard or elastic), without the rows and slacks that
-        cannot change its minimiser (:mod:`~qp_psdapf.qp.daqp_problem`); DAQP is exact
-        and, for a problem this small, faster than any first-order method. Called
-        through its own Python API rather than qpsolvers to skip the conversions.
+        cannot change its minimiser (:mod:`~qp_psdapf.qp.daqp_problem`), exact and, this
+        small, faster than any first-order method; through its own Python API (no
+        conversions). Under DAQP, the last hard answer's active set is tried first.
         """
         elastic = self.elastic if elastic is None else elastic
-        problem = self.daqp_problem
-        problem.write(self.P, self.q, self.A, self.lower, self.upper, elastic)
-        answer = problem.solve(self.settings.daqp_retry_primal_tol)
+        problem, images = self.daqp_problem, (self.P, self.q, self.A, self.lower, self.upper)
+        answer = None if elastic else problem.kept_answer(*images)
+        if answer is None:
+            problem.write(*images, elastic)
+            answer = problem.solve(self.settings.daqp_retry_primal_tol)
         if answer.x is None:
             return None, answer.status, answer.iterations
         if answer.retried:

@@ -84,6 +84,7 @@ class SolverSettings:
             tick's active rows has a KKT point (to ``kkt_tolerance``, multipliers'
             signs checked), that is this tick's optimum, and OSQP does not run; else
             OSQP solves, warm-started from that last answer. ``False``: OSQP every tick.
+            Under ``solver = "daqp"``, likewise before DAQP.
         max_iter: OSQP iteration cap.
         admm_budget: ADMM iterations the hard QP gets per tick [-] (it needs 1 at the
             median). Its problem goes to DAQP when ADMM has not converged by then, or

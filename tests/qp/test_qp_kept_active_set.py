@@ -147,3 +147,28 @@ def test_an_answer_found_elsewhere_gives_the_next_active_set_to_try(scene, ready
     assert hard._warm_x.tolist() == [*x, 0.0] and hard._warm_y.tolist() == [*y, 1.0]
     assert hard._work.indices[ROWS, :size].tolist() == [2, 9, hard.m - 1]
     assert hard._work.vectors[SIDES, :size].tolist() == [-1.0, 1.0, 1.0]
+
+
+def test_under_daqp_the_kept_active_set_gives_daqps_motion(scene, ready):
+    """With DAQP as the solver, the last hard answer's active set is tried first too."""
+
+    def daqp(keep: bool) -> PsdapfController:
+        settings = SolverSettings(solver="daqp", keep_active_set=keep)
+        controller = PsdapfController(scene, ControllerConfig(solver=settings))
+        controller.reset(ready)
+        return controller
+
+    keep, each_tick = daqp(True), daqp(False)
+    x0 = gripper(scene, ready)
+    streams = [run(c, ready, _crossing(x0), 150) for c in (keep, each_tick)]
+    hard = kept = 0
+    for (_, _, mine), (_, _, theirs) in zip(*streams, strict=True):
+        assert np.abs(mine.dq - theirs.dq).max() < 1e-7
+        assert mine.active_constraints == theirs.active_constraints
+        if not keep.qp.elastic_used and mine.fallback is None:
+            hard += 1
+            answered = keep.qp.daqp_problem.kept_answers > kept
+            kept = keep.qp.daqp_problem.kept_answers
+            assert not answered or mine.status == "solved"
+    assert hard >= 100 and hard // 2 <= kept < hard
+    assert each_tick.qp.daqp_problem.kept_answers == 0

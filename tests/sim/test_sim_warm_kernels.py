@@ -17,7 +17,7 @@ import json, sys
 from numba.core.registry import CPUDispatcher
 from qp_psdapf.robot.servo import ServoReference
 from qp_psdapf.safety.meter import SeparationMeter
-from qp_psdapf.qp import ControllerConfig
+from qp_psdapf.qp import ControllerConfig, SolverSettings
 from qp_psdapf.sim.methods import QpMethod
 from qp_psdapf.sim.runner import SimConfig, run_episode
 from qp_psdapf.sim.scenarios import ScenarioOptions, build_scenario, scenario_model
@@ -34,6 +34,7 @@ def signatures():
 model = scenario_model()
 method = QpMethod(model, "qp_psdapf")
 believing = QpMethod(model, "qp_psdapf", ControllerConfig(tracker=None))  # no tracker
+daqp = QpMethod(model, "qp_psdapf", ControllerConfig(solver=SolverSettings(solver="daqp")))
 SeparationMeter(model)
 ServoReference(model)
 built = signatures()
@@ -46,6 +47,7 @@ for name, config, options, runner in (
     ("head_turn", None, ScenarioOptions(), method),
     ("strike", None, two_hands, method),
     ("strike", None, ScenarioOptions(), believing),
+    ("strike", None, ScenarioOptions(), daqp),  # the active set kept under DAQP
 ):
     log = run_episode(model, build_scenario(name, 1, options), runner, config)
     elastic += int(log.elastic.sum())
