@@ -159,11 +159,11 @@ class DaqpProblem:
         kkt_tolerance: float = 1e-7,
     ) -> None:
         self.nv, self.n_ee, self.n_sep = nv, n_ee, n_sep
-        self._keep, self._kkt_tolerance = keep_active_set, kkt_tolerance
+        self._kkt_tolerance = kkt_tolerance
         self._work = PolishWork(nv, nv + n_ee + n_sep) if keep_active_set else None
         self._kept = -1  # the size of the active set kept (in _work), -1: none
         #: Hard problems the kept active set answered (:meth:`kept_answer`).
-        self.kept_answers = 0
+        self.kept_active_sets = 0
         nx, rows = nv + n_sep, n_ee + n_sep
         self._variables = np.zeros(nx, dtype=np.intp)
         self._rows = np.zeros(rows, dtype=np.intp)
@@ -248,7 +248,7 @@ class DaqpProblem:
         ):  # fmt: skip
             self._kept = -1
             return None
-        self.kept_answers += 1
+        self.kept_active_sets += 1
         return DaqpAnswer(w.vectors[X, :n].copy(), w.vectors[Y, :m].copy(), "solved", 0, False)
 
     def solve(self, retry_primal_tol: float) -> DaqpAnswer:

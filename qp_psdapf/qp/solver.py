@@ -259,8 +259,9 @@ class PsdapfQP:
 
     @property
     def kept_active_sets(self) -> int:
-        """Hard ticks the last active set answered, OSQP not run (``keep_active_set``)."""
-        return 0 if self._hard is None else self._hard.kept_active_sets
+        """Hard ticks the last active set answered, no solver run (``keep_active_set``)."""
+        hard = 0 if self._hard is None else self._hard.kept_active_sets
+        return hard + self.daqp_problem.kept_active_sets
 
     def solve(self, configuration: mink.Configuration, dt: float) -> SolveResult:
         """Assemble and solve this tick's QP. Never raises on solver failure."""

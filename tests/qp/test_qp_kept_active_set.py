@@ -167,8 +167,8 @@ def test_under_daqp_the_kept_active_set_gives_daqps_motion(scene, ready):
         assert mine.active_constraints == theirs.active_constraints
         if not keep.qp.elastic_used and mine.fallback is None:
             hard += 1
-            answered = keep.qp.daqp_problem.kept_answers > kept
-            kept = keep.qp.daqp_problem.kept_answers
+            answered = keep.qp.kept_active_sets > kept
+            kept = keep.qp.kept_active_sets
             assert not answered or mine.status == "solved"
     assert hard >= 100 and hard // 2 <= kept < hard
-    assert each_tick.qp.daqp_problem.kept_answers == 0
+    assert each_tick.qp.kept_active_sets == 0
