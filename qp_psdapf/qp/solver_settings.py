@@ -92,10 +92,15 @@ class SolverSettings:
             method, on the same dense problem, in microseconds. Only if DAQP fails
             does ADMM go on, to ``max_iter`` and ``refine_eps``. On the strike suite's
             ticks it bounded the solve's tail: an uncertified tick took 0.5 ms at the
-            median and 4.8 ms at worst when ADMM refined it. 10: on those 56 strikes,
+            median and 4.8 ms at worst when ADMM refined it. On those 56 strikes,
             the hard ticks ADMM had not finished by 20 iterations it had not by 50
-            either (1447 of 17563 went to DAQP with either budget, 1770 with 10),
-            and the solve's p99 was 234 µs with 10 against 360 µs with 50.
+            either, and the solve's p99 was 234 µs with 10 against 360 µs with 50.
+            3: with the last tick's active set tried first (``keep_active_set``),
+            OSQP runs where the binding rows change; on those strikes the 479 hard
+            ticks it answered took 3 iterations at most (the same 479, and 1467
+            DAQP answers, with a budget of 3 or 10), on 40 random episodes the 128
+            it answered 2 at most, and the DAQP-answered ticks' solve took 108
+            against 130 µs at the median.
         slack_quadratic: :math:`\rho_2`, quadratic slack penalty [1/(m² s²)].
         slack_linear: :math:`\rho_1` for rows of the tracked hand and forearm
             [1/(m s²)]; the objective is scaled by :math:`1/\Delta t^2`
@@ -131,7 +136,7 @@ class SolverSettings:
     scaling: int = 1
     keep_active_set: bool = True
     max_iter: int = 4000
-    admm_budget: int = 10
+    admm_budget: int = 3
     slack_quadratic: float = 100.0
     slack_linear: float = 1e4
     slack_linear_predicted: float = 10.0
