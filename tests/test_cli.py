@@ -85,6 +85,33 @@ def test_bench_reports_the_contract_keys_from_a_real_run():
     assert controller_factor > 0.0 and null_factor > 0.0
 
 
+def test_bench_order_gives_every_controller_every_predecessor():
+    """A rotating order fixes each controller's predecessor (its caches); a fresh one does not."""
+    import collections
+    import itertools
+
+    import numpy as np
+
+    from qp_psdapf.benchmark.run import _Loop
+
+    names = {"ours": None, "ours_daqp": None, "2_hands": None, "2_people": None}
+    loop = _Loop(names, {"osqp": None, "daqp": None}, np.zeros(8), np.zeros(3))  # type: ignore[arg-type]
+    sequence = [name for _ in range(600) for name in loop.order()]
+    assert all(sorted(sequence[i : i + 6]) == sorted([*names, "osqp", "daqp"])
+               for i in range(0, len(sequence), 6))  # fmt: skip
+    before = collections.defaultdict(collections.Counter)
+    for previous, name in itertools.pairwise(sequence):
+        before[name][previous] += 1
+    for name, counts in before.items():
+        others = [n for n in (*names, "osqp", "daqp") if n != name]
+        assert set(others) <= set(counts), (name, counts)
+        # Each other controller about equally often (600 ticks: ~100 each, 7/6 with itself).
+        assert min(counts[n] for n in others) > 0.5 * max(counts[n] for n in others), counts
+    # The same seed each run: the benchmark's order is reproducible.
+    again = _Loop(names, {"osqp": None, "daqp": None}, np.zeros(8), np.zeros(3))  # type: ignore[arg-type]
+    assert [n for _ in range(600) for n in again.order()] == sequence
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [

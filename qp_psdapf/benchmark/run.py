@@ -12,8 +12,10 @@ hand moves back and forth beside and in front of the gripper:
   ``CollisionAvoidanceLimit`` between the same robot and human geoms (what a user
   would write today), with OSQP and with DAQP.
 
-They are timed interleaved, tick by tick and in a rotating order, so that load and
-cache traffic affect them alike; compare their ratios, not their absolute values.
+They are timed interleaved, tick by tick, in an order drawn afresh each tick (seeded),
+so that load and cache traffic affect them alike: each controller runs after each of
+the others equally often, and none always runs in the caches one particular other
+left. Compare their ratios, not their absolute values.
 """
 
 from __future__ import annotations
@@ -251,7 +253,13 @@ def _first_tick_us(
 
 
 class _Loop:
-    """The interleaved timing loop: every controller once a tick, in a rotating order."""
+    """The interleaved timing loop: every controller once a tick, in a random order.
+
+    A rotating order (controller ``k % n`` first) keeps each controller's predecessor
+    fixed: one controller would always run in the caches stock mink left, and the one
+    after it in the caches of its twin. A fresh permutation each tick (seed 0) gives
+    every controller every predecessor alike.
+    """
 
     def __init__(
         self,
@@ -268,6 +276,7 @@ class _Loop:
         self.elastic = 0
         self.q = {name: q0.copy() for name in ours}
         self.previous = previous  # the hand one tick earlier [m]
+        self._order = np.random.default_rng(0)
 
     def tick(self, k: int, x0: FloatArray, hand_at: Callable[[float], FloatArray]) -> None:
         """Tick ``k``: the hand and goal at ``t = k * DT``, then each controller, timed [µs]."""
@@ -280,10 +289,7 @@ class _Loop:
         # The scaling runs follow the one-hand run's joints: only the parts they guard differ.
         for name in _SCALED:
             self.q[name] = self.q["ours"]
-        # A rotating order: no controller always runs first (or after stock mink's caches).
-        order = [*self.ours, *self.stock]
-        shift = k % len(order)
-        for name in order[shift:] + order[:shift]:
+        for name in self.order():
             if name in self.stock:
                 start = time.perf_counter()
                 self.stock[name].tick(goal, hand)
@@ -292,6 +298,11 @@ class _Loop:
             others = other_parts(hand, velocity, _SCALED[name]) if name in _SCALED else None
             observation = tracked_observation(t, self.q[name], goal, hand, velocity, face, others)
             self._step(name, observation)
+
+    def order(self) -> list[str]:
+        """The controllers' names in this tick's order (a fresh permutation)."""
+        names = [*self.ours, *self.stock]
+        return [names[i] for i in self._order.permutation(len(names))]
 
     def _step(self, name: str, observation: Observation) -> None:
         """One tick of one of our controllers, timed; the one-hand run's breakdown too."""
