@@ -169,10 +169,17 @@ class _StandStill(Method):
 
 
 def realtime_factors(duration: float = 20.0) -> tuple[float, float]:
-    """Simulated over wall time of a ``head_turn`` episode: ``qp_psdapf``, then standing still."""
+    """Simulated over wall time of a ``head_turn`` episode: ``qp_psdapf``, then standing still.
+
+    Each method first runs a short episode, untimed: the simulator's compiled kernels
+    load (or, with no cache yet, compile, some 20 s) at their first use, and that
+    would otherwise be timed as the loop's.
+    """
     model = scenario_model()
     factors = []
     for method in (QpMethod(model, "qp_psdapf"), _StandStill()):
+        warm_up = build_scenario("head_turn", 0, ScenarioOptions(duration=min(duration, 0.3)))
+        run_episode(model, warm_up, method)
         spec = build_scenario("head_turn", 0, ScenarioOptions(duration=duration))
         start = time.perf_counter()
         run_episode(model, spec, method)
