@@ -17,9 +17,15 @@ def main() -> None:
     args = parser.parse_args()
     model = scenario_model()
     for method in METHOD_NAMES:
+        # Built, and run once briefly, before the clock starts: the constructor's warm-up
+        # tick and the simulator's kernels (loaded, or compiled, at their first use) are
+        # not the loop's cost (as qp_psdapf.benchmark.realtime_factors).
+        controller = make_method(model, method)
+        warm_up = ScenarioOptions(duration=min(args.duration, 0.3))
+        run_episode(model, build_scenario(args.scenario, 0, warm_up), controller)
         spec = build_scenario(args.scenario, 0, ScenarioOptions(duration=args.duration))
         start = time.perf_counter()
-        log = run_episode(model, spec, make_method(model, method))
+        log = run_episode(model, spec, controller)
         wall = time.perf_counter() - start
         print(
             f"{method:18s} {args.duration:.0f} s simulated in {wall:6.2f} s wall: "
