@@ -105,7 +105,7 @@ def test_bench_order_gives_every_controller_every_predecessor():
     for name, counts in before.items():
         others = [n for n in (*names, "osqp", "daqp") if n != name]
         assert set(others) <= set(counts), (name, counts)
-        # Each other controller about equally often (600 ticks: ~100 each, 7/6 with itself).
+        # Each of the others about equally often (about 100 times each in 600 ticks).
         assert min(counts[n] for n in others) > 0.5 * max(counts[n] for n in others), counts
     # The same seed each run: the benchmark's order is reproducible.
     again = _Loop(names, {"osqp": None, "daqp": None}, np.zeros(8), np.zeros(3))  # type: ignore[arg-type]

@@ -5,7 +5,7 @@
 
 from __future__ import annotations
 
-from .run import BenchResult, realtime_factors, run_benchmark
+from .run import BenchResult, realtime_factors, run_benchmark, timed_episode
 from .stream import DT, goal_at, hand_path, other_parts, tracked_observation
 
 __all__ = [
@@ -16,5 +16,6 @@ __all__ = [
     "other_parts",
     "realtime_factors",
     "run_benchmark",
+    "timed_episode",
     "tracked_observation",
 ]

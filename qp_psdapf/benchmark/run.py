@@ -39,6 +39,7 @@ from ..qp import ControllerConfig, Observation, PsdapfController, SolverSettings
 from ..qp.limits import human_geoms, robot_collision_geoms
 from ..robot import READY_QPOS, TiagoOptions
 from ..robot.scenes import load_scene
+from ..sim.log import EpisodeLog
 from ..sim.methods import Method, MethodOutput, QpMethod
 from ..sim.runner import run_episode
 from ..sim.scenarios import ScenarioOptions, build_scenario, scenario_model
@@ -168,22 +169,32 @@ class _StandStill(Method):
         return MethodOutput(q, None, 0.0, 0.0, math.nan, 0.0, False, 0, False, None, 0.0)
 
 
+def timed_episode(
+    model: mujoco.MjModel, method: Method, scenario: str, duration: float
+) -> tuple[float, EpisodeLog]:
+    """The wall time [s] and the log of a ``duration`` [s] episode of ``scenario`` (seed 0).
+
+    ``method`` first runs a short episode, untimed: the simulator's compiled kernels
+    load (or, with no cache yet, compile, some 20 s) at their first use, and that
+    would otherwise be timed as the loop's. Build ``method`` before calling: its
+    constructor's warm-up is not the loop's either.
+    """
+    warm_up = build_scenario(scenario, 0, ScenarioOptions(duration=min(duration, 0.3)))
+    run_episode(model, warm_up, method)
+    spec = build_scenario(scenario, 0, ScenarioOptions(duration=duration))
+    start = time.perf_counter()
+    log = run_episode(model, spec, method)
+    return time.perf_counter() - start, log
+
+
 def realtime_factors(duration: float = 20.0) -> tuple[float, float]:
     """Simulated over wall time of a ``head_turn`` episode: ``qp_psdapf``, then standing still.
 
-    Each method first runs a short episode, untimed: the simulator's compiled kernels
-    load (or, with no cache yet, compile, some 20 s) at their first use, and that
-    would otherwise be timed as the loop's.
+    Each timed as :func:`timed_episode` does.
     """
     model = scenario_model()
-    factors = []
-    for method in (QpMethod(model, "qp_psdapf"), _StandStill()):
-        warm_up = build_scenario("head_turn", 0, ScenarioOptions(duration=min(duration, 0.3)))
-        run_episode(model, warm_up, method)
-        spec = build_scenario("head_turn", 0, ScenarioOptions(duration=duration))
-        start = time.perf_counter()
-        run_episode(model, spec, method)
-        factors.append(duration / (time.perf_counter() - start))
+    methods = (QpMethod(model, "qp_psdapf"), _StandStill())
+    factors = [duration / timed_episode(model, m, "head_turn", duration)[0] for m in methods]
     return factors[0], factors[1]
 
 
