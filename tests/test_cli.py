@@ -85,6 +85,18 @@ def test_bench_reports_the_contract_keys_from_a_real_run():
     assert controller_factor > 0.0 and null_factor > 0.0
 
 
+def test_timed_episode_times_the_whole_episode_after_its_warm_up():
+    from qp_psdapf.benchmark import timed_episode
+    from qp_psdapf.sim.methods import make_method
+    from qp_psdapf.sim.scenarios import scenario_model
+
+    model = scenario_model()
+    wall, log = timed_episode(model, make_method(model, "qp_psdapf"), "head_turn", 0.5)
+    assert wall > 0.0
+    assert abs(float(log.t[-1]) - 0.5) < 0.02  # the timed episode, not the 0.3 s warm-up
+    assert len(log) >= 49
+
+
 def test_bench_order_gives_every_controller_every_predecessor():
     """A rotating order fixes each controller's predecessor (its caches); a fresh one does not."""
     import collections
