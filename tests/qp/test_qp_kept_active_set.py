@@ -31,12 +31,18 @@ def _active_set(y):
     return rows, np.sign(y[rows])
 
 
+def _problem_and_its_active_set(seed):
+    """A random QP of ``seed``, its generator, and the rows (and sides) binding at its optimum."""
+    rng = np.random.default_rng(seed)
+    problem = random_qp(rng)
+    _, y_star = exact_qp(*problem)
+    rows, sides = _active_set(y_star)
+    return rng, problem, rows, sides
+
+
 @pytest.mark.parametrize("seed", range(20))
 def test_the_optimums_active_set_is_certified_on_a_nearby_problem(seed):
-    rng = np.random.default_rng(seed)
-    P, q, A, lower, upper = random_qp(rng)
-    _, y_star = exact_qp(P, q, A, lower, upper)
-    rows, sides = _active_set(y_star)
+    rng, (P, q, A, lower, upper), rows, sides = _problem_and_its_active_set(seed)
     assert len(rows) >= 1
     nearby = q + rng.normal(scale=1e-6, size=q.shape)  # the next tick: the same rows bind
     certified, x = _certify(P, nearby, A, lower, upper, rows, sides)
@@ -48,10 +54,7 @@ def test_the_optimums_active_set_is_certified_on_a_nearby_problem(seed):
 @pytest.mark.parametrize("seed", range(20))
 def test_a_row_that_no_longer_binds_is_not_kept(seed):
     """Its bound moved away: held at it, the row pulls (a multiplier of the wrong sign)."""
-    rng = np.random.default_rng(seed)
-    P, q, A, lower, upper = random_qp(rng)
-    _, y_star = exact_qp(P, q, A, lower, upper)
-    rows, sides = _active_set(y_star)
+    _, (P, q, A, lower, upper), rows, sides = _problem_and_its_active_set(seed)
     released = rows[0]
     lower, upper = lower.copy(), upper.copy()
     if sides[0] > 0:
@@ -67,10 +70,7 @@ def test_a_row_that_no_longer_binds_is_not_kept(seed):
 @pytest.mark.parametrize("seed", range(20))
 def test_a_row_that_comes_to_bind_is_not_left_out(seed):
     """The kept set misses a row the optimum needs: its answer crosses that row."""
-    rng = np.random.default_rng(seed)
-    P, q, A, lower, upper = random_qp(rng)
-    _, y_star = exact_qp(P, q, A, lower, upper)
-    rows, sides = _active_set(y_star)
+    _, (P, q, A, lower, upper), rows, sides = _problem_and_its_active_set(seed)
     certified, x = _certify(P, q, A, lower, upper, rows[1:], sides[1:])
     assert not certified
     z = A @ x
