@@ -70,7 +70,7 @@ class BoundingCapsules(NamedTuple):
         )
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def capsule_segments(
     geoms: IntArray,
     local_start: FloatArray,

@@ -180,7 +180,7 @@ def _outside_minimum(
     return t, ox * ox + oy * oy + oz * oz
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def box_pair(
     centre: FloatArray,
     rot: FloatArray,

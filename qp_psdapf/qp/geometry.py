@@ -169,7 +169,7 @@ def pair_buffers(size: int) -> PairBuffers:
     )  # fmt: skip
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def pair_distances(
     shapes: ShapeArrays,
     geom_pos: FloatArray,
@@ -226,29 +226,33 @@ def pair_distances(
             gap = math.sqrt(mx * mx + my * my + mz * mz) - rbound[i] - half_length
             if gap - part_radius[j] > reach[j]:
                 continue
+            # The height above a plane and a box's signed distance are 1-Lipschitz: at
+            # the segment's midpoint less its half length, lower bounds that spare the
+            # exact distance (and its array views) for far pairs.
+            shape_kind = kind[i]
+            if shape_kind != CAPSULE:
+                bx = rot[0, 0] * mx + rot[1, 0] * my + rot[2, 0] * mz
+                by = rot[0, 1] * mx + rot[1, 1] * my + rot[2, 1] * mz
+                bz = rot[0, 2] * mx + rot[1, 2] * my + rot[2, 2] * mz
+                bound = (
+                    bz
+                    if shape_kind == PLANE
+                    else box_signed_distance(bx, by, bz, size[i, 0], size[i, 1], size[i, 2])
+                )
+                if bound - half_length - part_radius[j] > reach[j]:
+                    continue
             h0 = part_start[j]
             h1 = part_end[j]
             point = out_point[count]
             normal = out_normal[count]
-            if kind[i] == CAPSULE:
+            if shape_kind == CAPSULE:
                 d = _capsule_pair(
                     centre, rot, size[i, 1], size[i, 0], h0, h1, part_radius[j],
                     segment, point, normal,
                 )  # fmt: skip
-            elif kind[i] == PLANE:
+            elif shape_kind == PLANE:
                 d = _plane_pair(centre, rot, h0, h1, part_radius[j], point, normal)
             else:
-                # The box's distance is 1-Lipschitz: at the segment's midpoint less its
-                # half length, a lower bound that spares the search for far pairs.
-                bx = rot[0, 0] * mx + rot[1, 0] * my + rot[2, 0] * mz
-                by = rot[0, 1] * mx + rot[1, 1] * my + rot[2, 1] * mz
-                bz = rot[0, 2] * mx + rot[1, 2] * my + rot[2, 2] * mz
-                e = size[i]
-                if (
-                    box_signed_distance(bx, by, bz, e[0], e[1], e[2]) - half_length - part_radius[j]
-                    > reach[j]
-                ):
-                    continue
                 d = box_pair(centre, rot, size[i], h0, h1, part_radius[j], point, normal)
             if d > reach[j]:
                 continue

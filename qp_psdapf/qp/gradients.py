@@ -24,7 +24,7 @@ IntArray = npt.NDArray[np.intp]
 Joints = tuple[IntArray, IntArray, IntArray, IntArray, FloatArray, FloatArray, FloatArray]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def distance_gradients(
     points: FloatArray,
     normals: FloatArray,

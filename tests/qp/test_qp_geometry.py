@@ -247,6 +247,44 @@ def test_planes_and_bounding_capsules_for_the_environment():
                 assert distance <= expected + 1e-9
 
 
+def test_the_lower_bounds_skip_only_pairs_beyond_their_reach():
+    """Each pair (plane and box, segments of any length and tilt) is found exactly when
+    its distance, found with no reach, is within the reach: the midpoint bounds that
+    spare the exact distance cull no pair that binds."""
+    model = mujoco.MjModel.from_xml_string(PLANE_SCENE)
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    env = [model.geom("floor").id, model.geom("table").id]
+    shapes = RobotShapes.from_model(model, env, planes=True)
+    rng = np.random.default_rng(8)
+    parts, kept, culled = 6, 0, 0
+    for _ in range(300):
+        start = rng.uniform((-0.2, -0.5, 0.0), (1.2, 0.5, 1.2), (parts, 3))
+        end = start + rng.normal(scale=0.15, size=(parts, 3)) * rng.integers(0, 2, (parts, 1))
+        radius = rng.uniform(0.0, 0.06, parts)
+        allowed = np.ones((2, parts), bool)
+        everything = pair_buffers(2 * parts)
+        count = pair_distances(
+            shapes.geometry, data.geom_xpos, data.geom_xmat, start, end, radius, allowed,
+            np.full(parts, 1e300), everything,
+        )  # fmt: skip
+        assert count == 2 * parts
+        distance, _, _, shape, part = everything
+        exact = {(int(shape[n]), int(part[n])): float(distance[n]) for n in range(count)}
+        reach = rng.uniform(0.0, 0.4, parts)
+        out = pair_buffers(2 * parts)
+        found = pair_distances(
+            shapes.geometry, data.geom_xpos, data.geom_xmat, start, end, radius, allowed,
+            reach, out,
+        )  # fmt: skip
+        pairs = {(int(i), int(j)) for i, j in zip(out[3][:found], out[4][:found], strict=True)}
+        expected = {pair for pair, d in exact.items() if d <= reach[pair[1]]}
+        assert pairs == expected
+        kept += len(expected)
+        culled += 2 * parts - len(expected)
+    assert kept > 100 and culled > 100  # both sides of the reach were tried
+
+
 def test_a_segment_clear_of_a_box_gets_its_exact_distance_and_one_in_it_the_deepest():
     """The box's distance along a segment: the closed-form minimum when clear of it (no
     sample of the segment is closer, and the best sample is within the sampling's

@@ -31,7 +31,7 @@ BoolArray = npt.NDArray[np.bool_]
 _FARTHEST = 1e300
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def relax(G: FloatArray, h: FloatArray, first: int) -> None:
     """Rows from ``first`` on relaxed: :math:`G = 0`, :math:`h =` ``NO_BOUND``."""
     for r in range(first, G.shape[0]):
@@ -53,7 +53,7 @@ def fastest_speed(velocity: FloatArray) -> float:
     return math.sqrt(fastest)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def choose_rows(key: FloatArray, count: int, chosen: IntArray) -> int:
     """The indices of the ``len(chosen)`` smallest of ``key[:count]`` into ``chosen``.
 

@@ -56,7 +56,7 @@ class HumanSeparationRow(NamedTuple):
     normal: FloatArray
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def separation_rows(
     distance: FloatArray,
     normal: FloatArray,
