@@ -164,6 +164,8 @@ class PsdapfController:
             separation_limits=blocks,
             settings=cfg.solver,
         )
+        if self.environment_limit is not None:
+            self.qp.compile_assembly(self.separation_limit, self.environment_limit)
         self._dof_names = [
             f"joint:{model.joint(int(model.dof_jntid[i])).name}" for i in range(model.nv)
         ]

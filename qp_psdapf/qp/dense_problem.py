@@ -1,4 +1,4 @@
-"""The controller's QP as a :class:`qpsolvers.Problem`, for any qpsolvers back end.
+"""The controller's QP as dense arrays, and as a :class:`qpsolvers.Problem` for any back end.
 
 Box rows become bounds, relaxed rows (bound ``NO_BOUND``) are dropped, ``l <= A x``
 rows are flipped into ``G x <= h``; the elastic problem keeps its slack variables
@@ -17,6 +17,7 @@ import qpsolvers
 from .limits import NO_BOUND
 
 FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
 
 def as_qpsolvers_problem(
@@ -94,4 +95,33 @@ def solve_with_qpsolvers(
     return np.asarray(solution.x, dtype=float), "solved"
 
 
-__all__ = ["as_qpsolvers_problem", "solve_with_qpsolvers"]
+def dense_images(
+    nv: int, n_ee: int, k: int, slack_quadratic: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, BoolArray, BoolArray]:
+    r"""``(P, q, A, lower, upper, P's mask, A's mask)`` of the QP, before any tick.
+
+    ``nv`` joints, ``n_ee`` end-effector rows, ``k`` separation rows and slacks (the
+    slacks' rows :math:`-s \le \dots` and :math:`s \ge 0`, their quadratic weight).
+    The solvers read the values through fixed index maps of the masks (the upper
+    triangle of ``P``), so the sparsity never changes.
+    """
+    nx, m = nv + k, nv + n_ee + 2 * k
+    P, q, A = np.zeros((nx, nx)), np.zeros(nx), np.zeros((m, nx))
+    lower, upper = np.full(m, -NO_BOUND), np.full(m, NO_BOUND)
+    A[:nv, :nv] = np.eye(nv)
+    r0 = nv + n_ee
+    if k:
+        A[r0 : r0 + k, nv:] = -np.eye(k)
+        A[r0 + k :, nv:] = np.eye(k)
+        lower[r0 + k :] = 0.0
+        P[nv:, nv:] = slack_quadratic * np.eye(k)
+    p_mask = np.zeros((nx, nx), dtype=bool)
+    p_mask[:nv, :nv] = np.triu(np.ones((nv, nv), dtype=bool))
+    p_mask[nv:, nv:] = np.eye(k, dtype=bool)
+    a_mask = A != 0.0
+    a_mask[nv : nv + n_ee, :nv] = True
+    a_mask[r0 : r0 + k, :nv] = True
+    return P, q, A, lower, upper, p_mask, a_mask
+
+
+__all__ = ["as_qpsolvers_problem", "dense_images", "solve_with_qpsolvers"]

@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import mink
+import mujoco
 import numba
 import numpy as np
 import numpy.typing as npt
@@ -86,14 +87,10 @@ class Objective:
             self._generic(configuration, scale, H, c)
             return
         parts = self._parts
-        if self.rows is not None:
-            data = configuration.data
-            views = self._views
-            if views is None or views[0] is not data:
-                views = self._views = (data, data.site_xpos[self._site], data.qpos)
+        arguments = self.row_arguments(configuration.data)
+        if arguments is not None:
             refused = objective_from_rows(
-                self._kinds, self.rows, views[1], views[2], jac, parts.buffer, self.damping,
-                scale, H, c,
+                *arguments, jac, parts.buffer, self.damping, scale, H, c
             )  # fmt: skip
             if refused < 0:
                 return
@@ -102,6 +99,26 @@ class Objective:
         for term in self._terms:
             term.add_to_objective(configuration, parts)
         combine_parts(jac, parts.buffer, self.damping, scale, H, c)
+
+    @property
+    def parts_buffer(self) -> FloatArray:
+        """The :class:`~qp_psdapf.qp.tasks.ObjectiveParts` buffer the terms add into."""
+        return self._parts.buffer
+
+    def row_arguments(
+        self, data: mujoco.MjData
+    ) -> tuple[npt.NDArray[np.intp], tuple[FloatArray, ...], FloatArray, FloatArray] | None:
+        """:func:`objective_from_rows`' first arguments for ``data``, or ``None``.
+
+        ``(kinds, rows, site position, joints)``, views of ``data`` (built once); ``None``
+        unless every term keeps its parameters in a row.
+        """
+        if self.rows is None:
+            return None
+        views = self._views
+        if views is None or views[0] is not data:
+            views = self._views = (data, data.site_xpos[self._site], data.qpos)
+        return self._kinds, self.rows, views[1], views[2]
 
     def _generic(
         self,

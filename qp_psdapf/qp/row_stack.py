@@ -17,6 +17,9 @@ so :math:`G_k \Delta q \le \max(h_k, 0)`: the arm never closes on a body.
 
 from __future__ import annotations
 
+import math
+from typing import NamedTuple
+
 import numba
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +30,32 @@ FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 
 _PREDICTED = ROW_KINDS.index("predicted")
+
+
+class RowStack(NamedTuple):
+    r"""What :func:`stack_block` writes besides the rows, as it takes it.
+
+    Attributes:
+        penalties: The separation slacks' linear weights :math:`\rho_{1,k}` (a view of
+            the QP's linear cost), (n,).
+        row_kinds: The kind of every separation row (codes in ``ROW_KINDS``, -1
+            inactive), (n,).
+        kind_weight: The linear slack weight of each row kind, (len(ROW_KINDS),).
+        lowest: ``(smallest body bound, smallest measured bound)`` of the last tick.
+    """
+
+    penalties: FloatArray
+    row_kinds: IntArray
+    kind_weight: FloatArray
+    lowest: FloatArray
+
+    @classmethod
+    def of(cls, penalties: FloatArray, linear: float, predicted: float, path: float) -> RowStack:
+        """For ``penalties`` (a view): weight ``linear``, ``predicted`` and ``path`` by kind."""
+        weights = {"predicted": predicted, "path": path}
+        kind_weight = np.array([weights.get(kind, linear) for kind in ROW_KINDS])
+        n = penalties.shape[0]
+        return cls(penalties, np.full(n, -1, dtype=np.intp), kind_weight, np.full(2, math.inf))
 
 
 @numba.njit(cache=True)
@@ -91,4 +120,4 @@ def elastic_caps(upper: FloatArray, first_row: int, row_kinds: IntArray) -> None
         upper[first_row + n + i] = NO_BOUND if row_kinds[i] == _PREDICTED else cap
 
 
-__all__ = ["elastic_caps", "stack_block"]
+__all__ = ["RowStack", "elastic_caps", "stack_block"]

@@ -38,17 +38,23 @@ import qpsolvers
 from mink.tasks import BaseTask
 
 from .daqp_problem import DaqpProblem
-from .dense_problem import as_qpsolvers_problem, solve_with_qpsolvers
+from .dense_problem import as_qpsolvers_problem, dense_images, solve_with_qpsolvers
 from .joint_box import JointBox
-from .limits import NO_BOUND, ROW_KINDS, EndEffectorMotionLimit, RowBlock, ScaledVelocityLimit
+from .limits import (
+    NO_BOUND,
+    EndEffectorMotionLimit,
+    EnvironmentClearanceLimit,
+    HumanSeparationLimit,
+    RowBlock,
+    ScaledVelocityLimit,
+)
 from .objective import Objective
 from .osqp_workspace import OsqpWorkspace
-from .row_stack import elastic_caps, stack_block
+from .row_stack import RowStack, elastic_caps, stack_block
 from .solver_settings import SolveResult, SolverSettings
+from .tick_assembly import TickAssembly
 
 FloatArray = npt.NDArray[np.float64]
-
-_INF = NO_BOUND
 
 
 class PsdapfQP:
@@ -94,6 +100,8 @@ class PsdapfQP:
         self._ee_site = ee_limit.site_id if ee_limit is not None else -1
 
         self._allocate_images()
+        #: :meth:`assemble`'s one compiled call (:meth:`compile_assembly`), or ``None``.
+        self.assembly: TickAssembly | None = None
         self._hard: OsqpWorkspace | None = None
         self._elastic: OsqpWorkspace | None = None
         if self.settings.solver == "osqp" and k:
@@ -123,16 +131,10 @@ class PsdapfQP:
         self._solution = np.zeros(self.nx)
         self._no_slack = np.zeros(k)
         self._no_slack.setflags(write=False)
-        self._kind_weight = np.array(
-            [
-                {"predicted": s.slack_linear_predicted, "path": s.slack_linear_path}.get(
-                    kind, s.slack_linear
-                )
-                for kind in ROW_KINDS
-            ]
+        #: The stacked rows' kinds, slack weights and lowest bounds.
+        self.stack = RowStack.of(
+            self.q[nv:], s.slack_linear, s.slack_linear_predicted, s.slack_linear_path
         )
-        self._row_kinds = np.full(k, -1, dtype=np.intp)
-        self._lowest = np.full(2, math.inf)
         self.solves = 0
         #: Ticks the chosen back end did not solve and another did: elastic ticks whose
         #: DAQP answer failed (the OSQP workspace then), or a qpsolvers back end's (DAQP).
@@ -143,41 +145,16 @@ class PsdapfQP:
         self.daqp_retries = 0
 
     def _allocate_images(self) -> None:
-        """Dense images of P (upper triangle used) and A, and their sparsity masks.
-
-        The CSC values are read from them through fixed index maps, so the
-        sparsity never changes.
-        """
-        nv, k = self.nv, self.n_sep
-        self.P = np.zeros((self.nx, self.nx))
-        self.q = np.zeros(self.nx)
-        self.A = np.zeros((self.m, self.nx))
-        self.lower = np.full(self.m, -_INF)
-        self.upper = np.full(self.m, _INF)
-        self.A[:nv, :nv] = np.eye(nv)
-        r0 = nv + self.n_ee
-        if k:
-            self.A[r0 : r0 + k, nv:] = -np.eye(k)
-            self.A[r0 + k :, nv:] = np.eye(k)
-            self.lower[r0 + k :] = 0.0
-            self.P[nv:, nv:] = self.settings.slack_quadratic * np.eye(k)
-
-        # Views of the images, taken once: the objective, the joint box, the penalties.
+        """Dense images of P, q, A and the bounds, their masks (:func:`dense_images`), views."""
+        nv = self.nv
+        images = dense_images(nv, self.n_ee, self.n_sep, self.settings.slack_quadratic)
+        self.P, self.q, self.A, self.lower, self.upper, self._p_mask, self._a_mask = images
+        # Views of the images, taken once: the objective, the joint box.
         self._H = self.P[:nv, :nv]
         self._c = self.q[:nv]
-        self._penalties = self.q[nv:]
         #: The joint box of this tick :math:`[\underline{b}, \overline{b}]` (views).
         self.box_lower = self.lower[:nv]
         self.box_upper = self.upper[:nv]
-
-        p_mask = np.zeros((self.nx, self.nx), dtype=bool)
-        p_mask[:nv, :nv] = np.triu(np.ones((nv, nv), dtype=bool))
-        p_mask[nv:, nv:] = np.eye(k, dtype=bool)
-        a_mask = self.A != 0.0
-        a_mask[nv : nv + self.n_ee, :nv] = True
-        a_mask[r0 : r0 + k, :nv] = True
-        self._p_mask = p_mask
-        self._a_mask = a_mask
 
     # -- assembly -------------------------------------------------------------------
 
@@ -198,6 +175,12 @@ class PsdapfQP:
             mujoco.mj_jacSite(model, data, jac, None, self._ee_site)
         scale = 1.0 / (dt * dt)
         self.cost_scale = scale
+        if self.assembly is not None:
+            t_rows = time.perf_counter()
+            if self.assembly.write(data, scale, dt):
+                self.distances_us = (time.perf_counter() - t_rows) * 1e6
+                self._read_lowest()
+                return
         self.objective.write(configuration, jac, scale, H, c)
 
         # Box: joint positions (mink's ConfigurationLimit) and scaled velocities.
@@ -214,34 +197,54 @@ class PsdapfQP:
             r += self.n_ee
         if self.separation_limits:
             t_rows = time.perf_counter()
-            penalties = self._penalties
+            stack = self.stack
             offset = 0
             for limit in self.separation_limits:
                 count = limit.compute_rows(configuration, dt)
                 stack_block(
-                    limit.G, limit.h, limit.kinds, count, self.A, self.upper, penalties,
-                    self._row_kinds, r, offset, self._kind_weight, self._lowest,
+                    limit.G, limit.h, limit.kinds, count, self.A, self.upper, stack.penalties,
+                    stack.row_kinds, r, offset, stack.kind_weight, stack.lowest,
                 )  # fmt: skip
                 offset += limit.n_rows
             self.distances_us = (time.perf_counter() - t_rows) * 1e6
-            # Standing still (dq = 0) is inside the box and the end-effector bound
-            # always; it keeps every separation row exactly when all h >= 0. If not,
-            # the elastic problem (a slack on every separation row) is solved. When a
-            # row of the measured hand or forearm needs it (the person comes in faster
-            # than the damper allows, or is inside the bound), physical safety comes
-            # first and the psychological limits are lifted too (full URDF joint
-            # speeds, no end-effector speed or step bound). A prediction that appears
-            # on top of the arm is only an expectation: its rows yield, cheaply, but
-            # do not make the arm leap away. The slack caps: see row_stack.
-            lowest, lowest_measured = self._lowest.tolist()
-            self.elastic = lowest < 0.0
-            self.limits_lifted = lowest_measured < 0.0
-            if self.limits_lifted:
+            if self._read_lowest():
                 self.joint_box.write(q, speeds.velocity, dt, lo, hi)
-                self.upper[nv : nv + self.n_ee] = _INF
-            elastic_caps(self.upper, r, self._row_kinds)
+                self.upper[nv : nv + self.n_ee] = NO_BOUND
+            elastic_caps(self.upper, r, stack.row_kinds)
 
-    # -- the problem as data --------------------------------------------------------
+    def _read_lowest(self) -> bool:
+        """Whether the problem is elastic and the limits lifted, from the rows' bounds.
+
+        Standing still (dq = 0) is inside the box and the end-effector bound always; it
+        keeps every separation row exactly when all h >= 0. If not, the elastic problem
+        (a slack on every separation row) is solved. When a row of the measured hand or
+        forearm needs it (the person comes in faster than the damper allows, or is
+        inside the bound), physical safety comes first and the psychological limits are
+        lifted too (full URDF joint speeds, no end-effector speed or step bound). A
+        prediction that appears on top of the arm is only an expectation: its rows
+        yield, cheaply, but do not make the arm leap away. The slack caps: see row_stack.
+        """
+        lowest, lowest_measured = self.stack.lowest.tolist()
+        self.elastic = lowest < 0.0
+        self.limits_lifted = lowest_measured < 0.0
+        return self.limits_lifted
+
+    def compile_assembly(
+        self, person: HumanSeparationLimit, environment: EnvironmentClearanceLimit
+    ) -> bool:
+        """Whether :meth:`assemble` makes one compiled call (:class:`TickAssembly`) from now on.
+
+        It does (the same numbers) for the blocks ``person`` then ``environment``, an
+        end-effector bound and compiled task rows; else it goes on block by block.
+        """
+        ee, objective = self.ee_limit, self.objective
+        if self.separation_limits != [person, environment] or ee is None or not objective.rows:
+            return False
+        self.assembly = TickAssembly(
+            (self.P, self.q, self.A, self.lower, self.upper), self._jac_ee, objective,
+            self.joint_box, self.velocity_limit, ee, person, environment, self.stack,
+        )  # fmt: skip
+        return True
 
     def problem(self) -> qpsolvers.Problem:
         """The QP this tick solves, as a qpsolvers problem (:func:`as_qpsolvers_problem`)."""
@@ -272,12 +275,10 @@ class PsdapfQP:
         try:
             if self.settings.solver == "osqp":
                 x, status, iterations = self._solve_osqp()
-            elif self.settings.solver == "daqp":
-                self.last_dual = None
-                x, status, iterations = self._solve_daqp()
             else:
                 self.last_dual = None
-                x, status, iterations = self._solve_qpsolvers()
+                daqp = self.settings.solver == "daqp"
+                x, status, iterations = self._solve_daqp() if daqp else self._solve_qpsolvers()
         except Exception as error:  # a back end may raise on a degenerate problem
             x, status, iterations = None, f"error: {type(error).__name__}: {error}", 0
         t2 = time.perf_counter()
@@ -286,9 +287,8 @@ class PsdapfQP:
         self.solves += 1
         assembly_us, solve_us = (t1 - t0) * 1e6, (t2 - t1) * 1e6
         if x is None:
-            slack = np.zeros(self.n_sep)
-            return SolveResult(None, slack, status, iterations, assembly_us, solve_us,
-                               self.distances_us)  # fmt: skip
+            slack, us = np.zeros(self.n_sep), (assembly_us, solve_us, self.distances_us)
+            return SolveResult(None, slack, status, iterations, *us)
         # The back ends hand out fresh arrays: the solution is not copied again. The
         # hard problem's solution has no slacks (``nv`` long).
         self._solution = x

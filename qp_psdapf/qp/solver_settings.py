@@ -214,7 +214,8 @@ class SolveResult(NamedTuple):
         iterations: Solver iterations (0 when unknown).
         assembly_us: Time spent assembling the problem, distances included [µs].
         solve_us: Time spent in the solver [µs].
-        distances_us: The part of ``assembly_us`` spent on robot–human distances [µs].
+        distances_us: The part of ``assembly_us`` spent on robot–human distances [µs] (the
+            whole compiled call when the assembly is one).
     """
 
     dq: FloatArray | None

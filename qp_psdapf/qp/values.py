@@ -70,7 +70,8 @@ class TickTiming(NamedTuple):
         assembly_us: QP assembly (tasks, limits), distances included.
         solve_us: The QP solver.
         total_us: The whole tick, from the observation to the command.
-        distances_us: Robot–human distances and their gradients (part of assembly).
+        distances_us: Robot–human distances and their gradients (part of assembly); with
+            the assembly in one compiled call, that call (the objective and bounds too).
     """
 
     human_us: float

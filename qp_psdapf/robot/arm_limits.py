@@ -102,4 +102,26 @@ def _limits(model: mujoco.MjModel) -> ArmLimits:
     return ArmLimits(tuple(CONTROLLED_JOINTS), dofs, lower, upper, velocity, effort, acceleration)
 
 
-__all__ = ["ArmLimits"]
+def dof_accelerations(model: mujoco.MjModel, given: npt.ArrayLike | None = None) -> FloatArray:
+    """Each dof's acceleration limit [rad/s², m/s²]: ``given``, else :class:`ArmLimits`'.
+
+    A dof no :class:`ArmLimits` covers (another model) gets 0.
+
+    Raises:
+        ConfigError: ``given`` is not ``nv`` numbers >= 0.
+    """
+    if given is None:
+        accel = np.zeros(model.nv)
+        try:
+            limits = ArmLimits.from_model(model)
+            accel[limits.dofs] = limits.acceleration
+        except ConfigError:
+            pass
+        return accel
+    accel = np.asarray(given, dtype=float)
+    if accel.shape != (model.nv,) or not np.all(accel >= 0.0):
+        raise ConfigError(f"acceleration limits must be {model.nv} numbers >= 0")
+    return accel
+
+
+__all__ = ["ArmLimits", "dof_accelerations"]

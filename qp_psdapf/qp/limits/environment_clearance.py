@@ -113,6 +113,7 @@ class EnvironmentClearanceLimit(RowBlock):
         self.kinds = np.full(self.max_rows, ENVIRONMENT, dtype=np.intp)
         self.n_active = 0
         self._arguments: tuple[Any, ...] = ()
+        self._own_arguments: tuple[Any, ...] = ()
         self._arguments_data: mujoco.MjData | None = None
 
     def compute_rows(self, configuration: mink.Configuration, dt: float) -> int:
@@ -122,24 +123,49 @@ class EnvironmentClearanceLimit(RowBlock):
             The number of active rows.
         """
         del dt  # the reach covers any tick up to max_dt
-        count = environment_rows(*self._kernel_arguments(configuration.data))
+        count = environment_rows(*self.row_arguments(configuration.data))
         self.n_active = count
         return count
 
-    def _kernel_arguments(self, data: mujoco.MjData) -> tuple[Any, ...]:
-        """The kernel's arguments for ``data``: all fixed arrays or views, built once."""
+    def row_arguments(self, data: mujoco.MjData, shared: bool = True) -> tuple[Any, ...]:
+        """:func:`~.fused_rows.environment_rows`' arguments for ``data``: arrays or views.
+
+        Built once. Without ``shared``, as :func:`~qp_psdapf.qp.tick_assembly.assemble_tick`
+        takes them: without the geoms' poses and the joints (the person's rows pass
+        them), with the rows' kinds.
+        """
         if self._arguments_data is not data:
             capsules, shapes, chains = self.capsules, self.shapes, self.chains
+            own = (
+                capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
+                capsules.radius,
+            )  # fmt: skip
+            outputs = (*self._segments, *self._buffers, self._chosen, self.G, self.h)
+            limits = (self.clearance, self.gain)
+            views = (data.geom_xpos, data.geom_xmat)
+            rows = (self._allowed, self._reach)
+            joints = (chains.chain, *chains.joints(data))
             self._arguments = (
                 *shapes.geometry,
-                capsules.geoms, capsules.bodies, capsules.local_start, capsules.local_end,
-                capsules.radius, data.geom_xpos, data.geom_xmat, self._allowed, self._reach,
-                chains.chain, *chains.joints(data), self.clearance,
-                self.gain, *self._segments, *self._buffers, self._chosen, self.G, self.h,
+                *own,
+                *views,
+                *rows,
+                *joints,
+                *limits,
+                *outputs,
                 self.distance,
-            )  # fmt: skip
+            )
+            self._own_arguments = (
+                *shapes.geometry,
+                *own,
+                *rows,
+                *limits,
+                *outputs,
+                self.distance,
+                self.kinds,
+            )
             self._arguments_data = data
-        return self._arguments
+        return self._arguments if shared else self._own_arguments
 
     @property
     def _pairs(self) -> list[tuple[int, int]]:

@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
 from ...human.bodies import PART_KINDS, HumanBodies
-from ...robot.arm_limits import ArmLimits
+from ...robot.arm_limits import dof_accelerations
 from ..geometry import pair_buffers
 from ..gradients import JointChains
 from ..separation import ProtectiveSeparation
@@ -143,7 +143,7 @@ class HumanSeparationLimit(RowBlock):
         ) or robot
         self._layouts = PartLayouts(np.isin(self.shapes.geoms, path))
         self.chains = JointChains.from_model(model)
-        self.acceleration = _acceleration_limits(model, acceleration)
+        self.acceleration = dof_accelerations(model, acceleration)
         self._geom_names = [
             mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or f"geom{g}"
             for g in self.shapes.geoms
@@ -170,6 +170,7 @@ class HumanSeparationLimit(RowBlock):
         self._detection_speed = math.nan
         self._reach_override: float | None = None
         self._arguments: tuple[tuple[Any, ...], ...] = ()
+        self._fixed_arguments: tuple[Any, ...] = ()
         self._arguments_data: mujoco.MjData | None = None
         self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
         self._warm_up()
@@ -265,22 +266,46 @@ class HumanSeparationLimit(RowBlock):
         Returns:
             The number of active rows.
         """
-        parts = self.bodies
-        if parts.radius.shape[0] == 0:
+        if self.bodies.radius.shape[0] == 0:
             self._clear(0)
             return 0
+        arguments = self.row_arguments(configuration.data, dt)
+        return self.rows_written(human_rows(*arguments))
+
+    def row_arguments(self, data: mujoco.MjData, dt: float) -> tuple[Any, ...]:
+        """:func:`~.fused_rows.human_rows`' arguments: this tick's parts, ``data``'s kinematics.
+
+        Call :meth:`rows_written` with what it returns.
+        """
+        geometry, kinematics, outputs = self._kernel_arguments(data)
+        *parts, allowed, detection, reach_cap, params = self.tick_row_arguments(dt)
+        return (
+            *geometry, *parts, allowed, detection, reach_cap, *kinematics, params, *outputs
+        )  # fmt: skip
+
+    def fixed_row_arguments(self, data: mujoco.MjData) -> tuple[Any, ...]:
+        """The arguments that stay from tick to tick: shapes, ``data``'s views, outputs.
+
+        In :func:`~.fused_rows.human_rows`' order; the same tuple until the buffers or
+        the rows' budget change.
+        """
+        self._kernel_arguments(data)
+        return self._fixed_arguments
+
+    def tick_row_arguments(self, dt: float) -> tuple[Any, ...]:
+        """This tick's: the parts, their pairs, the detection distance, the rows' parameters."""
+        parts = self.bodies
         velocity = parts.velocity
-        fastest = fastest_speed(velocity)
-        params, detection = self._tick_constants(fastest, dt)
+        params, detection = self._tick_constants(fastest_speed(velocity), dt)
         if self._reach_override is not None:  # the warm-up: every kernel must run
             detection = self._reach_override
-        geometry, kinematics, outputs = self._kernel_arguments(configuration.data)
-        k = human_rows(  # type: ignore[call-arg]  # numba's stub types one argument
-            *geometry,
+        return (
             parts.start, parts.end, parts.radius, velocity, parts.uncertainty, parts.kind,
-            self._allowed, detection, MAX_UNCERTAINTY,
-            *kinematics, params, *outputs,
+            self._allowed, detection, MAX_UNCERTAINTY, params,
         )  # fmt: skip
+
+    def rows_written(self, k: int) -> int:
+        """Take the ``k`` rows the kernel wrote; return ``k``."""
         self._chosen = self._chosen_buffer[:k]  # this tick's rows (the next overwrite them)
         self.n_active = k
         return k
@@ -297,6 +322,7 @@ class HumanSeparationLimit(RowBlock):
                     self.bound, self.kinds, self._closest_measured,
                 ),
             )  # fmt: skip
+            self._fixed_arguments = tuple(a for group in self._arguments for a in group)
             self._arguments_data = data
         return self._arguments
 
@@ -368,22 +394,6 @@ class HumanSeparationLimit(RowBlock):
                 HumanSeparationRow(geom, j, kind, d, float(self.bound[row]), p, p + n * d, n)
             )
         return records
-
-
-def _acceleration_limits(model: mujoco.MjModel, given: npt.ArrayLike | None) -> FloatArray:
-    """Each dof's acceleration limit: ``given``, else the URDF's (0 where unknown)."""
-    if given is None:
-        accel = np.zeros(model.nv)
-        try:
-            limits = ArmLimits.from_model(model)
-            accel[limits.dofs] = limits.acceleration
-        except ConfigError:
-            pass
-        return accel
-    accel = np.asarray(given, dtype=float)
-    if accel.shape != (model.nv,) or not np.all(accel >= 0.0):
-        raise ConfigError(f"acceleration limits must be {model.nv} numbers >= 0")
-    return accel
 
 
 __all__ = ["MAX_UNCERTAINTY", "HumanSeparationLimit", "HumanSeparationRow"]

@@ -1,0 +1,212 @@
+r"""The fixed arrays of the tick's assembly, held by compiled code as one value.
+
+numba unboxes every array argument of a compiled call (some 60 ns each); the
+assembly (:mod:`~qp_psdapf.qp.tick_assembly`) reads some eighty arrays that change
+only with the blocks' buffers or the simulation's data. They are kept in one
+:class:`AssemblyState` (a numba structure), built once (:func:`assembly_state`) and
+passed as one argument: its fields are the kernels' arguments of the same names.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numba
+from numba.core import types
+from numba.experimental import structref
+
+
+@structref.register
+class AssemblyStateType(types.StructRef):
+    """numba's type of :class:`AssemblyState`."""
+
+    def preprocess_fields(self, fields: Any) -> tuple[tuple[str, Any], ...]:
+        """The fields' types as declared (no literal types)."""
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class AssemblyState(structref.StructRefProxy):
+    """The assembly's fixed arrays (:data:`FIELDS`), as compiled code holds them."""
+
+
+structref.define_boxing(AssemblyStateType, AssemblyState)
+
+_F, _I = types.float64, types.intp
+_F1, _F2, _FA = types.float64[::1], types.float64[:, ::1], types.float64[:, :]
+_I1, _B2 = types.intp[::1], types.boolean[:, ::1]
+
+#: The fields: the assembly kernels' fixed arguments, by their names there.
+FIELDS = (
+    ("term_kinds", _I1),
+    ("site_x", _F1),
+    ("qpos", _F1),
+    ("jac", _F2),
+    ("parts_buffer", _F1),
+    ("damping", _F),
+    ("H", _FA),
+    ("c", _F1),
+    ("q_lower", _F1),
+    ("q_upper", _F1),
+    ("box_gain", _F),
+    ("speed", _F1),
+    ("box_lo", _F1),
+    ("box_hi", _F1),
+    ("directions", _F2),
+    ("A", _F2),
+    ("upper", _F1),
+    ("penalties", _F1),
+    ("row_kinds", _I1),
+    ("kind_weight", _F1),
+    ("lowest", _F1),
+    ("environment_offset", _I),
+    ("h_shape_geoms", _I1),
+    ("h_shape_kind", _I1),
+    ("h_shape_size", _F2),
+    ("h_shape_offset", _F2),
+    ("h_shape_rbound", _F1),
+    ("h_shape_bodies", _I1),
+    ("geom_pos", _F2),
+    ("geom_mat", _F2),
+    ("chain", _B2),
+    ("dof_kind", _I1),
+    ("dof_joint", _I1),
+    ("dof_axis", _I1),
+    ("joint_body", _I1),
+    ("xanchor", _F2),
+    ("xaxis", _F2),
+    ("xmat", _F2),
+    ("acceleration", _F1),
+    ("h_pair_distance", _F1),
+    ("h_pair_point", _F2),
+    ("h_pair_normal", _F2),
+    ("h_pair_shape", _I1),
+    ("h_pair_part", _I1),
+    ("h_chosen", _I1),
+    ("h_G", _F2),
+    ("h_h", _F1),
+    ("h_bound", _F1),
+    ("h_kinds", _I1),
+    ("h_closest_measured", _F1),
+    ("e_shape_geoms", _I1),
+    ("e_shape_kind", _I1),
+    ("e_shape_size", _F2),
+    ("e_shape_offset", _F2),
+    ("e_shape_rbound", _F1),
+    ("e_capsule_geoms", _I1),
+    ("e_capsule_bodies", _I1),
+    ("e_local_start", _F2),
+    ("e_local_end", _F2),
+    ("e_capsule_radius", _F1),
+    ("e_allowed", _B2),
+    ("e_reach", _F1),
+    ("e_clearance", _F),
+    ("e_gain", _F),
+    ("e_start", _F2),
+    ("e_end", _F2),
+    ("e_pair_distance", _F1),
+    ("e_pair_point", _F2),
+    ("e_pair_normal", _F2),
+    ("e_pair_shape", _I1),
+    ("e_pair_part", _I1),
+    ("e_chosen", _I1),
+    ("e_G", _F2),
+    ("e_h", _F1),
+    ("e_row_distance", _F1),
+    ("e_kinds", _I1),
+)
+_STATE = AssemblyStateType(list(FIELDS))
+
+
+@numba.njit(cache=True)
+def assembly_state(  # noqa: PLR0915  # one statement a field
+    objective: Any, box: Any, rows: Any, person: Any, table: Any
+) -> AssemblyState:
+    """A new state from its groups: tuples of the fields, in :data:`FIELDS`' order.
+
+    ``objective`` from ``term_kinds`` to ``c``, ``box`` to ``box_hi``, ``rows`` to
+    ``environment_offset``, ``person`` (the person's rows' fixed arguments,
+    :meth:`~qp_psdapf.qp.limits.HumanSeparationLimit.fixed_row_arguments`) to
+    ``h_closest_measured``, ``table`` (the table's,
+    :meth:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit.row_arguments`) the rest.
+    """
+    state: Any = structref.new(_STATE)  # type: ignore[call-arg]
+    state.term_kinds = objective[0]
+    state.site_x = objective[1]
+    state.qpos = objective[2]
+    state.jac = objective[3]
+    state.parts_buffer = objective[4]
+    state.damping = objective[5]
+    state.H = objective[6]
+    state.c = objective[7]
+    state.q_lower = box[0]
+    state.q_upper = box[1]
+    state.box_gain = box[2]
+    state.speed = box[3]
+    state.box_lo = box[4]
+    state.box_hi = box[5]
+    state.directions = rows[0]
+    state.A = rows[1]
+    state.upper = rows[2]
+    state.penalties = rows[3]
+    state.row_kinds = rows[4]
+    state.kind_weight = rows[5]
+    state.lowest = rows[6]
+    state.environment_offset = rows[7]
+    state.h_shape_geoms = person[0]
+    state.h_shape_kind = person[1]
+    state.h_shape_size = person[2]
+    state.h_shape_offset = person[3]
+    state.h_shape_rbound = person[4]
+    state.h_shape_bodies = person[5]
+    state.geom_pos = person[6]
+    state.geom_mat = person[7]
+    state.chain = person[8]
+    state.dof_kind = person[9]
+    state.dof_joint = person[10]
+    state.dof_axis = person[11]
+    state.joint_body = person[12]
+    state.xanchor = person[13]
+    state.xaxis = person[14]
+    state.xmat = person[15]
+    state.acceleration = person[16]
+    state.h_pair_distance = person[17]
+    state.h_pair_point = person[18]
+    state.h_pair_normal = person[19]
+    state.h_pair_shape = person[20]
+    state.h_pair_part = person[21]
+    state.h_chosen = person[22]
+    state.h_G = person[23]
+    state.h_h = person[24]
+    state.h_bound = person[25]
+    state.h_kinds = person[26]
+    state.h_closest_measured = person[27]
+    state.e_shape_geoms = table[0]
+    state.e_shape_kind = table[1]
+    state.e_shape_size = table[2]
+    state.e_shape_offset = table[3]
+    state.e_shape_rbound = table[4]
+    state.e_capsule_geoms = table[5]
+    state.e_capsule_bodies = table[6]
+    state.e_local_start = table[7]
+    state.e_local_end = table[8]
+    state.e_capsule_radius = table[9]
+    state.e_allowed = table[10]
+    state.e_reach = table[11]
+    state.e_clearance = table[12]
+    state.e_gain = table[13]
+    state.e_start = table[14]
+    state.e_end = table[15]
+    state.e_pair_distance = table[16]
+    state.e_pair_point = table[17]
+    state.e_pair_normal = table[18]
+    state.e_pair_shape = table[19]
+    state.e_pair_part = table[20]
+    state.e_chosen = table[21]
+    state.e_G = table[22]
+    state.e_h = table[23]
+    state.e_row_distance = table[24]
+    state.e_kinds = table[25]
+    return state
+
+
+__all__ = ["FIELDS", "AssemblyState", "AssemblyStateType", "assembly_state"]

@@ -1,0 +1,262 @@
+r"""The controller's rows and objective in one compiled call.
+
+What :meth:`~qp_psdapf.qp.solver.PsdapfQP.assemble` does block by block, for the
+blocks of :class:`~qp_psdapf.qp.controller.PsdapfController` (the person's
+:class:`~qp_psdapf.qp.limits.HumanSeparationLimit`, then the table's
+:class:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit`), in the same order and
+with the same kernels:
+
+1. the objective :math:`(H, c)` (:func:`~qp_psdapf.qp.objective.objective_from_rows`);
+2. the joint box (:func:`~qp_psdapf.qp.joint_box.box_bounds`);
+3. the end-effector rows :math:`U J_p \Delta q \le b_{ee}`
+   (:func:`~qp_psdapf.qp.limits.end_effector_motion.directed_rows`);
+4. the person's rows, then the table's, each stacked with its slack weights
+   (:func:`~qp_psdapf.qp.limits.fused_rows.human_rows`,
+   :func:`~qp_psdapf.qp.limits.fused_rows.environment_rows`,
+   :func:`~qp_psdapf.qp.row_stack.stack_block`);
+5. when a measured part's row needs it, the limits lifted (the box at full joint
+   speeds, no end-effector bound); the elastic slack caps
+   (:func:`~qp_psdapf.qp.row_stack.elastic_caps`).
+
+One call instead of nine saves the Python between them and numba's entry into each;
+the arrays that stay from tick to tick reach it as one value
+(:class:`~qp_psdapf.qp.assembly_state.AssemblyState`), not as eighty arguments
+unboxed each tick. The numbers written are the same, bit for bit (tested against the
+block-by-block path).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import mujoco
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from .assembly_state import AssemblyState, assembly_state
+from .joint_box import JointBox, box_bounds
+from .limits import (
+    EndEffectorMotionLimit,
+    EnvironmentClearanceLimit,
+    HumanSeparationLimit,
+    ScaledVelocityLimit,
+)
+from .limits.base import NO_BOUND
+from .limits.end_effector_motion import directed_rows
+from .limits.fused_rows import environment_rows, human_rows
+from .objective import Objective, objective_from_rows
+from .row_stack import RowStack, elastic_caps, stack_block
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.intp]
+BoolArray = npt.NDArray[np.bool_]
+
+
+@numba.njit(cache=True)
+def assemble_tick(
+    s: Any,
+    term_rows: tuple[FloatArray, ...],
+    scale: float,
+    speed_factor: float,
+    dt: float,
+    ee_bound: float,
+    part_start: FloatArray,
+    part_end: FloatArray,
+    part_radius: FloatArray,
+    part_velocity: FloatArray,
+    part_uncertainty: FloatArray,
+    part_kind: IntArray,
+    allowed: BoolArray,
+    detection: float,
+    max_uncertainty: float,
+    params: FloatArray,
+) -> tuple[int, bool, int, int]:
+    """The assembly of the module docstring into the QP's images.
+
+    Args:
+        s: The fixed arrays, an :class:`~qp_psdapf.qp.assembly_state.AssemblyState`
+            (its :data:`~qp_psdapf.qp.assembly_state.FIELDS` are the kernels'
+            arguments of the same names; ``h_`` the person's rows', ``e_`` the
+            table's).
+        term_rows: Each objective term's row.
+        scale: The objective's scale.
+        speed_factor: The period times the speed scale [s] (the joint box).
+        dt: The period [s] (the box of lifted limits).
+        ee_bound: The end-effector rows' bound [m].
+        part_start: The person's parts, as :func:`human_rows` takes them (through
+            ``part_kind``), with the pairs ``allowed``, the ``detection`` distance
+            [m], ``max_uncertainty`` [m] and the rows' ``params``.
+        part_end: See ``part_start``.
+        part_radius: See ``part_start``.
+        part_velocity: See ``part_start``.
+        part_uncertainty: See ``part_start``.
+        part_kind: See ``part_start``.
+        allowed: See ``part_start``.
+        detection: See ``part_start``.
+        max_uncertainty: See ``part_start``.
+        params: See ``part_start``.
+
+    Returns:
+        ``(refused, out_of_range, person rows, table rows)``: ``refused`` is the
+        objective's (-1, or the term that cannot be added; nothing else is then
+        written), ``out_of_range`` the joint box's.
+    """
+    refused = objective_from_rows(
+        s.term_kinds, term_rows, s.site_x, s.qpos, s.jac, s.parts_buffer, s.damping, scale,
+        s.H, s.c,
+    )  # fmt: skip
+    if refused >= 0:
+        return refused, False, 0, 0
+    qpos, A, upper = s.qpos, s.A, s.upper
+    outside = box_bounds(
+        s.q_lower, s.q_upper, s.box_gain, qpos, s.speed, speed_factor, s.box_lo, s.box_hi
+    )
+    nv = qpos.shape[0]
+    n_ee = s.directions.shape[0]
+    first = nv + n_ee
+    directed_rows(s.directions, s.jac, ee_bound, A, upper, nv)
+    k_person = human_rows(
+        s.h_shape_geoms, s.h_shape_kind, s.h_shape_size, s.h_shape_offset, s.h_shape_rbound,
+        s.h_shape_bodies, s.geom_pos, s.geom_mat, part_start, part_end, part_radius,
+        part_velocity, part_uncertainty, part_kind, allowed, detection, max_uncertainty,
+        s.chain, s.dof_kind, s.dof_joint, s.dof_axis, s.joint_body, s.xanchor, s.xaxis,
+        s.xmat, s.acceleration, params, s.h_pair_distance, s.h_pair_point, s.h_pair_normal,
+        s.h_pair_shape, s.h_pair_part, s.h_chosen, s.h_G, s.h_h, s.h_bound, s.h_kinds,
+        s.h_closest_measured,
+    )  # fmt: skip
+    penalties, row_kinds, kind_weight, lowest = s.penalties, s.row_kinds, s.kind_weight, s.lowest
+    stack_block(
+        s.h_G, s.h_h, s.h_kinds, k_person, A, upper, penalties, row_kinds, first, 0,
+        kind_weight, lowest,
+    )  # fmt: skip
+    k_table = environment_rows(
+        s.e_shape_geoms, s.e_shape_kind, s.e_shape_size, s.e_shape_offset, s.e_shape_rbound,
+        s.e_capsule_geoms, s.e_capsule_bodies, s.e_local_start, s.e_local_end,
+        s.e_capsule_radius, s.geom_pos, s.geom_mat, s.e_allowed, s.e_reach, s.chain,
+        s.dof_kind, s.dof_joint, s.dof_axis, s.joint_body, s.xanchor, s.xaxis, s.xmat,
+        s.e_clearance, s.e_gain, s.e_start, s.e_end, s.e_pair_distance, s.e_pair_point,
+        s.e_pair_normal, s.e_pair_shape, s.e_pair_part, s.e_chosen, s.e_G, s.e_h,
+        s.e_row_distance,
+    )  # fmt: skip
+    stack_block(
+        s.e_G, s.e_h, s.e_kinds, k_table, A, upper, penalties, row_kinds, first,
+        s.environment_offset, kind_weight, lowest,
+    )  # fmt: skip
+    if lowest[1] < 0.0:  # a measured part's row: the limits lifted
+        box_bounds(s.q_lower, s.q_upper, s.box_gain, qpos, s.speed, dt, s.box_lo, s.box_hi)
+        for k in range(n_ee):
+            upper[nv + k] = NO_BOUND
+    elastic_caps(upper, first, row_kinds)
+    return -1, outside, k_person, k_table
+
+
+class TickAssembly:
+    """Drives :func:`assemble_tick` for a :class:`~qp_psdapf.qp.solver.PsdapfQP`.
+
+    Args:
+        images: The QP's images it writes, ``(P, q, A, lower, upper)``.
+        jac: The array the QP computes the end-effector site's Jacobian in, (3, nv).
+        objective: The QP's :class:`~qp_psdapf.qp.objective.Objective`; its terms
+            must keep their parameters in rows
+            (:meth:`~qp_psdapf.qp.objective.Objective.row_arguments`).
+        joint_box: The QP's :class:`~qp_psdapf.qp.joint_box.JointBox`.
+        velocity_limit: The scaled joint velocity limit.
+        ee_limit: The end-effector bound.
+        person: The person's block (the first separation rows).
+        environment: The table's block (the next).
+        stacking: The QP's :class:`~qp_psdapf.qp.row_stack.RowStack`.
+    """
+
+    def __init__(
+        self,
+        images: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+        jac: FloatArray,
+        objective: Objective,
+        joint_box: JointBox,
+        velocity_limit: ScaledVelocityLimit,
+        ee_limit: EndEffectorMotionLimit,
+        person: HumanSeparationLimit,
+        environment: EnvironmentClearanceLimit,
+        stacking: RowStack,
+    ) -> None:
+        P, q, A, lower, upper = images
+        nv = jac.shape[1]
+        self._P, self._q, self._jac = P, q, jac
+        self.objective, self.joint_box = objective, joint_box
+        self.velocity_limit, self.ee_limit = velocity_limit, ee_limit
+        self.person, self.environment = person, environment
+        box = joint_box
+        self._box = (
+            box.lower,
+            box.upper,
+            box.gain,
+            velocity_limit.velocity,
+            lower[:nv],
+            upper[:nv],
+        )
+        self._rows = (ee_limit.directions, A, upper, *stacking, person.n_rows)
+        self._H_c = (P[:nv, :nv], q[:nv])
+        self._state: AssemblyState | None = None
+        self._built_from: tuple[Any, ...] = ()
+        self._term_rows: tuple[FloatArray, ...] = ()
+
+    def write(self, data: mujoco.MjData, scale: float, dt: float) -> bool:
+        """This tick's assembly, or ``False`` when the blocks' own path must do it.
+
+        ``data`` holds the joints and their kinematics, the Jacobian is computed. The
+        blocks' path takes a person with no parts (the detection distance then stays
+        as it was) and a term that cannot be added (it raises mink's error).
+        """
+        person = self.person
+        if person.bodies.radius.shape[0] == 0:
+            return False
+        state = self._state_for(data)
+        if state is None:
+            return False
+        speeds, ee = self.velocity_limit, self.ee_limit
+        b = ee.bound(dt)
+        refused, outside, k_person, k_table = assemble_tick(
+            state, self._term_rows, scale, speeds.scale * dt, dt,
+            b if math.isfinite(b) else NO_BOUND, *person.tick_row_arguments(dt),
+        )  # fmt: skip
+        if refused >= 0:
+            return False
+        person.rows_written(k_person)
+        self.environment.n_active = k_table
+        box = self.joint_box
+        box.out_of_range = outside
+        if outside:
+            box.add_recovery(data.qpos, speeds.bound(dt), scale, self._P, self._q)
+        return True
+
+    def _state_for(self, data: mujoco.MjData) -> AssemblyState | None:
+        """The fixed arrays for ``data``, built again when a block's buffers change."""
+        person = self.person.fixed_row_arguments(data)
+        table = self.environment.row_arguments(data, shared=False)
+        if (
+            self._state is not None
+            and person is self._built_from[0]
+            and table is self._built_from[1]
+        ):
+            return self._state
+        rows = self.objective.row_arguments(data)
+        if rows is None:
+            return None
+        kinds, self._term_rows, x, q = rows
+        objective = (
+            kinds,
+            x,
+            q,
+            self._jac,
+            self.objective.parts_buffer,
+            self.objective.damping,
+            *self._H_c,
+        )
+        self._state = assembly_state(objective, self._box, self._rows, person, table)
+        self._built_from = (person, table)
+        return self._state
+
+
+__all__ = ["TickAssembly", "assemble_tick"]

@@ -1,0 +1,87 @@
+"""The assembly in one compiled call writes what the blocks write, bit for bit."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from qp_psdapf.benchmark import DT, goal_at, hand_path, tracked_observation
+from qp_psdapf.core.names import GRIPPER_SITE
+from qp_psdapf.human import FaceState
+from qp_psdapf.human.bodies import HumanBodies
+from qp_psdapf.qp import ControllerConfig, PsdapfController
+
+
+def _images(controller: PsdapfController) -> list[np.ndarray]:
+    qp = controller.qp
+    return [qp.P, qp.q, qp.A, qp.lower, qp.upper]
+
+
+def _state(controller: PsdapfController) -> tuple[object, ...]:
+    qp = controller.qp
+    return (
+        qp.elastic, qp.limits_lifted, qp.joint_box.out_of_range,
+        controller.separation_limit.n_active, controller.environment_limit.n_active,  # type: ignore[union-attr]
+        tuple(controller.separation_limit.row_names),
+    )  # fmt: skip
+
+
+def test_the_compiled_assembly_writes_what_the_blocks_write(scene, ready):
+    """On the benchmark's stream (a hand beside the gripper, elastic ticks among them,
+    the limits lifted), with a joint read out of its range on some ticks: the same P,
+    q, A, bounds, flags and rows each tick, and the same motion."""
+    fused, blocks = PsdapfController(scene), PsdapfController(scene)
+    assert fused.qp.assembly is not None
+    blocks.qp.assembly = None
+    data = mujoco.MjData(scene)
+    data.qpos[:] = ready
+    mujoco.mj_kinematics(scene, data)
+    x0 = data.site(GRIPPER_SITE).xpos.copy()
+    hand_at = hand_path(x0)
+    lower = scene.jnt_range[:, 0]
+    q = {id(c): ready.copy() for c in (fused, blocks)}
+    for c in (fused, blocks):
+        c.reset(ready)
+    previous, elastic, lifted, outside = hand_at(-DT), 0, 0, 0
+    for k in range(600):
+        t = k * DT
+        hand = hand_at(t)
+        velocity = (hand - previous) / DT
+        previous = hand
+        commands = []
+        for c in (fused, blocks):
+            joints = q[id(c)].copy()
+            if k % 97 == 50:  # the first arm joint read past its lower limit
+                joint = int(np.flatnonzero(scene.jnt_limited)[1])
+                joints[joint] = lower[joint] - 0.02
+            observation = tracked_observation(t, joints, goal_at(x0, t), hand, velocity,
+                                              FaceState(t=t))  # fmt: skip
+            commands.append(c.step(observation))
+            q[id(c)] = commands[-1].q_target
+        for a, b in zip(_images(fused), _images(blocks), strict=True):
+            assert np.array_equal(a, b)
+        assert _state(fused) == _state(blocks)
+        assert np.array_equal(commands[0].dq, commands[1].dq)
+        elastic += fused.qp.elastic
+        lifted += fused.qp.limits_lifted
+        outside += fused.qp.joint_box.out_of_range
+    assert elastic > 5 and lifted > 0 and outside > 3  # every branch was taken
+
+
+def test_the_blocks_assemble_a_person_with_no_parts_and_other_blocks(scene, ready):
+    """A person with no parts goes block by block (their detection distance stays as
+    it was); a controller without the table's block has no compiled assembly."""
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    controller.separation_limit.update(HumanBodies())
+    assembly = controller.qp.assembly
+    assert assembly is not None
+    assert not assembly.write(controller.configuration.data, 1e4, 0.01)
+    controller.qp.assemble(controller.configuration, 0.01)
+    assert controller.separation_limit.n_active == 0
+    without_table = PsdapfController(scene, ControllerConfig(environment_rows=0))
+    assert without_table.qp.assembly is None
+    person, table = controller.separation_limit, controller.environment_limit
+    assert table is not None
+    assert not controller.qp.compile_assembly(table, person)  # type: ignore[arg-type]
+    assert controller.qp.compile_assembly(person, table)
