@@ -345,7 +345,7 @@ class PsdapfController:
 
         The forces, scaled by :math:`\sigma`, are in the tasks already (:class:`TickFields`).
         """
-        if self.posture is not None and self.posture.target_q is None:
+        if self.posture is not None and not self.posture.has_target:
             self.posture.set_target(q)
         self.velocity_limit.scale = max(bounds.velocity_scale, 1e-6)
         self.ee_limit.speed, self.ee_limit.step_rate = bounds.ee_bound, bounds.step_rate

@@ -13,6 +13,7 @@ from qp_psdapf.qp import (
     SmoothingTask,
     VelocityRepulsionTask,
 )
+from qp_psdapf.qp.tasks import PostureTask
 from qp_psdapf.robot import tiago_limits
 
 
@@ -121,3 +122,13 @@ def test_smoothing_objective_is_minimised_by_the_previous_motion(scene, ready):
     assert np.all(SmoothingTask(scene, 0.5).cost == 0.5)
     with pytest.raises(ConfigError):
         SmoothingTask(scene, np.ones(scene.nv + 1))
+
+
+def test_a_posture_says_whether_its_target_is_set(scene, ready):
+    """``has_target`` follows ``target_q``: unset, set, set to ``None`` again."""
+    posture = PostureTask(scene, cost=1e-2)
+    assert not posture.has_target and posture.target_q is None
+    posture.set_target(ready)
+    assert posture.has_target and np.array_equal(posture.target_q, ready)
+    posture.target_q = None
+    assert not posture.has_target

@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 
 from qp_psdapf.benchmark import DT, goal_at, hand_path, tracked_observation
+from qp_psdapf.benchmark.stream import other_parts
 from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.human import FaceState
 from qp_psdapf.human.bodies import HumanBodies
@@ -28,8 +29,9 @@ def _state(controller: PsdapfController) -> tuple[object, ...]:
 
 def test_the_compiled_assembly_writes_what_the_blocks_write(scene, ready):
     """On the benchmark's stream (a hand beside the gripper, elastic ticks among them,
-    the limits lifted), with a joint read out of its range on some ticks: the same P,
-    q, A, bounds, flags and rows each tick, and the same motion."""
+    the limits lifted), with a joint read out of its range on some ticks and other
+    people coming and going (the rows' budget and buffers change: the structure is
+    built again): the same P, q, A, bounds, flags and rows each tick, the same motion."""
     fused, blocks = PsdapfController(scene), PsdapfController(scene)
     assert fused.qp.assembly is not None
     blocks.qp.assembly = None
@@ -43,7 +45,7 @@ def test_the_compiled_assembly_writes_what_the_blocks_write(scene, ready):
     for c in (fused, blocks):
         c.reset(ready)
     previous, elastic, lifted, outside = hand_at(-DT), 0, 0, 0
-    for k in range(600):
+    for k in range(900):
         t = k * DT
         hand = hand_at(t)
         velocity = (hand - previous) / DT
@@ -54,8 +56,10 @@ def test_the_compiled_assembly_writes_what_the_blocks_write(scene, ready):
             if k % 97 == 50:  # the first arm joint read past its lower limit
                 joint = int(np.flatnonzero(scene.jnt_limited)[1])
                 joints[joint] = lower[joint] - 0.02
+            people = (k // 150) % 3  # none, a second hand, then a second person too
+            others = other_parts(hand, velocity, people) if people else None
             observation = tracked_observation(t, joints, goal_at(x0, t), hand, velocity,
-                                              FaceState(t=t))  # fmt: skip
+                                              FaceState(t=t), others)  # fmt: skip
             commands.append(c.step(observation))
             q[id(c)] = commands[-1].q_target
         for a, b in zip(_images(fused), _images(blocks), strict=True):

@@ -69,6 +69,11 @@ class PostureTask(_PostureRow, mink.PostureTask, ObjectiveTerm):
         super().__init__(model, cost, gain=gain, lm_damping=lm_damping)
         self._mask = diagonal_mask(self, mink.Configuration(model))
 
+    @property
+    def has_target(self) -> bool:
+        """Whether :attr:`target_q` is set (its flag read: no view made, as reading it does)."""
+        return bool(self.row[self.row_layout["target_q"].flag] != 0.0)
+
     def add_to_objective(self, configuration: mink.Configuration, parts: ObjectiveParts) -> None:
         r""":math:`w_j \mathrel{+}= W^2`, :math:`c_j \mathrel{+}= \alpha W^2 (q \ominus q^*)`."""
         if self.gain <= 0.0 or (self.target_q is not None and self._v_ids is None):
