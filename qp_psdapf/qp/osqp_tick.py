@@ -83,72 +83,34 @@ def gather(
 
 @numba.njit(cache=True)
 def load_and_solve(
-    load: bool,
-    solver: int,
-    P: FloatArray,
-    A: FloatArray,
-    q: FloatArray,
-    lower: FloatArray,
-    upper: FloatArray,
-    p_flat: IntArray,
-    a_flat: IntArray,
-    px: FloatArray,
-    ax: FloatArray,
-    q_in: FloatArray,
-    lower_in: FloatArray,
-    upper_in: FloatArray,
-    n: int,
-    m: int,
-    x_osqp: FloatArray,
-    y_osqp: FloatArray,
-    info_ints: npt.NDArray[np.int32],
-    info_floats: FloatArray,
-    polish_here: bool,
-    matrices: FloatArray,
-    vectors: FloatArray,
-    indices: IntArray,
-    kkt_tolerance: float,
-    keep: bool,
-    kept: IntArray,
-    warm_x: FloatArray,
-    warm_y: FloatArray,
+    s: Any, load: bool, keep: bool
 ) -> tuple[int, int, int, bool, FloatArray, FloatArray]:
     r"""Load (when ``load``), solve, polish: ``(code, status, iterations, exact, x, y)``.
 
     With ``keep``, a load first tries the active set kept (module docstring).
 
     Args:
+        s: The workspace's :class:`~qp_psdapf.qp.osqp_state.OsqpState`, whose fields are:
+            ``solver``, the ``OSQPSolver`` address
+            (:attr:`~qp_psdapf.qp.osqp_c.CSolver.address`); ``P``, ``A``, ``q``,
+            ``lower``, ``upper``, the QP's dense images (C-ordered); ``p_flat``,
+            ``a_flat``, the flat positions in ``P`` and ``A`` of OSQP's stored entries
+            (:func:`gather`); ``px``, ``ax``, OSQP's values of P and A (written);
+            ``q_in``, ``lower_in``, ``upper_in``, the first ``n`` of ``q`` and the first
+            ``m`` of the bounds (written; an anchor's entry behind them kept); ``n``,
+            ``m``, the workspace's unknowns and rows (its anchor not counted);
+            ``x_osqp``, ``y_osqp``, views of OSQP's solution and multipliers;
+            ``info_ints``, ``info_floats``, OSQP's information as 32-bit integers and as
+            doubles; ``polish_here``, whether to polish on the dense problem (else OSQP
+            polished, or did not); ``matrices``, ``vectors``, ``indices``, the
+            :class:`~qp_psdapf.qp.active_set_polish.PolishWork`; ``kkt_tolerance``, the
+            residuals under which an answer is a KKT point; ``kept``, (2,) integers,
+            entries ``KEPT_SIZE`` and ``WARM_PENDING`` (updated); ``warm_x``, ``warm_y``,
+            OSQP's warm start when ``WARM_PENDING``: the kept answer (written) and the
+            anchor's entry behind it.
         load: Whether to read this tick's values in first (not for a refinement,
             which goes on from the last solve).
-        solver: The ``OSQPSolver`` address (:attr:`~qp_psdapf.qp.osqp_c.CSolver.address`).
-        P: The QP's dense cost matrix (C-ordered, as are the others).
-        A: Its dense constraint matrix.
-        q: Its linear cost.
-        lower: Its rows' lower bounds.
-        upper: Its rows' upper bounds.
-        p_flat: Flat positions in ``P`` of OSQP's stored entries of P (:func:`gather`).
-        a_flat: Likewise in ``A``.
-        px: OSQP's values of P, written.
-        ax: OSQP's values of A, written.
-        q_in: The first ``n`` of ``q``, written (an anchor's entry behind them kept).
-        lower_in: The first ``m`` of ``lower``, written.
-        upper_in: The first ``m`` of ``upper``, written.
-        n: The workspace's unknowns (its anchor not counted).
-        m: Its rows (likewise).
-        x_osqp: A view of OSQP's primal solution.
-        y_osqp: A view of OSQP's multipliers.
-        info_ints: OSQP's information as 32-bit integers.
-        info_floats: OSQP's information as doubles.
-        polish_here: Polish on the dense problem (else OSQP polished, or did not).
-        matrices: :attr:`~qp_psdapf.qp.active_set_polish.PolishWork.matrices`.
-        vectors: :attr:`~qp_psdapf.qp.active_set_polish.PolishWork.vectors`.
-        indices: :attr:`~qp_psdapf.qp.active_set_polish.PolishWork.indices`.
-        kkt_tolerance: The residuals under which an answer is a KKT point.
         keep: Whether a load tries the active set kept first (with ``polish_here``).
-        kept: (2,) integers, entries ``KEPT_SIZE`` and ``WARM_PENDING``; updated.
-        warm_x: OSQP's warm start when ``WARM_PENDING``: the kept answer (written) and
-            the anchor's entry behind it.
-        warm_y: Likewise for the multipliers.
 
     Returns:
         ``code`` :data:`REFUSED` when OSQP refused the data (it keeps the last tick's:
@@ -157,41 +119,47 @@ def load_and_solve(
         answer is a KKT point; copies of the answer ``(x, y)``, polished when it could be.
     """
     empty = np.zeros(0)
-    if load and keep and polish_here:
+    P, A, q, lower, upper, n, m = s.P, s.A, s.q, s.lower, s.upper, s.n, s.m
+    matrices, vectors, indices, kept = s.matrices, s.vectors, s.indices, s.kept
+    if load and keep and s.polish_here:
         active = kept[KEPT_SIZE]
         if certify_active_set(
-            P, q, A, lower, upper, n, m, active, matrices, vectors, indices, kkt_tolerance
+            P, q, A, lower, upper, n, m, active, matrices, vectors, indices, s.kkt_tolerance
         ):
             x, y = vectors[X, :n].copy(), vectors[Y, :m].copy()
-            warm_x[:n] = x
-            warm_y[:m] = y
+            s.warm_x[:n] = x
+            s.warm_y[:m] = y
             kept[WARM_PENDING] = 1
             return KEPT, OSQP_SOLVED, 0, True, x, y
     kept[KEPT_SIZE] = -1
+    solver, px, ax = s.solver, s.px, s.ax
     if load:
-        gather(P.reshape(P.size), A.reshape(A.size), q, lower, upper, p_flat, a_flat,
+        q_in, lower_in, upper_in = s.q_in, s.lower_in, s.upper_in
+        gather(P.reshape(P.size), A.reshape(A.size), q, lower, upper, s.p_flat, s.a_flat,
                px, ax, q_in, lower_in, upper_in, n, m)  # fmt: skip
         if _update_data_vec(solver, q_in.ctypes.data, lower_in.ctypes.data, upper_in.ctypes.data):
             return REFUSED, 0, 0, False, empty, empty
         if _update_data_mat(solver, px.ctypes.data, 0, px.shape[0], ax.ctypes.data, 0, ax.shape[0]):
             return REFUSED, 0, 0, False, empty, empty
         if kept[WARM_PENDING]:
-            _warm_start(solver, warm_x.ctypes.data, warm_y.ctypes.data)
+            _warm_start(solver, s.warm_x.ctypes.data, s.warm_y.ctypes.data)
             kept[WARM_PENDING] = 0
     _solve(solver)
+    info_ints, info_floats = s.info_ints, s.info_floats
     status = info_ints[_STATUS_VAL]
     iterations = info_ints[_ITER]
     solved = status in (1, 2)  # OSQP_SOLVED, OSQP_SOLVED_INACCURATE
-    if not polish_here:
+    x_osqp, y_osqp, tolerance = s.x_osqp, s.y_osqp, s.kkt_tolerance
+    if not s.polish_here:
         exact = (
             info_ints[_STATUS_POLISH] == 1
-            and info_floats[_PRIM_RES] <= kkt_tolerance
-            and info_floats[_DUAL_RES] <= kkt_tolerance
+            and info_floats[_PRIM_RES] <= tolerance
+            and info_floats[_DUAL_RES] <= tolerance
         )
         return LOADED, status, iterations, exact, x_osqp.copy(), y_osqp.copy()
     if solved:
         active = polish(P, q, A, lower, upper, x_osqp, y_osqp, n, m, matrices, vectors, indices)
-        if is_kkt_point(active, vectors, kkt_tolerance):
+        if is_kkt_point(active, vectors, tolerance):
             kept[KEPT_SIZE] = active
             return LOADED, status, iterations, True, vectors[X, :n].copy(), vectors[Y, :m].copy()
     return LOADED, status, iterations, False, x_osqp.copy(), y_osqp.copy()

@@ -17,15 +17,15 @@ from ..core.exceptions import SolverError
 from .active_set_polish import PolishWork, X, Y, active_set_of, is_kkt_point, polish
 from .limits import NO_BOUND as _INF
 from .osqp_c import CSolver, c_api
+from .osqp_state import OsqpState, osqp_state
 from .osqp_tick import KEPT, KEPT_SIZE, REFUSED, WARM_PENDING, gather, load_and_solve
 from .solver_settings import SolverSettings
 
 FloatArray = npt.NDArray[np.float64]
 
 
-#: A solve from far (the elastic workspace, a refinement): OSQP's own relaxation and
-#: step adaptation, a convergence check every 5 iterations (the settings before
-#: 2026-12-24). The warm-started hard workspace takes the settings' instead.
+#: A solve from far (the elastic workspace, a refinement): OSQP's own relaxation, step
+#: adaptation, a check every 5 iterations (the warm hard workspace: the settings').
 _COLD = {"alpha": 1.6, "check_termination": 5}
 
 
@@ -49,12 +49,11 @@ class OsqpWorkspace:
 
     With ``anchor``, one decoupled variable :math:`z` is appended,
     :math:`\min \tfrac12 z^2 - z` s.t. :math:`z \le 0`: its constraint is always active
-    (multiplier 1), so OSQP's solution polishing always has an active set to work
-    on. Without it, OSQP prints "Polishing not needed" to stdout from C on every
-    tick at which no constraint is active. Its cost and multiplier of one also put a
-    floor under the norms OSQP's relative tolerance is taken of, so ADMM stops
-    sooner (10 against 18 iterations a tick on the benchmark's stream, checked every
-    5, the same polished answers): polishing is what makes the answer exact.
+    (multiplier 1), so OSQP's polishing always has an active set (without it OSQP prints
+    "Polishing not needed" from C every tick no constraint is active), and its cost and
+    multiplier put a floor under the norms of OSQP's relative tolerance: ADMM stops
+    sooner (10 against 18 iterations a tick on the benchmark's stream, checked every 5,
+    the same polished answers).
 
     With ``ahead``, the workspace is built before its first use (its setup, about a
     millisecond, stays out of the loop): the first :meth:`solve` loads the values of
@@ -145,6 +144,13 @@ class OsqpWorkspace:
         self._keep = bool(s.keep_active_set) and warm and self._dense_polish
         self._kept = np.array([-1, 0], dtype=np.intp)
         self._warm_x, self._warm_y = np.zeros(n + extra), np.zeros(m + extra)
+        c, w = self.c_solver, self._work
+        self._state: OsqpState | None = None if c is None else osqp_state(  # load_and_solve's
+            c.address, qp.P, qp.A, qp.q, qp.lower, qp.upper, self._p_flat, self._a_flat,
+            self._px, self._ax, self._q, self._lower, self._upper, n, m, c.x, c.y,
+            c.info_ints, c.info_floats, self._dense_polish, w.matrices, w.vectors, w.indices,
+            self._kkt_tolerance, self._kept, self._warm_x, self._warm_y,
+        )  # fmt: skip
         if anchor:
             self._warm_y[m] = 1.0  # the anchor's optimum: z = 0, multiplier 1
         #: Solves the active set kept answered without OSQP (:mod:`.osqp_tick`), and
@@ -262,10 +268,9 @@ class OsqpWorkspace:
         return self._answer(x, y, status_val, status, iterations)
 
     def _bindings_refuse_update(self) -> bool:
-        """This tick's values into OSQP through its Python bindings; whether it refused them.
+        """This tick's values into OSQP's Python bindings; whether it refused them.
 
-        The bindings' own solver returns OSQP's codes (the interface's ``update`` drops
-        them); without it, no refusal can be seen.
+        Seen through the bindings' own solver (the interface's ``update`` drops the codes).
         """
         self._load()
         q, lower, upper, px, ax = self._q, self._lower, self._upper, self._px, self._ax
@@ -347,16 +352,11 @@ class OsqpWorkspace:
         ``exact`` when polishing produced a KKT point. With the C API, ``load`` reads
         this tick's values in first (``None``: OSQP refused them).
         """
-        c, w = self.c_solver, self._work
+        c = self.c_solver
         if c is not None:
-            qp = self.qp
             code, status_val, iterations, exact, x, y = load_and_solve(
-                load, c.address, qp.P, qp.A, qp.q, qp.lower, qp.upper, self._p_flat,
-                self._a_flat, self._px, self._ax, self._q, self._lower, self._upper, self.n,
-                self.m, c.x, c.y, c.info_ints, c.info_floats, self._dense_polish, w.matrices,
-                w.vectors, w.indices, self._kkt_tolerance, self._keep and load, self._kept,
-                self._warm_x, self._warm_y,
-            )  # fmt: skip
+                self._state, load, self._keep and load
+            )
             if code == REFUSED:
                 return None
             if code == KEPT:  # OSQP did not run: its information is the last solve's

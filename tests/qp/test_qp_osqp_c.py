@@ -15,6 +15,7 @@ from qp_psdapf.qp import PsdapfController
 from qp_psdapf.qp import osqp_workspace as workspace_module
 from qp_psdapf.qp.active_set_polish import PolishWork
 from qp_psdapf.qp.osqp_c import CSolver, Solver, c_api
+from qp_psdapf.qp.osqp_state import osqp_state
 from qp_psdapf.qp.osqp_tick import LOADED, REFUSED, load_and_solve
 from qp_psdapf.qp.osqp_workspace import OsqpWorkspace
 
@@ -54,11 +55,12 @@ def _c_solve(c: CSolver, n: int, m: int, load_from=None):
         px, ax = np.zeros(len(p_flat)), np.zeros(len(a_flat))
         q_in, lower_in, upper_in = np.zeros(n), np.zeros(m), np.zeros(m)
         args = (True, P, A, q, lower, upper)
-    return load_and_solve(
-        args[0], c.address, *args[1:], p_flat, a_flat, px, ax, q_in, lower_in, upper_in, n, m,
+    state = osqp_state(
+        c.address, *args[1:], p_flat, a_flat, px, ax, q_in, lower_in, upper_in, n, m,
         c.x, c.y, c.info_ints, c.info_floats, False, work.matrices, work.vectors, work.indices,
-        1e-9, False, np.array([-1, 0], dtype=np.intp), np.zeros(n), np.zeros(m),
+        1e-9, np.array([-1, 0], dtype=np.intp), np.zeros(n), np.zeros(m),
     )  # fmt: skip
+    return load_and_solve(state, args[0], False)
 
 
 def _flat(matrix: sp.csc_matrix, columns: int) -> np.ndarray:
