@@ -187,15 +187,8 @@ class TickAssembly:
         self.objective, self.joint_box = objective, joint_box
         self.velocity_limit, self.ee_limit = velocity_limit, ee_limit
         self.person, self.environment = person, environment
-        box = joint_box
-        self._box = (
-            box.lower,
-            box.upper,
-            box.gain,
-            velocity_limit.velocity,
-            lower[:nv],
-            upper[:nv],
-        )
+        box, speed = joint_box, velocity_limit.velocity
+        self._box = (box.lower, box.upper, box.gain, speed, lower[:nv], upper[:nv])
         self._rows = (ee_limit.directions, A, upper, *stacking, person.n_rows)
         self._H_c = (P[:nv, :nv], q[:nv])
         self._state: AssemblyState | None = None
@@ -245,15 +238,8 @@ class TickAssembly:
         if rows is None:
             return None
         kinds, self._term_rows, x, q = rows
-        objective = (
-            kinds,
-            x,
-            q,
-            self._jac,
-            self.objective.parts_buffer,
-            self.objective.damping,
-            *self._H_c,
-        )
+        terms = self.objective
+        objective = (kinds, x, q, self._jac, terms.parts_buffer, terms.damping, *self._H_c)
         self._state = assembly_state(objective, self._box, self._rows, person, table)
         self._built_from = (person, table)
         return self._state
