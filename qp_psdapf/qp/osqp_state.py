@@ -13,17 +13,25 @@ from __future__ import annotations
 from typing import Any
 
 import numba
-from numba.core import types
 from numba.experimental import structref
+
+from .fixed_fields import (
+    FLAG,
+    FLOAT,
+    FLOATS1,
+    FLOATS2,
+    FLOATS3,
+    INDEX,
+    INDICES1,
+    INDICES2,
+    INT32S1,
+    FixedFieldsType,
+)
 
 
 @structref.register
-class OsqpStateType(types.StructRef):
+class OsqpStateType(FixedFieldsType):
     """numba's type of :class:`OsqpState`."""
-
-    def preprocess_fields(self, fields: Any) -> tuple[tuple[str, Any], ...]:
-        """The fields' types as declared (no literal types)."""
-        return tuple((name, types.unliteral(typ)) for name, typ in fields)
 
 
 class OsqpState(structref.StructRefProxy):
@@ -32,39 +40,36 @@ class OsqpState(structref.StructRefProxy):
 
 structref.define_boxing(OsqpStateType, OsqpState)
 
-_F, _I, _B = types.float64, types.intp, types.boolean
-_F1, _F2, _F3 = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
-_I1, _I2, _N1 = types.intp[::1], types.intp[:, ::1], types.int32[::1]
 
 #: The fields, as :func:`~qp_psdapf.qp.osqp_tick.load_and_solve` documents them.
 FIELDS = (
-    ("solver", _I),
-    ("P", _F2),
-    ("A", _F2),
-    ("q", _F1),
-    ("lower", _F1),
-    ("upper", _F1),
-    ("p_flat", _I1),
-    ("a_flat", _I1),
-    ("px", _F1),
-    ("ax", _F1),
-    ("q_in", _F1),
-    ("lower_in", _F1),
-    ("upper_in", _F1),
-    ("n", _I),
-    ("m", _I),
-    ("x_osqp", _F1),
-    ("y_osqp", _F1),
-    ("info_ints", _N1),
-    ("info_floats", _F1),
-    ("polish_here", _B),
-    ("matrices", _F3),
-    ("vectors", _F2),
-    ("indices", _I2),
-    ("kkt_tolerance", _F),
-    ("kept", _I1),
-    ("warm_x", _F1),
-    ("warm_y", _F1),
+    ("solver", INDEX),
+    ("P", FLOATS2),
+    ("A", FLOATS2),
+    ("q", FLOATS1),
+    ("lower", FLOATS1),
+    ("upper", FLOATS1),
+    ("p_flat", INDICES1),
+    ("a_flat", INDICES1),
+    ("px", FLOATS1),
+    ("ax", FLOATS1),
+    ("q_in", FLOATS1),
+    ("lower_in", FLOATS1),
+    ("upper_in", FLOATS1),
+    ("n", INDEX),
+    ("m", INDEX),
+    ("x_osqp", FLOATS1),
+    ("y_osqp", FLOATS1),
+    ("info_ints", INT32S1),
+    ("info_floats", FLOATS1),
+    ("polish_here", FLAG),
+    ("matrices", FLOATS3),
+    ("vectors", FLOATS2),
+    ("indices", INDICES2),
+    ("kkt_tolerance", FLOAT),
+    ("kept", INDICES1),
+    ("warm_x", FLOATS1),
+    ("warm_y", FLOATS1),
 )
 
 _STATE = OsqpStateType(list(FIELDS))
