@@ -33,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.vectors import finite_three_floats
-from ..human import FaceState, HandState, hand_filter
+from ..human import FaceState, hand_filter
 from ..human.bodies import HumanBodies
 from ..human.tracker_bank import TrackerBank
 from ..human.tracking import DELAY_WINDOW, TRACK_STATES, HandTracker
@@ -100,7 +100,10 @@ class PerceivedPerson:
             [[p.radius for p in fixed], [p.uncertainty for p in fixed]], dtype=float
         ).reshape(2, count)
         self._rows = count + pp.MAX_TRACKED
-        self._layouts: dict[int, tuple[tuple[str, ...], npt.NDArray[np.intp]]] = {}
+        # person_parts' output, rewritten each tick; the layouts' views of it.
+        self._out_vectors = np.zeros((3, self._rows, 3))
+        self._out_scalars = np.zeros((2, self._rows))
+        self._layouts: dict[int, HumanBodies] = {}
         self._forearm = forearm
         self._forearm_local = (
             np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
@@ -296,16 +299,16 @@ class PerceivedPerson:
             return None
         if not face.valid:
             return hand.copy(), self.hand_velocity.copy()
-        state = None
-        if face.attention or not cfg.arm_motion.require_attention:
-            state = cfg.arm_motion.predict(
-                HandState(t=face.t, position=hand, velocity=self.hand_velocity),
-                face,
-                cfg.human_frame,
-            )
-        if state is not None and state.predicted_position is not None:
-            p_pre = np.asarray(state.predicted_position)
-            v_pre = np.asarray(state.predicted_velocity)
+        model = cfg.arm_motion
+        # ArmMotionModel.predict's steps, without its HandState copies.
+        direction = (
+            model.world_turn_direction(face, cfg.human_frame)
+            if face.attention or not model.require_attention
+            else None
+        )
+        if direction is not None:
+            p_pre = model.predicted_hand_position(hand, direction, face.a_h)
+            v_pre = model.predicted_hand_velocity(p_pre, hand)
             self._held_prediction = (now, p_pre, v_pre)
             return p_pre, v_pre
         held = self._held_prediction
@@ -330,6 +333,10 @@ class PerceivedPerson:
                 into the rows, and only says whether there is a hand.
             predicted: :math:`P_{pre}` [m], or ``None``.
             predicted_radius: The predicted hand's radius [m].
+
+        Returns:
+            The parts; their arrays are the person's buffers, which the next call
+            rewrites (copy them to keep them); their kinds and people are never written.
         """
         present = 0
         if self._points[ppc.HEAD, ppc.KNOWN] != 0.0:
@@ -346,25 +353,12 @@ class PerceivedPerson:
         if predicted is not None:
             vectors[ppc.PREDICTED_ROW] = predicted
         sizes[pp.PREDICTED_RADIUS] = predicted_radius
-        rows = self._rows
-        out_vectors, out_scalars = np.empty((3, rows, 3)), np.empty((2, rows))
         present = pp.person_parts(
             self._fixed_vectors, self._fixed_scalars, self._forearm_local, vectors, sizes,
-            present, out_vectors, out_scalars,
+            present, self._out_vectors, self._out_scalars,
         )  # fmt: skip
-        names, kinds = self._layout(present)
-        n = len(names)
-        return HumanBodies(
-            out_vectors[pp.START, :n],
-            out_vectors[pp.END, :n],
-            out_scalars[pp.RADIUS, :n],
-            out_vectors[pp.VELOCITY, :n],
-            out_scalars[pp.UNCERTAINTY, :n],
-            kinds.copy(),
-            np.zeros(n, dtype=np.intp),
-            names,
-            self.delay,
-        )
+        layout = self._layouts.get(present) or self._layout(present)
+        return HumanBodies(*layout[:-1], self.extra_delay + self.ticks.lateness)
 
     def _write_believed(self, hand: FloatArray | None) -> None:
         """Without the tracker: the head, the hand and their velocities into the rows.
@@ -380,14 +374,22 @@ class PerceivedPerson:
             vectors[ppc.HAND_ROW] = hand
         vectors[ppc.HAND_VELOCITY_ROW] = self.hand_velocity
 
-    def _layout(self, present: int) -> tuple[tuple[str, ...], npt.NDArray[np.intp]]:
-        """The rows' names and kinds: the fixed parts', then those ``present`` (by bit)."""
-        layout = self._layouts.get(present)
-        if layout is None:
-            fixed = tuple(p.name for p in self.fixed_parts)
-            names = fixed + tuple(name for bit, name in _PART_NAMES if present & bit)
-            layout = names, pp.part_kinds(len(fixed), present)
-            self._layouts[present] = layout
+    def _layout(self, present: int) -> HumanBodies:
+        """The parts of ``present`` (by bit), made once: views of the output, kinds, people.
+
+        The kinds and people are never written again: the limit knows a layout it saw by
+        their identity.
+        """
+        fixed = tuple(p.name for p in self.fixed_parts)
+        names = fixed + tuple(name for bit, name in _PART_NAMES if present & bit)
+        n = len(names)
+        kinds, people = pp.part_kinds(len(fixed), present), np.zeros(n, dtype=np.intp)
+        vectors, scalars = self._out_vectors, self._out_scalars
+        layout = HumanBodies(
+            vectors[pp.START, :n], vectors[pp.END, :n], scalars[pp.RADIUS, :n],
+            vectors[pp.VELOCITY, :n], scalars[pp.UNCERTAINTY, :n], kinds, people, names,
+        )  # fmt: skip
+        self._layouts[present] = layout
         return layout
 
 

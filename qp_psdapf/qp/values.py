@@ -196,7 +196,10 @@ def checked_observation(
     """
     if not isinstance(observation, Observation):
         raise ObservationError(f"an observation must be an Observation, got {observation!r}")
-    obs_t = checked_time("observation.t", observation.t)
+    # A time's common case, a float, is taken as it is: every tick's.
+    obs_t = observation.t
+    if type(obs_t) is not float:
+        obs_t = checked_time("observation.t", obs_t)
     if not math.isfinite(obs_t):
         raise ObservationError(f"observation time must be finite, got {observation.t!r}")
     if previous_t is not None and not obs_t > previous_t:
@@ -205,23 +208,9 @@ def checked_observation(
         )
     q = checked_vector("q", observation.q, nq)
     goal = checked_vector("goal", observation.goal, 3)
-    if not (all_finite(q) and all_finite(goal)):
+    if not (math.isfinite(sum(q.tolist())) and math.isfinite(sum(goal.tolist()))):
         raise ObservationError("q and goal must be finite")
-    hand = observation.hand
-    if not isinstance(hand, TrackedPoint):
-        raise ObservationError(f"observation.hand must be a TrackedPoint, got {hand!r}")
-    checked_time("hand.t", hand.t)
-    hand_position = checked_vector("hand.position", hand.position, 3)
-    elbow, head = observation.elbow, observation.head
-    if not (elbow is None or isinstance(elbow, TrackedPoint)) or not (
-        head is None or isinstance(head, TrackedPoint)
-    ):
-        raise ObservationError(
-            f"observation.elbow and .head must be TrackedPoints or None, got {elbow!r}, {head!r}"
-        )
-    for name, point in (("elbow", elbow), ("head", head)):
-        if point is not None:
-            checked_time(f"{name}.t", point.t)
+    hand_position = _checked_points(observation)
     face = observation.face
     if face is not None and not isinstance(face, (FaceState, OpenFaceFrame)):
         raise ObservationError(
@@ -236,6 +225,27 @@ def checked_observation(
         except DataError as error:
             raise ObservationError(f"observation.others: {error}") from None
     return obs_t, q, goal, hand_position, others
+
+
+def _checked_points(observation: Observation) -> FloatArray:
+    """The hand's position, once the hand, the elbow and the head are checked."""
+    hand = observation.hand
+    if not isinstance(hand, TrackedPoint):
+        raise ObservationError(f"observation.hand must be a TrackedPoint, got {hand!r}")
+    if type(hand.t) is not float:
+        checked_time("hand.t", hand.t)
+    position = checked_vector("hand.position", hand.position, 3)
+    elbow, head = observation.elbow, observation.head
+    if not (elbow is None or isinstance(elbow, TrackedPoint)) or not (
+        head is None or isinstance(head, TrackedPoint)
+    ):
+        raise ObservationError(
+            f"observation.elbow and .head must be TrackedPoints or None, got {elbow!r}, {head!r}"
+        )
+    for name, point in (("elbow", elbow), ("head", head)):
+        if point is not None and type(point.t) is not float:
+            checked_time(f"{name}.t", point.t)
+    return position
 
 
 __all__ = [

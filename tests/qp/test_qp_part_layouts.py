@@ -82,3 +82,36 @@ def test_trusted_parts_named_by_a_list_have_the_layout_of_a_tuple(scene, ready):
     assert PartLayouts.layout(listed) == PartLayouts.layout(bodies)
     limit.update(listed, trusted=True)  # as the limit took them before layouts were kept
     limit.update(bodies, trusted=True)
+
+
+def test_trusted_arrays_are_known_by_identity_and_others_read_again():
+    layouts = PartLayouts(np.ones(2, dtype=bool))
+    hand = BodyPart.sphere(np.zeros(3), 0.045, name="hand")
+    bodies = HumanBodies.of([hand, hand._replace(name="head")])
+    first = layouts.layout_of(bodies, trusted=False)
+    assert first == PartLayouts.layout(bodies)
+    # Not trusted, the same arrays are read again: changed in place, the layout changes.
+    bodies.kind[1] = 3
+    changed = layouts.layout_of(bodies, trusted=False)
+    assert changed != first and changed == PartLayouts.layout(bodies)
+    known = layouts.layout_of(bodies, trusted=True)
+    assert layouts.layout_of(bodies, trusted=True) is known
+    # Other arrays of the same layout: read again, equal.
+    again = bodies._replace(kind=bodies.kind.copy())
+    assert layouts.layout_of(again, trusted=True) == known
+
+
+def test_the_controller_hands_the_same_kinds_while_its_parts_stay(scene, ready):
+    """The person's layout arrays are made once for each set of parts, not each tick."""
+    from qp_psdapf.qp import PsdapfController
+    from qp_psdapf.qp.values import Observation, TrackedPoint
+
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+    kinds = []
+    for k in range(4):
+        hand = TrackedPoint(0.01 * k, x0 + np.array([0.3, 0.0, 0.0]))
+        controller.step(Observation(t=0.01 * k, q=ready, goal=x0, hand=hand))
+        kinds.append(controller.separation_limit.bodies.kind)
+    assert kinds[2] is kinds[3]

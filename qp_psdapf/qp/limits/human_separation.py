@@ -208,7 +208,7 @@ class HumanSeparationLimit(RowBlock):
         budget = self.max_rows if rows is None else min(max(int(rows), 1), self.max_rows)
         if budget != self._budget:
             self._budget, self._arguments_data = budget, None  # the kernel's chosen rows
-        layout = PartLayouts.layout(bodies)
+        layout = self._layouts.layout_of(bodies, trusted)
         if layout == self._layout:
             return  # the same parts as last tick: names, pairs and buffers hold
         self._layout = layout

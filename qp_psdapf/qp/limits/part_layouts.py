@@ -31,6 +31,7 @@ class PartLayouts:
     def __init__(self, path_shape: BoolArray) -> None:
         self.path_shape = np.asarray(path_shape, dtype=bool)
         self._known: dict[Layout, tuple[tuple[str, ...], BoolArray]] = {}
+        self._last: tuple[object, object, object, Layout] | None = None
 
     @staticmethod
     def layout(bodies: HumanBodies) -> Layout:
@@ -39,6 +40,29 @@ class PartLayouts:
         The names are taken as a tuple: trusted parts (not checked) may hand a list.
         """
         return tuple(bodies.names), bodies.kind.tobytes(), bodies.person.tobytes()
+
+    def layout_of(self, bodies: HumanBodies, trusted: bool) -> Layout:
+        """:meth:`layout`; for ``trusted`` parts, the last one again for the same arrays.
+
+        Args:
+            bodies: The parts.
+            trusted: Whether their caller never writes the names, kinds and people it
+                handed (the controller's own parts): the same objects as the last call's
+                are then the same layout, known without reading them.
+        """
+        names, kind, person = bodies.names, bodies.kind, bodies.person
+        last = self._last
+        if (
+            trusted
+            and last is not None
+            and names is last[0]
+            and kind is last[1]
+            and person is last[2]
+        ):
+            return last[3]
+        layout = self.layout(bodies)
+        self._last = (names, kind, person, layout)
+        return layout
 
     def names_and_pairs(
         self, layout: Layout, bodies: HumanBodies
