@@ -27,7 +27,7 @@ def vec3(name: str, value: Vec3Like) -> tuple[float, float, float]:
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
-_FLOAT64 = np.dtype(np.float64)  # native float64 arrays share this dtype object
+_FLOAT64 = np.dtype(np.float64)  # compared with ==: pybind11 and numba make dtypes of their own
 
 
 def three_floats(value: object) -> tuple[float, float, float] | None:
@@ -37,7 +37,7 @@ def three_floats(value: object) -> tuple[float, float, float] | None:
     copy; anything else is converted, and what does not convert is ``None``, not an
     exception.
     """
-    if type(value) is np.ndarray and value.shape == (3,) and value.dtype is _FLOAT64:
+    if type(value) is np.ndarray and value.shape == (3,) and value.dtype == _FLOAT64:
         x, y, z = value.tolist()
         return x, y, z
     try:

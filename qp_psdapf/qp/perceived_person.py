@@ -27,6 +27,7 @@ writes (:func:`~.person_perception.perceive_person`); a second draws the parts
 from __future__ import annotations
 
 import math
+import struct
 
 import mujoco
 import numpy as np
@@ -114,7 +115,8 @@ class PerceivedPerson:
             np.zeros((3, hp.OUT_SIZE)),
             np.zeros((3, hp.MEASUREMENT_SIZE)),
         )
-        self._measured = self._measurements.reshape(-1)  # a view, written in one go
+        # Written in one go: numpy takes a tuple of floats element by element, twice slower.
+        self._write_measurements = struct.Struct(f"{self._measurements.size}d").pack_into
         self._codes = np.zeros(3, dtype=np.intp)
         # The person's state as the compiled call keeps it: the elbow's and the head's
         # rows, and person_parts' vectors (the forearm's direction, the heading persist).
@@ -205,7 +207,8 @@ class PerceivedPerson:
         if self._bank is None:
             return self._believe_hand(hand, t, position, now)
         x, y, z = position.tolist()
-        self._measured[:] = (t, x, y, z, 1.0, *measurement_row(elbow), *measurement_row(head))
+        row = (t, x, y, z, 1.0, *measurement_row(elbow), *measurement_row(head))
+        self._write_measurements(self._measurements.data, 0, *row)
         outs = self._outs
         code = perceive_person(
             *self._bank.arrays, self._measurements, now, self._constants, outs, self._codes,

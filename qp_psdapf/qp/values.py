@@ -137,7 +137,7 @@ class Command(NamedTuple):
     hand_uncertainty: float = 0.0
 
 
-_FLOAT64 = np.dtype(np.float64)  # native float64 arrays share this dtype object
+_FLOAT64 = np.dtype(np.float64)  # compared with ==: pybind11 and numba make dtypes of their own
 
 
 def all_finite(array: FloatArray) -> bool:
@@ -147,7 +147,7 @@ def all_finite(array: FloatArray) -> bool:
 
 def checked_vector(name: str, value: npt.ArrayLike, size: int) -> FloatArray:
     """``value`` as ``size`` floats; :class:`~qp_psdapf.core.exceptions.ObservationError` if not."""
-    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (size,):
+    if type(value) is np.ndarray and value.dtype == _FLOAT64 and value.shape == (size,):
         return value
     try:
         array = np.asarray(value, dtype=float).reshape(-1)
