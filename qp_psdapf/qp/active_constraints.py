@@ -31,29 +31,27 @@ def active_constraints(
     """
     dual = qp.last_dual
     if dual is not None:
-        active = active_rows(dual, 1e-9).tolist()
+        rows = np.empty(dual.shape[0], dtype=np.intp)
+        active = rows[: active_rows(dual, 1e-9, rows)].tolist()
     else:
         active = _tight_rows(qp, dq, slack, dt)
     return _names(qp, active, dof_names) if active else ()
 
 
 @numba.njit(cache=True)
-def active_rows(dual: FloatArray, tolerance: float) -> npt.NDArray[np.intp]:
+def active_rows(dual: FloatArray, tolerance: float, rows: npt.NDArray[np.intp]) -> int:
     """The rows whose multiplier is larger than ``tolerance`` in magnitude, in order.
 
-    One compiled call: numpy's ``flatnonzero(abs(dual) > tolerance)`` took four.
+    One compiled call: numpy's ``flatnonzero(abs(dual) > tolerance)`` took four. Written
+    into ``rows`` (as long as ``dual``), their count returned: an array a compiled call
+    returns carries a dtype numba unpickles each time.
     """
     count = 0
-    for value in dual:
-        if abs(value) > tolerance:
-            count += 1
-    rows = np.empty(count, dtype=np.intp)
-    k = 0
     for i in range(dual.shape[0]):
         if abs(dual[i]) > tolerance:
-            rows[k] = i
-            k += 1
-    return rows
+            rows[count] = i
+            count += 1
+    return count
 
 
 def _tight_rows(qp: PsdapfQP, dq: FloatArray, slack: FloatArray, dt: float) -> list[int]:

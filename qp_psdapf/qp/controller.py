@@ -268,10 +268,12 @@ class PsdapfController:
         dq, fallback = self._displacement(result, hand_problem)
         # The joints as the configuration holds them (q's values, in an array of the
         # one type the compiled call takes).
-        dq, qdot, q_target = tick_motion(
+        motion = np.empty((3, self.model.nv))
+        tick_motion(
             dq, self.qp.box_lower, self.qp.box_upper, fallback is None,
-            self.configuration.data.qpos, dt,
+            self.configuration.data.qpos, dt, motion,
         )  # fmt: skip
+        dq, qdot, q_target = motion
         if fallback is not None:
             self.fallbacks += 1
         if self.smoothing is not None:

@@ -83,9 +83,9 @@ def gather(
 
 @numba.njit(cache=True)
 def load_and_solve(
-    s: Any, load: bool, keep: bool
-) -> tuple[int, int, int, bool, FloatArray, FloatArray]:
-    r"""Load (when ``load``), solve, polish: ``(code, status, iterations, exact, x, y)``.
+    s: Any, load: bool, keep: bool, answer: FloatArray
+) -> tuple[int, int, int, bool]:
+    r"""Load (when ``load``), solve, polish: ``(code, status, iterations, exact)``.
 
     With ``keep``, a load first tries the active set kept (module docstring).
 
@@ -111,14 +111,16 @@ def load_and_solve(
         load: Whether to read this tick's values in first (not for a refinement,
             which goes on from the last solve).
         keep: Whether a load tries the active set kept first (with ``polish_here``).
+        answer: Written (but when refused), (n + m,): the answer ``x`` then ``y``,
+            polished when it could be. The caller makes it: an array a compiled call
+            returns carries a dtype numba unpickles each time (about 0.5 µs an array).
 
     Returns:
         ``code`` :data:`REFUSED` when OSQP refused the data (it keeps the last tick's:
         nothing is solved), :data:`KEPT` when the active set kept gave the optimum (0
         iterations, status solved); OSQP's status value and iterations; whether the
-        answer is a KKT point; copies of the answer ``(x, y)``, polished when it could be.
+        answer is a KKT point.
     """
-    empty = np.zeros(0)
     P, A, q, lower, upper, n, m = s.P, s.A, s.q, s.lower, s.upper, s.n, s.m
     matrices, vectors, indices, kept = s.matrices, s.vectors, s.indices, s.kept
     if load and keep and s.polish_here:
@@ -126,11 +128,12 @@ def load_and_solve(
         if certify_active_set(
             P, q, A, lower, upper, n, m, active, matrices, vectors, indices, s.kkt_tolerance
         ):
-            x, y = vectors[X, :n].copy(), vectors[Y, :m].copy()
-            s.warm_x[:n] = x
-            s.warm_y[:m] = y
+            answer[:n] = vectors[X, :n]
+            answer[n : n + m] = vectors[Y, :m]
+            s.warm_x[:n] = vectors[X, :n]
+            s.warm_y[:m] = vectors[Y, :m]
             kept[WARM_PENDING] = 1
-            return KEPT, OSQP_SOLVED, 0, True, x, y
+            return KEPT, OSQP_SOLVED, 0, True
     kept[KEPT_SIZE] = -1
     solver, px, ax = s.solver, s.px, s.ax
     if load:
@@ -138,9 +141,9 @@ def load_and_solve(
         gather(P.reshape(P.size), A.reshape(A.size), q, lower, upper, s.p_flat, s.a_flat,
                px, ax, q_in, lower_in, upper_in, n, m)  # fmt: skip
         if _update_data_vec(solver, q_in.ctypes.data, lower_in.ctypes.data, upper_in.ctypes.data):
-            return REFUSED, 0, 0, False, empty, empty
+            return REFUSED, 0, 0, False
         if _update_data_mat(solver, px.ctypes.data, 0, px.shape[0], ax.ctypes.data, 0, ax.shape[0]):
-            return REFUSED, 0, 0, False, empty, empty
+            return REFUSED, 0, 0, False
         if kept[WARM_PENDING]:
             _warm_start(solver, s.warm_x.ctypes.data, s.warm_y.ctypes.data)
             kept[WARM_PENDING] = 0
@@ -156,13 +159,16 @@ def load_and_solve(
             and info_floats[_PRIM_RES] <= tolerance
             and info_floats[_DUAL_RES] <= tolerance
         )
-        return LOADED, status, iterations, exact, x_osqp.copy(), y_osqp.copy()
+        answer[:n], answer[n : n + m] = x_osqp[:n], y_osqp[:m]
+        return LOADED, status, iterations, exact
     if solved:
         active = polish(P, q, A, lower, upper, x_osqp, y_osqp, n, m, matrices, vectors, indices)
         if is_kkt_point(active, vectors, tolerance):
             kept[KEPT_SIZE] = active
-            return LOADED, status, iterations, True, vectors[X, :n].copy(), vectors[Y, :m].copy()
-    return LOADED, status, iterations, False, x_osqp.copy(), y_osqp.copy()
+            answer[:n], answer[n : n + m] = vectors[X, :n], vectors[Y, :m]
+            return LOADED, status, iterations, True
+    answer[:n], answer[n : n + m] = x_osqp[:n], y_osqp[:m]
+    return LOADED, status, iterations, False
 
 
 __all__ = ["KEPT", "KEPT_SIZE", "LOADED", "REFUSED", "WARM_PENDING", "gather", "load_and_solve"]

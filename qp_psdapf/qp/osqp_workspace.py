@@ -354,9 +354,11 @@ class OsqpWorkspace:
         """
         c = self.c_solver
         if c is not None:
-            code, status_val, iterations, exact, x, y = load_and_solve(
-                self._state, load, self._keep and load
+            answer = np.empty(self.n + self.m)
+            code, status_val, iterations, exact = load_and_solve(
+                self._state, load, self._keep and load, answer
             )
+            x, y = answer[: self.n], answer[self.n :]
             if code == REFUSED:
                 return None
             if code == KEPT:  # OSQP did not run: its information is the last solve's

@@ -27,8 +27,12 @@ def tick_motion(
     clamp: bool,
     q: FloatArray,
     dt: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    r"""``(dq, qdot, q_target)`` of the tick, fresh arrays.
+    out: FloatArray,
+) -> None:
+    r"""``(dq, qdot, q_target)`` of the tick into the rows of ``out``.
+
+    The caller makes ``out``: an array a compiled call returns carries a dtype numba
+    unpickles each time (about 0.5 µs an array), not numpy's own.
 
     Args:
         dq: The tick's :math:`\Delta q` [rad, m].
@@ -37,10 +41,10 @@ def tick_motion(
         clamp: Whether ``dq`` is the QP's answer, to be kept inside the box.
         q: The joints at the tick [rad, m].
         dt: The control period [s].
+        out: Written, (3, n): the motion, its rate [rad/s, m/s] and the target [rad, m].
     """
-    n = dq.shape[0]
-    motion, qdot, target = np.empty(n), np.empty(n), np.empty(n)
-    for j in range(n):
+    motion, qdot, target = out[0], out[1], out[2]
+    for j in range(dq.shape[0]):
         value = dq[j]
         if clamp:
             value = max(value, lower[j])  # np.maximum's, for finite values
@@ -48,7 +52,6 @@ def tick_motion(
         motion[j] = value
         qdot[j] = value / dt
         target[j] = q[j] + value
-    return motion, qdot, target
 
 
 __all__ = ["tick_motion"]

@@ -141,9 +141,10 @@ def test_active_rows_are_numpys_nonzero_multipliers() -> None:
         dual[: size // 3] *= 1e-10  # below the tolerance
         if size:
             dual[-1] = np.nan if size > 1 else np.inf
-        rows = active_rows(dual, 1e-9)
-        np.testing.assert_array_equal(rows, np.flatnonzero(np.abs(dual) > 1e-9))
-        assert rows.dtype == np.intp
+        rows = np.full(size, -1, dtype=np.intp)
+        count = active_rows(dual, 1e-9, rows)
+        np.testing.assert_array_equal(rows[:count], np.flatnonzero(np.abs(dual) > 1e-9))
+        assert (rows[count:] == -1).all()  # nothing written past the count
 
 
 def test_tick_motion_is_the_clamped_motion_its_rate_and_target() -> None:
@@ -154,7 +155,9 @@ def test_tick_motion_is_the_clamped_motion_its_rate_and_target() -> None:
         dq = rng.normal(scale=0.02, size=8)
         lower, upper = -rng.uniform(0.0, 0.015, 8), rng.uniform(0.0, 0.015, 8)
         q, dt = rng.normal(size=8), 0.01
-        motion, qdot, target = tick_motion(dq, lower, upper, clamp, q, dt)
+        out = np.full((3, 8), np.nan)
+        tick_motion(dq, lower, upper, clamp, q, dt, out)
+        motion, qdot, target = out
         expected = np.minimum(np.maximum(dq, lower), upper) if clamp else dq
         np.testing.assert_array_equal(motion, expected)
         np.testing.assert_array_equal(qdot, expected / dt)

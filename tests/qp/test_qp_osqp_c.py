@@ -60,7 +60,8 @@ def _c_solve(c: CSolver, n: int, m: int, load_from=None):
         c.x, c.y, c.info_ints, c.info_floats, False, work.matrices, work.vectors, work.indices,
         1e-9, np.array([-1, 0], dtype=np.intp), np.zeros(n), np.zeros(m),
     )  # fmt: skip
-    return load_and_solve(state, args[0], False)
+    answer = np.full(n + m, np.nan)
+    return (*load_and_solve(state, args[0], False, answer), answer[:n], answer[n:])
 
 
 def _flat(matrix: sp.csc_matrix, columns: int) -> np.ndarray:

@@ -2,20 +2,23 @@
 
 from __future__ import annotations
 
+import pickle
+
 import numpy as np
 import pytest
 
 from qp_psdapf import ObservationError
-from qp_psdapf.qp.tick_motion import tick_motion
+from qp_psdapf.core.vectors import three_floats
 from qp_psdapf.qp.values import checked_vector
 
 
-def test_a_commands_joints_are_taken_as_they_are():
-    """A compiled call's arrays carry a float64 dtype object of their own, not numpy's."""
-    zeros = np.zeros(3)
-    _, _, q_target = tick_motion(zeros, zeros, zeros, True, zeros, 0.01)
-    assert q_target.dtype is not np.dtype(np.float64)  # what made the check slow
-    assert checked_vector("q", q_target, 3) is q_target
+def test_a_float64_vector_with_a_dtype_object_of_its_own_is_taken_as_it_is():
+    """An array a compiled call returns carries an unpickled float64 dtype, not numpy's."""
+    unpickled = pickle.loads(pickle.dumps(np.dtype(np.float64)))
+    q = np.zeros(3, dtype=unpickled)
+    assert q.dtype is not np.dtype(np.float64)  # what made the check slow
+    assert checked_vector("q", q, 3) is q
+    assert three_floats(q) == (0.0, 0.0, 0.0)
 
 
 def test_other_vectors_are_converted_or_refused():
