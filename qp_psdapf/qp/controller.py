@@ -105,6 +105,9 @@ class PsdapfController:
         self._site = model.site(GRIPPER_SITE).id
 
         self.configuration = mink.Configuration(model)
+        # Views into its data, taken once: MuJoCo makes a new array at each attribute read.
+        data = self.configuration.data
+        self._gripper, self._qpos = data.site_xpos[self._site], data.qpos
         self.psychology = PsychologicalLimits(cfg)
         self.attraction = GoalAttractionTask(model, cost=cfg.attraction_cost, k_att=cfg.k_att)
         reference = cfg.attraction_cost**2
@@ -257,7 +260,7 @@ class PsdapfController:
         self.configuration.update(q)
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
         bounds, _, goal_distance = self.fields.compute(
-            self.psychology, face, self.configuration.data.site_xpos[self._site], goal, points,
+            self.psychology, face, self._gripper, goal, points,
             self.separation_limit.bodies,
         )  # fmt: skip
         t2 = time.perf_counter()
@@ -271,7 +274,7 @@ class PsdapfController:
         motion = np.empty((3, self.model.nv))
         tick_motion(
             dq, self.qp.box_lower, self.qp.box_upper, fallback is None,
-            self.configuration.data.qpos, dt, motion,
+            self._qpos, dt, motion,
         )  # fmt: skip
         dq, qdot, q_target = motion
         if fallback is not None:
