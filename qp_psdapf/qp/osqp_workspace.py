@@ -110,10 +110,9 @@ class OsqpWorkspace:
         self._load()
         p_csc.data = self._px.copy()
         a_csc.data = self._ax.copy()
-        # OSQP's Python interface validates the settings; the solver itself is then
-        # set up again through OSQP's C API, for one compiled call a tick
-        # (osqp_tick). Should this osqp's C types not be the ones known, the
-        # interface solves.
+        # OSQP's Python interface validates the settings; the solver is then set up again
+        # through OSQP's C API, for one compiled call a tick (osqp_tick). Should this
+        # osqp's C types not be the ones known, the interface solves.
         solver = self._setup(p_csc, a_csc)
         settings = solver.settings
         #: OSQP's step at setup, and after how many iterations it may have adapted it.
@@ -342,15 +341,14 @@ class OsqpWorkspace:
         if status_val not in self._SOLVED:
             self.dual = None
             return None, status, iterations
-        # OSQP hands out fresh arrays of its solution: views of them are not shared.
-        self.dual = np.asarray(y, dtype=float)[: self.m]
+        self.dual = np.asarray(y, dtype=float)[: self.m]  # fresh arrays: views not shared
         return np.asarray(x, dtype=float)[: self.n], status, iterations
 
     def _run(self, load: bool) -> tuple[FloatArray, FloatArray, int, str, int, bool] | None:
         """One OSQP solve: ``(x, y, status value, status, iterations, exact)``.
 
-        ``exact`` when polishing produced a KKT point. With the C API, ``load`` reads
-        this tick's values in first (``None``: OSQP refused them).
+        ``exact``: polishing found a KKT point. With the C API, ``load`` reads this tick's
+        values in first (``None``: OSQP refused them), the answer into a fresh array.
         """
         c = self.c_solver
         if c is not None:

@@ -42,6 +42,7 @@ from . import hand_perception as hp
 from . import person_parts as pp
 from . import person_perception as ppc
 from .config import ControllerConfig
+from .hand_prediction import HELD_SIZE, NO_PREDICTION, predict_hand, prediction_constants
 from .perceived_point import PerceivedPoint, believed_velocity, measurement_row
 from .person_perception import forearm_direction, perceive_person
 from .scene_person import scene_person
@@ -125,6 +126,9 @@ class PerceivedPerson:
         self.elbow = PerceivedPoint(self._points[ppc.ELBOW], None)
         self.head = PerceivedPoint(self._points[ppc.HEAD], self._default_head)
         self.ticks = TickLateness(config.dt)
+        self._prediction_constants = prediction_constants(config)
+        self._turn_source = config.arm_motion.direction_source == "turn"
+        self._held, self._predicted = np.zeros(HELD_SIZE), np.zeros((2, 3))
         self.reset()
 
     def _kernel_constants(
@@ -167,7 +171,7 @@ class PerceivedPerson:
         self.extra_delay = 0.0
         self._now = 0.0
         self._located: FloatArray | None = None
-        self._held_prediction: tuple[float, FloatArray, FloatArray] | None = None
+        self._held[:] = 0.0
 
     @property
     def known(self) -> bool:
@@ -292,33 +296,22 @@ class PerceivedPerson:
     def predict(
         self, face: FaceState, hand: FloatArray, now: float
     ) -> tuple[FloatArray, FloatArray] | None:
-        """:math:`(P_{pre}, V_{pre})` for this tick, or ``None``.
+        """:math:`(P_{pre}, V_{pre})` for this tick, or ``None`` (:mod:`.hand_prediction`).
 
         Fresh from a turn, held (``prediction_hold``), or the current hand widened
         when the face is lost.
         """
-        cfg = self.config
-        if not cfg.uses_prediction:
+        if not self.config.uses_prediction:
             return None
-        if not face.valid:
-            return hand.copy(), self.hand_velocity.copy()
-        model = cfg.arm_motion
-        # ArmMotionModel.predict's steps, without its HandState copies.
-        direction = (
-            model.world_turn_direction(face, cfg.human_frame)
-            if face.attention or not model.require_attention
-            else None
-        )
-        if direction is not None:
-            p_pre = model.predicted_hand_position(hand, direction, face.a_h)
-            v_pre = model.predicted_hand_velocity(p_pre, hand)
-            self._held_prediction = (now, p_pre, v_pre)
-            return p_pre, v_pre
-        held = self._held_prediction
-        if held is not None and now - held[0] <= cfg.prediction_hold:
-            return held[1], held[2]
-        self._held_prediction = None
-        return None
+        h = v = 0.0
+        if face.valid:  # a lost face's turn is not read
+            h, v = (face.turn_direction if self._turn_source else face.turn_angles).tolist()
+        out = self._predicted
+        kind = predict_hand(
+            hand, self.hand_velocity, now, face.valid, bool(face.attention), h, v,
+            float(face.a_h), self._prediction_constants, self._held, out,
+        )  # fmt: skip
+        return None if kind == NO_PREDICTION else (out[0].copy(), out[1].copy())
 
     # -- the value -------------------------------------------------------------------
 
