@@ -247,16 +247,18 @@ class PsdapfController:
             observation, self._t_prev, self.model.nq
         )
         self._t_prev = obs_t
-        # 1. The person; 2. the psychological limits.
+        # 1. The face; 2. the person: tracked, predicted, their parts.
         face = self.psychology.read_face(observation.face, obs_t)
-        hand_problem = self.person.update_hand(
-            observation.hand, hand_at, obs_t, observation.elbow, observation.head
+        radius = self.config.hand_radius if face.valid else self.config.lost_face_radius
+        hand_problem, seen, predicted, bodies = self.person.perceive(
+            observation.hand, hand_at, obs_t, (observation.elbow, observation.head), face, radius
         )
         t1 = time.perf_counter()
 
-        # 3. The person for the separation rows; kinematics; the rules, the bounds where
+        # 3. The parts into the separation limit; kinematics; the rules, the bounds where
         # the gripper is and the forces (tick_fields).
-        hand, predicted = self._perceive(observation, face, obs_t, others)
+        hand = _PARKED if seen is None else seen  # where the forces see a hand never seen
+        self._take_parts(bodies, others)
         self.configuration.update(q)
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
         bounds, _, goal_distance = self.fields.compute(
@@ -322,28 +324,12 @@ class PsdapfController:
 
     # -- pieces of the tick --------------------------------------------------------
 
-    def _perceive(
-        self, observation: Observation, face: FaceState, now: float, others: HumanBodies | None
-    ) -> tuple[FloatArray, tuple[FloatArray, FloatArray] | None]:
-        """The person's parts (and ``others``) into the separation limit.
-
-        Returns:
-            Where the forces see the hand (far away when never seen) and the
-            prediction ``(P_pre, V_pre)``, if any.
-        """
-        person = self.person
-        seen, age = person.locate_hand()
-        hand = _PARKED if seen is None else seen
-        person.see_elbow(observation.elbow, seen, age)
-        person.see_head(observation.head)
-        predicted = person.predict(face, hand, now) if person.known else None
-        radius = self.config.hand_radius if face.valid else self.config.lost_face_radius
-        bodies = person.bodies(seen, None if predicted is None else predicted[0], radius)
+    def _take_parts(self, bodies: HumanBodies, others: HumanBodies | None) -> None:
+        """The person's parts (and ``others``, with their paths) into the separation limit."""
         rows = self.config.max_separation_rows
         if others is not None:
             bodies, rows = bodies.merged(with_paths(others, self.config)), 2 * rows
         self.separation_limit.update(bodies, trusted=True, rows=rows)
-        return hand, predicted
 
     def _set_bounds(self, q: FloatArray, bounds: MotionBounds) -> None:
         r"""The bounds into the limits; the posture's target when it has none.

@@ -19,9 +19,9 @@ limit keeps from:
   the largest hand speed.
 
 With the tracker, the person's state lives in arrays (the trackers' bank, the elbow's
-and the head's rows, the parts' vectors and sizes) that one compiled call a tick
-writes (:func:`~.person_perception.perceive_person`); a second draws the parts
-(:func:`~.person_parts.person_parts`).
+and the head's rows, the parts' vectors and sizes, the held prediction), one value for
+compiled code (:class:`~.person_state.PersonState`), which one call a tick steps, predicts
+from and draws the parts with (:func:`~.person_tick.perceive_tick`).
 """
 
 from __future__ import annotations
@@ -37,14 +37,16 @@ from ..core.vectors import finite_three_floats
 from ..human import FaceState, hand_filter
 from ..human.bodies import HumanBodies
 from ..human.tracker_bank import TrackerBank
-from ..human.tracking import DELAY_WINDOW, TRACK_STATES, HandTracker
+from ..human.tracking import TRACK_STATES, HandTracker
 from . import hand_perception as hp
 from . import person_parts as pp
 from . import person_perception as ppc
 from .config import ControllerConfig
 from .hand_prediction import HELD_SIZE, NO_PREDICTION, predict_hand, prediction_constants
 from .perceived_point import PerceivedPoint, believed_velocity, measurement_row
-from .person_perception import forearm_direction, perceive_person
+from .person_perception import forearm_direction, kernel_constants
+from .person_state import person_state
+from .person_tick import perceive_tick
 from .scene_person import scene_person
 from .tick_lateness import TickLateness
 from .values import TrackedPoint
@@ -111,7 +113,11 @@ class PerceivedPerson:
             np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
         )
         self._forearm_reach = float(np.linalg.norm(self._forearm_local, axis=1).max())
-        self._sizes, self._constants = self._kernel_constants(config, forearm)
+        max_speed = 0.0 if self.tracker is None else self.tracker.config.max_speed
+        radii = (self.head_radius, self.hand_radius, 0.0 if forearm is None else forearm[2])
+        self._sizes, self._constants = kernel_constants(
+            config, radii, max_speed, self._forearm_reach
+        )
         self._outs, self._measurements = (
             np.zeros((3, hp.OUT_SIZE)),
             np.zeros((3, hp.MEASUREMENT_SIZE)),
@@ -129,27 +135,14 @@ class PerceivedPerson:
         self._prediction_constants = prediction_constants(config)
         self._turn_source = config.arm_motion.direction_source == "turn"
         self._held, self._predicted = np.zeros(HELD_SIZE), np.zeros((2, 3))
+        self._forearm_bit = pp.FOREARM if forearm is not None else 0
+        self._state = None if self._bank is None else person_state(  # perceive_tick's
+            *self._bank.arrays, self._measurements, self._constants, self._outs, self._codes,
+            self._points, self._vectors, self._sizes, self._fixed_vectors, self._fixed_scalars,
+            self._forearm_local, self._forearm_bit, self._out_vectors, self._out_scalars,
+            config.uses_prediction, self._prediction_constants, self._held, self._predicted,
+        )  # fmt: skip
         self.reset()
-
-    def _kernel_constants(
-        self, config: ControllerConfig, forearm: tuple[FloatArray, FloatArray, float] | None
-    ) -> tuple[FloatArray, FloatArray]:
-        """The compiled kernels' fixed entries: person_parts' sizes, perceive_hand's constants."""
-        sizes = np.zeros(len(pp.SIZES))
-        sizes[pp.HEAD_RADIUS], sizes[pp.HAND_RADIUS] = self.head_radius, self.hand_radius
-        sizes[pp.FOREARM_RADIUS] = 0.0 if forearm is None else forearm[2]
-        sizes[pp.PATH_RADIUS] = config.hand_radius
-        sizes[pp.PATH_ACCELERATION] = config.path_acceleration
-        sizes[pp.PATH_MIN_SPEED] = config.path_min_speed
-        sizes[pp.MAX_SPEED] = 0.0 if self.tracker is None else self.tracker.config.max_speed
-        constants = np.zeros(ppc.CONSTANTS_SIZE)
-        constants[hp.HUMAN_UNCERTAINTY] = config.separation.human_uncertainty
-        if config.tracker is not None:
-            constants[hp.NOMINAL_AGE] = config.tracker.nominal_age
-        constants[hp.DELAY_WINDOW] = DELAY_WINDOW
-        constants[ppc.PATH_HORIZON] = config.path_horizon
-        constants[ppc.FOREARM_REACH] = self._forearm_reach
-        return sizes, constants
 
     def reset(self) -> None:
         """Forget the person (the hand's, the elbow's and the head's tracks too)."""
@@ -174,57 +167,73 @@ class PerceivedPerson:
         self._held[:] = 0.0
 
     @property
-    def known(self) -> bool:
-        """Whether a hand was ever seen."""
-        if self.tracker is not None:
-            return self.hand_state != "none"
-        return self._hand_prev is not None
-
-    @property
     def delay(self) -> float:
         """What lengthens the reaction time: the perception's and the ticks' lateness [s]."""
         return self.extra_delay + self.ticks.lateness
 
-    # -- measurements ----------------------------------------------------------------
+    # -- the tick --------------------------------------------------------------------
 
-    def update_hand(
+    def perceive(
         self,
         hand: TrackedPoint,
         position: FloatArray,
         now: float,
-        elbow: TrackedPoint | None,
-        head: TrackedPoint | None,
-    ) -> str | None:
-        """Take the hand measurement; return why the arm must hold still, or ``None``.
+        points: tuple[TrackedPoint | None, TrackedPoint | None],
+        face: FaceState,
+        predicted_radius: float,
+    ) -> tuple[str | None, FloatArray | None, tuple[FloatArray, FloatArray] | None, HumanBodies]:
+        """This tick's person from its measurements and face.
 
         With the tracker, a non-finite, stale or out-of-order measurement is only not
         believed (the track coasts, then its reachable set grows); the arm holds still
-        only while no hand was ever seen. The tracker's estimate at ``now`` is made here,
-        for :meth:`locate_hand`; so are the elbow's and the head's (``elbow``, ``head``:
-        this tick's measurements), the forearm's direction and the rows' entries, all in
-        one compiled call (:func:`~.person_perception.perceive_person`). Without the
-        tracker the elbow and the head are taken by :meth:`see_elbow` and :meth:`see_head`.
+        only while no hand was ever seen. The trackers' estimates at ``now``, the
+        forearm's direction, the prediction (:meth:`predict`) and the parts
+        (:meth:`bodies`) come from one compiled call (:func:`~.person_tick.perceive_tick`).
+        Without the tracker, the measurements are believed as given.
+
+        Args:
+            hand: The hand's measurement, ``position`` its position [m] (checked).
+            position: See ``hand``.
+            now: The tick's time [s].
+            points: This tick's elbow and head measurements (``None``: none).
+            face: This tick's face state.
+            predicted_radius: The predicted hand's radius [m].
+
+        Returns:
+            ``(why the arm must hold still or None, the hand [m] or None when never seen,
+            (P_pre, V_pre) or None, the parts)``.
         """
-        t = float(hand.t)
+        elbow, head = points
         self._now = now
         self.ticks.see(now)
         if self._bank is None:
-            return self._believe_hand(hand, t, position, now)
+            return self._believed(hand, position, now, points, face, predicted_radius)
         x, y, z = position.tolist()
-        row = (t, x, y, z, 1.0, *measurement_row(elbow), *measurement_row(head))
+        row = (float(hand.t), x, y, z, 1.0, *measurement_row(elbow), *measurement_row(head))
         self._write_measurements(self._measurements.data, 0, *row)
-        outs = self._outs
-        code = perceive_person(
-            *self._bank.arrays, self._measurements, now, self._constants, outs, self._codes,
-            self._points, self._vectors, self._sizes,
+        h = v = 0.0
+        if face.valid:  # a lost face's turn is not read
+            h, v = (face.turn_direction if self._turn_source else face.turn_angles).tolist()
+        out = self._predicted
+        code, present, kind = perceive_tick(
+            self._state, now, face.valid, bool(face.attention), h, v, float(face.a_h),
+            predicted_radius,
         )  # fmt: skip
+        problem = self._take_track(code)
+        predicted = None if kind == NO_PREDICTION else (out[0].copy(), out[1].copy())
+        if present == 0 and not self.fixed_parts:
+            return problem, self._located, predicted, HumanBodies(extra_delay=self.delay)
+        return problem, self._located, predicted, self._parts(present)
+
+    def _take_track(self, code: int) -> str | None:
+        """The hand's estimate of the compiled call (its track state ``code``) taken."""
         self.hand_state = TRACK_STATES[code]
         if code == hand_filter.NONE:
             self.hand_velocity = np.zeros(3)
             self.hand_uncertainty = 0.0
             self._located = None
             return "no hand measurement yet: holding still"
-        out = outs[0]
+        out = self._outs[0]
         self._located = out[hand_filter.OUT_POSITION : hand_filter.OUT_POSITION + 3].copy()
         self.hand_velocity = out[hand_filter.OUT_VELOCITY : hand_filter.OUT_VELOCITY + 3].copy()
         self.hand_uncertainty = float(out[hp.HAND_UNCERTAINTY])
@@ -235,6 +244,42 @@ class PerceivedPerson:
             if abs(late - self.extra_delay) >= 0.005:
                 self.extra_delay = late
         return None
+
+    # -- without the tracker -----------------------------------------------------------
+
+    def _believed(
+        self,
+        hand: TrackedPoint,
+        position: FloatArray,
+        now: float,
+        points: tuple[TrackedPoint | None, TrackedPoint | None],
+        face: FaceState,
+        predicted_radius: float,
+    ) -> tuple[str | None, FloatArray | None, tuple[FloatArray, FloatArray] | None, HumanBodies]:
+        """:meth:`perceive` without the tracker: the measurements believed as given.
+
+        The hand where it was measured (carried on by its velocity over the measurement's
+        age with ``extrapolate_hand``), the forearm pointed at a finite elbow carried with
+        the hand, the head's last finite position.
+        """
+        elbow, head = points
+        problem = self._believe_hand(hand, float(hand.t), position, now)
+        seen, age = None, 0.0
+        if self._hand_prev is not None:
+            age = now - self._hand_prev[0] if self.config.extrapolate_hand else 0.0
+            seen = self._hand_prev[1]
+            seen = seen + self.hand_velocity * age if age > 0.0 else seen
+        elbow_at = None if elbow is None else finite_three_floats(elbow.position)
+        if elbow_at is not None and seen is not None:
+            ex, ey, ez = elbow_at
+            if age > 0.0:  # the forearm moves with the hand
+                vx, vy, vz = self.hand_velocity.tolist()
+                ex, ey, ez = ex + vx * age, ey + vy * age, ez + vz * age
+            forearm_direction(np.array((ex, ey, ez)), seen, self._vectors[ppc.DIRECTION_ROW])
+        self.head.believe(head, now)
+        predicted = None if seen is None else self.predict(face, seen, now)
+        p_pre = None if predicted is None else predicted[0]
+        return problem, seen, predicted, self.bodies(seen, p_pre, predicted_radius)
 
     def _believe_hand(
         self, hand: TrackedPoint, t: float, position: FloatArray, now: float
@@ -250,46 +295,6 @@ class PerceivedPerson:
         self.hand_velocity = believed_velocity(hand, t, position, previous, self.hand_velocity)
         self._hand_prev = (t, position.copy())
         return None
-
-    def locate_hand(self) -> tuple[FloatArray | None, float]:
-        """Where the hand is and the measurement's age [s], at the last :meth:`update_hand`.
-
-        ``None`` for a hand never seen.
-        """
-        if self.tracker is not None:
-            return self._located, 0.0
-        if self._hand_prev is None:
-            return None, 0.0
-        age = self._now - self._hand_prev[0] if self.config.extrapolate_hand else 0.0
-        hand = self._hand_prev[1]
-        return (hand + self.hand_velocity * age if age > 0.0 else hand), age
-
-    def see_elbow(self, elbow: TrackedPoint | None, hand: FloatArray | None, age: float) -> None:
-        """Without the tracker: point the forearm from the ``hand`` towards the elbow.
-
-        Towards a finite elbow measurement, carried with the hand over ``age`` [s]
-        (``hand``: ``None`` when never seen). With the tracker the forearm was pointed
-        in :meth:`update_hand`, towards the tracked elbow and widened by its uncertainty
-        (at most the forearm's reach), and kept while the hand's track is lost.
-        """
-        if self.tracker is not None:
-            return
-        position = None if elbow is None else finite_three_floats(elbow.position)
-        if position is None or hand is None:
-            return
-        ex, ey, ez = position
-        if age > 0.0:  # the forearm moves with the hand
-            vx, vy, vz = self.hand_velocity.tolist()
-            ex, ey, ez = ex + vx * age, ey + vy * age, ez + vz * age
-        forearm_direction(np.array((ex, ey, ez)), hand, self._vectors[ppc.DIRECTION_ROW])
-
-    def see_head(self, head: TrackedPoint | None) -> None:
-        """Take this tick's head measurement (``None``: none), at the last :meth:`update_hand`.
-
-        With the tracker, :meth:`update_hand` took it already.
-        """
-        if self.tracker is None:
-            self.head.believe(head, self._now)
 
     # -- the prediction ----------------------------------------------------------
 
@@ -321,12 +326,10 @@ class PerceivedPerson:
         predicted: FloatArray | None,
         predicted_radius: float,
     ) -> HumanBodies:
-        """The parts for this tick's rows (see the module docstring).
+        """Without the tracker: the parts for this tick's rows (see the module docstring).
 
         Args:
-            hand: Where the hand is [m] (:meth:`locate_hand`), ``None`` when never seen.
-                With the tracker it is the estimate :meth:`update_hand` already wrote
-                into the rows, and only says whether there is a hand.
+            hand: Where the hand is [m], ``None`` when never seen.
             predicted: :math:`P_{pre}` [m], or ``None``.
             predicted_radius: The predicted hand's radius [m].
 
@@ -344,8 +347,7 @@ class PerceivedPerson:
         if present == 0 and not self.fixed_parts:
             return HumanBodies(extra_delay=self.delay)
         vectors, sizes = self._vectors, self._sizes
-        if self._bank is None:
-            self._write_believed(hand)
+        self._write_believed(hand)
         if predicted is not None:
             vectors[ppc.PREDICTED_ROW] = predicted
         sizes[pp.PREDICTED_RADIUS] = predicted_radius
@@ -353,6 +355,10 @@ class PerceivedPerson:
             self._fixed_vectors, self._fixed_scalars, self._forearm_local, vectors, sizes,
             present, self._out_vectors, self._out_scalars,
         )  # fmt: skip
+        return self._parts(present)
+
+    def _parts(self, present: int) -> HumanBodies:
+        """The parts ``person_parts`` drew (its bits ``present``), with this tick's delay."""
         layout = self._layouts.get(present) or self._layout(present)
         return HumanBodies(*layout[:-1], self.extra_delay + self.ticks.lateness)
 

@@ -25,8 +25,10 @@ import numpy.typing as npt
 
 from ..core.python_minmax import py_max, py_min
 from ..human import hand_filter as hf
+from ..human.tracking import DELAY_WINDOW
 from . import hand_perception as hp
 from . import person_parts as pp
+from .config import ControllerConfig
 from .hand_perception import perceive_points
 
 FloatArray = npt.NDArray[np.float64]
@@ -143,11 +145,39 @@ def perceive_person(
     return code
 
 
+def kernel_constants(
+    config: ControllerConfig, radii: tuple[float, float, float], max_speed: float, reach: float
+) -> tuple[FloatArray, FloatArray]:
+    """The fixed entries of :func:`~.person_parts.person_parts`' sizes and of the constants.
+
+    Args:
+        config: The controller's parameters.
+        radii: The scene's head, hand and forearm radii [m] (the forearm's 0 without one).
+        max_speed: The tracker's largest hand speed [m/s] (0 without a tracker).
+        reach: The forearm's reach from the hand [m].
+    """
+    sizes = np.zeros(len(pp.SIZES))
+    sizes[pp.HEAD_RADIUS], sizes[pp.HAND_RADIUS], sizes[pp.FOREARM_RADIUS] = radii
+    sizes[pp.PATH_RADIUS] = config.hand_radius
+    sizes[pp.PATH_ACCELERATION] = config.path_acceleration
+    sizes[pp.PATH_MIN_SPEED] = config.path_min_speed
+    sizes[pp.MAX_SPEED] = max_speed
+    constants = np.zeros(CONSTANTS_SIZE)
+    constants[hp.HUMAN_UNCERTAINTY] = config.separation.human_uncertainty
+    if config.tracker is not None:
+        constants[hp.NOMINAL_AGE] = config.tracker.nominal_age
+    constants[hp.DELAY_WINDOW] = DELAY_WINDOW
+    constants[PATH_HORIZON] = config.path_horizon
+    constants[FOREARM_REACH] = reach
+    return sizes, constants
+
+
 __all__ = [
     "CONSTANTS_SIZE",
     "ELBOW",
     "HEAD",
     "POINT_SIZE",
     "forearm_direction",
+    "kernel_constants",
     "perceive_person",
 ]

@@ -64,8 +64,9 @@ class TickTiming(NamedTuple):
     """Wall time of the parts of one tick [µs].
 
     Attributes:
-        human_us: Observation checks, face state and hand tracking.
-        kinematics_us: The person's parts and prediction, forward kinematics, the
+        human_us: Observation checks, face state, the person's tracking, prediction
+            and parts.
+        kinematics_us: The parts into the separation limit, forward kinematics, the
             speed and step rules, the motion bounds and the forces at the gripper.
         assembly_us: QP assembly (tasks, limits), distances included.
         solve_us: The QP solver.
