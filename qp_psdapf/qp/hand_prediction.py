@@ -28,6 +28,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ..human import FaceState
 from ..human.prediction import ArmMotionModel
 from .config import ControllerConfig
 
@@ -61,6 +62,19 @@ def prediction_constants(config: ControllerConfig) -> FloatArray:
     frame = config.human_frame
     constants[LEFT : LEFT + 3], constants[UP : UP + 3] = frame.left, frame.up
     return constants
+
+
+def face_turn(face: FaceState, from_turn: bool) -> tuple[float, float]:
+    """The turn :func:`predict_hand` takes, ``(h, v)`` as floats.
+
+    The face's turn direction (``from_turn``, the model's ``direction_source="turn"``) or
+    its turning angles; zeros for a lost face, whose turn is not read. Floats whatever
+    the arrays hold: the compiled call is typed for floats.
+    """
+    if not face.valid:
+        return 0.0, 0.0
+    h, v = (face.turn_direction if from_turn else face.turn_angles).tolist()
+    return float(h), float(v)
 
 
 @numba.njit(cache=True)
@@ -132,6 +146,7 @@ __all__ = [
     "HELD_SIZE",
     "KEPT",
     "NO_PREDICTION",
+    "face_turn",
     "predict_hand",
     "prediction_constants",
 ]

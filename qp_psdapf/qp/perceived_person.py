@@ -42,7 +42,13 @@ from . import hand_perception as hp
 from . import person_parts as pp
 from . import person_perception as ppc
 from .config import ControllerConfig
-from .hand_prediction import HELD_SIZE, NO_PREDICTION, predict_hand, prediction_constants
+from .hand_prediction import (
+    HELD_SIZE,
+    NO_PREDICTION,
+    face_turn,
+    predict_hand,
+    prediction_constants,
+)
 from .perceived_point import PerceivedPoint, believed_velocity, measurement_row
 from .person_perception import forearm_direction, kernel_constants
 from .person_state import person_state
@@ -211,13 +217,11 @@ class PerceivedPerson:
         x, y, z = position.tolist()
         row = (float(hand.t), x, y, z, 1.0, *measurement_row(elbow), *measurement_row(head))
         self._write_measurements(self._measurements.data, 0, *row)
-        h = v = 0.0
-        if face.valid:  # a lost face's turn is not read
-            h, v = (face.turn_direction if self._turn_source else face.turn_angles).tolist()
+        h, v = face_turn(face, self._turn_source)
         out = self._predicted
         code, present, kind = perceive_tick(
-            self._state, now, face.valid, bool(face.attention), h, v, float(face.a_h),
-            predicted_radius,
+            self._state, now, bool(face.valid), bool(face.attention), h, v, float(face.a_h),
+            float(predicted_radius),
         )  # fmt: skip
         problem = self._take_track(code)
         predicted = None if kind == NO_PREDICTION else (out[0].copy(), out[1].copy())
@@ -308,9 +312,7 @@ class PerceivedPerson:
         """
         if not self.config.uses_prediction:
             return None
-        h = v = 0.0
-        if face.valid:  # a lost face's turn is not read
-            h, v = (face.turn_direction if self._turn_source else face.turn_angles).tolist()
+        h, v = face_turn(face, self._turn_source)
         out = self._predicted
         kind = predict_hand(
             hand, self.hand_velocity, now, face.valid, bool(face.attention), h, v,

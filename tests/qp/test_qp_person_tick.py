@@ -108,3 +108,26 @@ def test_the_tick_is_its_kernels_one_by_one_through_gaps_outliers_and_lost_faces
     codes = {c for c, _, _ in kinds}
     assert codes >= {hf.NONE, hf.TRACKING, hf.LOST}  # never seen, tracked, lost
     assert {p for _, p, _ in kinds} >= {0, 1, 2, 3}  # none, lost face, fresh, held
+
+
+def test_integer_turns_and_radii_compile_nothing_in_the_loop(scene, ready):
+    """A face's turn may hold integers (FaceState accepts them): the call is typed for floats."""
+    from qp_psdapf.qp import PsdapfController
+    from qp_psdapf.qp.person_tick import perceive_tick
+    from qp_psdapf.qp.values import Observation
+
+    controller = PsdapfController(scene, ControllerConfig(hand_radius=1, lost_face_radius=0.12))
+    controller.reset(ready)
+    compiled = len(perceive_tick.signatures)
+    hand = np.array([0.9, 0.0, 1.0])
+    faces = (
+        FaceState(t=0.0, attention=1, a_h=1, turn_direction=np.array([1, 0])),
+        FaceState(t=0.01, valid=False, e_x=1, attention=1, lost_reason="lost"),
+    )
+    for k, face in enumerate(faces):
+        t = 0.01 * k
+        command = controller.step(
+            Observation(t=t, q=ready, goal=hand, hand=TrackedPoint(t, hand), face=face)
+        )
+        assert command.predicted_hand is not None  # a turn, then a lost face
+    assert len(perceive_tick.signatures) == compiled
