@@ -225,8 +225,6 @@ class PerceivedPerson:
         )  # fmt: skip
         problem = self._take_track(code)
         predicted = None if kind == NO_PREDICTION else (out[0].copy(), out[1].copy())
-        if present == 0 and not self.fixed_parts:
-            return problem, self._located, predicted, HumanBodies(extra_delay=self.delay)
         return problem, self._located, predicted, self._parts(present)
 
     def _take_track(self, code: int) -> str | None:
@@ -346,8 +344,6 @@ class PerceivedPerson:
             present |= pp.HAND | (pp.FOREARM if self._forearm is not None else 0)
         if predicted is not None:
             present |= pp.PREDICTED_HAND
-        if present == 0 and not self.fixed_parts:
-            return HumanBodies(extra_delay=self.delay)
         vectors, sizes = self._vectors, self._sizes
         self._write_believed(hand)
         if predicted is not None:
@@ -361,6 +357,8 @@ class PerceivedPerson:
 
     def _parts(self, present: int) -> HumanBodies:
         """The parts ``person_parts`` drew (its bits ``present``), with this tick's delay."""
+        if present == 0 and not self.fixed_parts:
+            return HumanBodies(extra_delay=self.delay)
         layout = self._layouts.get(present) or self._layout(present)
         return HumanBodies(*layout[:-1], self.extra_delay + self.ticks.lateness)
 
