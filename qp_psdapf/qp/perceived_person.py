@@ -168,7 +168,6 @@ class PerceivedPerson:
         for entry in _TRACKED_SIZES:
             sizes[entry] = 0.0
         self.extra_delay = 0.0
-        self._now = 0.0
         self._located: FloatArray | None = None
         self._held[:] = 0.0
 
@@ -210,7 +209,6 @@ class PerceivedPerson:
             (P_pre, V_pre) or None, the parts)``.
         """
         elbow, head = points
-        self._now = now
         self.ticks.see(now)
         if self._bank is None:
             return self._believed(hand, position, now, points, face, predicted_radius)
