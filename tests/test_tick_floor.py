@@ -43,7 +43,7 @@ def test_the_clock_times_compiled_calls_inside_the_tick_and_puts_them_back():
     assert {
         "qp_psdapf.qp.osqp_tick.load_and_solve",
         "mujoco.mj_kinematics",
-        "qp_psdapf.qp.tick_assembly.assemble_tick",
+        "qp_psdapf.qp.tick_assembly.fields_and_assembly",
     } <= names
     # Every tick's compiled time is part of that tick's wall time.
     for tick, wall in zip(clock.ticks, timed, strict=True):

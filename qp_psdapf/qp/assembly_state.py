@@ -4,7 +4,9 @@ numba unboxes every array argument of a compiled call (some 60 ns each); the
 assembly (:mod:`~qp_psdapf.qp.tick_assembly`) reads some eighty arrays that change
 only with the blocks' buffers or the simulation's data. They are kept in one
 :class:`AssemblyState` (a numba structure), built once (:func:`assembly_state`) and
-passed as one argument: its fields are the kernels' arguments of the same names.
+passed as one argument: its fields are the kernels' arguments of the same names
+(``h_`` the person's rows', ``e_`` the table's, ``f_`` the P-SDAPF fields', which
+:func:`~qp_psdapf.qp.tick_assembly.fields_and_assembly` runs first).
 """
 
 from __future__ import annotations
@@ -116,13 +118,24 @@ FIELDS = (
     ("e_h", FLOATS1),
     ("e_row_distance", FLOATS1),
     ("e_kinds", INDICES1),
+    ("f_inputs", FLOATS1),
+    ("f_rules", FLOATS1),
+    ("f_force_params", FLOATS1),
+    ("f_gains", FLOATS1),
+    ("f_vectors", FLOATS2),
+    ("f_previous", FLOATS1),
+    ("f_out", FLOATS1),
+    ("f_forces", FLOATS2),
+    ("f_attraction_row", FLOATS1),
+    ("f_repulsion_row", FLOATS1),
+    ("f_velocity_repulsion_row", FLOATS1),
 )
 _STATE = AssemblyStateType(list(FIELDS))
 
 
 @numba.njit(cache=True)
 def assembly_state(  # noqa: PLR0915  # one statement a field
-    objective: Any, box: Any, rows: Any, person: Any, table: Any
+    objective: Any, box: Any, rows: Any, person: Any, table: Any, fields: Any
 ) -> AssemblyState:
     """A new state from its groups: tuples of the fields, in :data:`FIELDS`' order.
 
@@ -130,7 +143,9 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     ``environment_offset``, ``person`` (the person's rows' fixed arguments,
     :meth:`~qp_psdapf.qp.limits.HumanSeparationLimit.fixed_row_arguments`) to
     ``h_closest_measured``, ``table`` (the table's,
-    :meth:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit.row_arguments`) the rest.
+    :meth:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit.row_arguments`) to
+    ``e_kinds``, ``fields`` (:meth:`~qp_psdapf.qp.tick_fields.TickFields.fixed_arrays`)
+    the rest.
     """
     state: Any = structref.new(_STATE)  # type: ignore[call-arg]
     state.term_kinds = objective[0]
@@ -209,6 +224,17 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     state.e_h = table[23]
     state.e_row_distance = table[24]
     state.e_kinds = table[25]
+    state.f_inputs = fields[0]
+    state.f_rules = fields[1]
+    state.f_force_params = fields[2]
+    state.f_gains = fields[3]
+    state.f_vectors = fields[4]
+    state.f_previous = fields[5]
+    state.f_out = fields[6]
+    state.f_forces = fields[7]
+    state.f_attraction_row = fields[8]
+    state.f_repulsion_row = fields[9]
+    state.f_velocity_repulsion_row = fields[10]
     return state
 
 

@@ -54,7 +54,7 @@ from .limits import (
 )
 from .part_paths import with_paths
 from .perceived_person import PerceivedPerson
-from .psychological_limits import MotionBounds, PsychologicalLimits
+from .psychological_limits import PsychologicalLimits
 from .retreat import retreat
 from .solver import PsdapfQP
 from .solver_settings import SolveResult
@@ -131,8 +131,6 @@ class PsdapfController:
         self.smoothing = (
             SmoothingTask(model, cfg.smoothing_cost) if cfg.smoothing_cost > 0 else None
         )
-        # The forces go into the attraction and repulsion tasks in the fields' compiled call.
-        self.fields = TickFields(cfg, self.attraction, self.repulsion, self.velocity_repulsion)
         tasks: list[BaseTask] = [self.attraction, self.repulsion, self.velocity_repulsion]
         tasks += [t for t in (self.posture, self.damping, self.smoothing) if t is not None]
         self.tasks = tasks
@@ -140,6 +138,12 @@ class PsdapfController:
         self.configuration_limit = mink.ConfigurationLimit(model)
         self.velocity_limit = ScaledVelocityLimit(model)
         self.ee_limit = EndEffectorMotionLimit(model, directions=cfg.ee_polytope)
+        # The fields' compiled call writes the forces into the attraction and repulsion
+        # tasks, the bounds into the limits: in the assembly's call when there is one.
+        self.fields = TickFields(
+            cfg, self.attraction, self.repulsion, self.velocity_repulsion,
+            (self.velocity_limit, self.ee_limit),
+        )  # fmt: skip
         self.separation_limit = HumanSeparationLimit(
             model,
             separation=cfg.separation,
@@ -168,7 +172,7 @@ class PsdapfController:
             settings=cfg.solver,
         )
         if self.environment_limit is not None:
-            self.qp.compile_assembly(self.separation_limit, self.environment_limit)
+            self.qp.compile_assembly(self.separation_limit, self.environment_limit, self.fields)
         self._dof_names = [
             f"joint:{model.joint(int(model.dof_jntid[i])).name}" for i in range(model.nv)
         ]
@@ -255,21 +259,25 @@ class PsdapfController:
         )
         t1 = time.perf_counter()
 
-        # 3. The parts into the separation limit; kinematics; the rules, the bounds where
-        # the gripper is and the forces (tick_fields).
+        # 3. The parts into the separation limit; kinematics; the fields' inputs: the
+        # rules, the bounds where the gripper is and the forces run in the assembly's
+        # call (TickFields), which puts the forces into the tasks, the bounds into the
+        # limits. 4. Solve, or fall back.
         hand = _PARKED if seen is None else seen  # where the forces see a hand never seen
         self._take_parts(bodies, others)
         self.configuration.update(q)
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
-        bounds, _, goal_distance = self.fields.compute(
-            self.psychology, face, self._gripper, goal, points,
-            self.separation_limit.bodies,
-        )  # fmt: skip
+        fields = self.fields
+        fields.prepare(
+            self.psychology, face, self._gripper, goal, points, self.separation_limit.bodies
+        )
+        if self.qp.assembly is None:
+            fields.run()
+        if self.posture is not None and not self.posture.has_target:
+            self.posture.set_target(q)
         t2 = time.perf_counter()
-
-        # 4. The bounds into the limits (the forces are in the tasks). 5. Solve, or fall back.
-        self._set_bounds(q, bounds)
         result = self.qp.solve(self.configuration, dt)
+        bounds, _, goal_distance = fields.take()
         dq, fallback = self._displacement(result, hand_problem)
         # The joints as the configuration holds them (q's values, in an array of the
         # one type the compiled call takes).
@@ -330,16 +338,6 @@ class PsdapfController:
         if others is not None:
             bodies, rows = bodies.merged(with_paths(others, self.config)), 2 * rows
         self.separation_limit.update(bodies, trusted=True, rows=rows)
-
-    def _set_bounds(self, q: FloatArray, bounds: MotionBounds) -> None:
-        r"""The bounds into the limits; the posture's target when it has none.
-
-        The forces, scaled by :math:`\sigma`, are in the tasks already (:class:`TickFields`).
-        """
-        if self.posture is not None and not self.posture.has_target:
-            self.posture.set_target(q)
-        self.velocity_limit.scale = max(bounds.velocity_scale, 1e-6)
-        self.ee_limit.speed, self.ee_limit.step_rate = bounds.ee_bound, bounds.step_rate
 
     def _displacement(
         self, result: SolveResult, hand_problem: str | None

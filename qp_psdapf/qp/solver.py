@@ -53,6 +53,7 @@ from .osqp_workspace import OsqpWorkspace
 from .row_stack import RowStack, elastic_caps, stack_block
 from .solver_settings import SolveResult, SolverSettings
 from .tick_assembly import TickAssembly
+from .tick_fields import TickFields
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -230,19 +231,21 @@ class PsdapfQP:
         return self.limits_lifted
 
     def compile_assembly(
-        self, person: HumanSeparationLimit, environment: EnvironmentClearanceLimit
-    ) -> bool:
+        self, person: HumanSeparationLimit, environment: EnvironmentClearanceLimit,
+        fields: TickFields | None = None,
+    ) -> bool:  # fmt: skip
         """Whether :meth:`assemble` makes one compiled call (:class:`TickAssembly`) from now on.
 
         It does (the same numbers) for the blocks ``person`` then ``environment``, an
-        end-effector bound and compiled task rows; else it goes on block by block.
+        end-effector bound and compiled task rows; else it goes on block by block. The
+        ``fields`` then run in it, before the rows (:meth:`TickAssembly.write`).
         """
         ee, objective = self.ee_limit, self.objective
         if self.separation_limits != [person, environment] or ee is None or not objective.rows:
             return False
         self.assembly = TickAssembly(
             (self.P, self.q, self.A, self.lower, self.upper), self._jac_ee, objective,
-            self.joint_box, self.velocity_limit, ee, person, environment, self.stack,
+            self.joint_box, self.velocity_limit, ee, person, environment, self.stack, fields,
         )  # fmt: skip
         return True
 
@@ -306,19 +309,17 @@ class PsdapfQP:
     def _solve_osqp(self) -> tuple[FloatArray | None, str, int]:
         """The hard QP when standing still keeps every bound, else the elastic QP.
 
-        When standing still is feasible the exact-penalty slack would be zero anyway,
-        so the smaller, better-conditioned hard problem (no slack variables) is
-        solved; see :meth:`assemble` for when the elastic one is.
+        Standing still feasible, the exact-penalty slack would be zero anyway: the
+        smaller, better-conditioned hard problem (no slacks) is solved (:meth:`assemble`).
         """
         nv, k = self.nv, self.n_sep
         if not self.elastic:
             hard = self._hard_workspace()
             x, status, iterations = hard.solve(refine=False)
             if hard.unfinished:
-                # Out of its ADMM budget, or not polished into an optimum (a hand coming
-                # at the arm changes the active set fastest): DAQP solves the same
-                # problem exactly (SolverSettings.admm_budget); ADMM's refinement
-                # stays, should DAQP fail.
+                # Out of its ADMM budget, or not polished into an optimum (a hand coming at
+                # the arm changes the active set fastest): DAQP solves the same problem
+                # exactly (SolverSettings.admm_budget); ADMM's refinement if DAQP fails.
                 answer = self._solve_daqp(elastic=False)
                 if answer[0] is not None:
                     self.exact_answers += 1
@@ -332,9 +333,8 @@ class PsdapfQP:
                 self.last_dual = hard.dual
                 return x, status, iterations
         # The elastic problem comes with emergencies (a hand inside its bound, a lost
-        # track), where an exact answer matters most and its exact-penalty slacks make
-        # ADMM crawl: DAQP's active-set method solves it exactly in microseconds. The
-        # persistent OSQP workspace is the fallback.
+        # track), where an exact answer matters most and exact-penalty slacks make ADMM
+        # crawl: DAQP solves it exactly in microseconds; the OSQP workspace falls back.
         self.elastic_used = True
         self.last_dual = None
         x, status, iterations = self._solve_daqp(elastic=True)

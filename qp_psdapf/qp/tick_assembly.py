@@ -18,6 +18,10 @@ with the same kernels:
    speeds, no end-effector bound); the elastic slack caps
    (:func:`~qp_psdapf.qp.row_stack.elastic_caps`).
 
+With the controller's fields (:class:`~qp_psdapf.qp.tick_fields.TickFields`), the
+same call first runs them (:func:`fields_and_assembly`): the rules, the bounds and
+the forces, whose bounds the box and the end-effector rows then take.
+
 One call instead of nine saves the Python between them and numba's entry into each;
 the arrays that stay from tick to tick reach it as one value
 (:class:`~qp_psdapf.qp.assembly_state.AssemblyState`), not as eighty arguments
@@ -35,7 +39,9 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
+from ..core.python_minmax import py_max, py_min
 from .assembly_state import AssemblyState, assembly_state
+from .fields_kernel import EE_BOUND, STEP_RATE, VELOCITY_SCALE, prepared_fields
 from .joint_box import JointBox, box_bounds
 from .limits import (
     EndEffectorMotionLimit,
@@ -48,10 +54,20 @@ from .limits.end_effector_motion import directed_rows
 from .limits.fused_rows import environment_rows, human_rows
 from .objective import Objective, objective_from_rows
 from .row_stack import RowStack, elastic_caps, stack_block
+from .tick_fields import TickFields
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 BoolArray = npt.NDArray[np.bool_]
+
+#: :func:`fields_and_assembly`'s ``refused`` when the fields' call could not compute
+#: the forces (nothing else is then written).
+FIELDS_REFUSED = -2
+#: The fields' arrays of an assembly without fields (never read).
+_NO_FIELDS = (
+    np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 3)), np.zeros(1),
+    np.zeros(1), np.zeros((1, 3)), np.zeros(1), np.zeros(1), np.zeros(1),
+)  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -152,6 +168,47 @@ def assemble_tick(
     return -1, outside, k_person, k_table
 
 
+@numba.njit(cache=True)
+def fields_and_assembly(
+    s: Any,
+    term_rows: tuple[FloatArray, ...],
+    scale: float,
+    dt: float,
+    part_start: FloatArray,
+    part_end: FloatArray,
+    part_radius: FloatArray,
+    part_velocity: FloatArray,
+    part_uncertainty: FloatArray,
+    part_kind: IntArray,
+    allowed: BoolArray,
+    detection: float,
+    max_uncertainty: float,
+    params: FloatArray,
+) -> tuple[int, bool, int, int]:
+    r"""The fields' call (:func:`~qp_psdapf.qp.fields_kernel.prepared_fields`), then the assembly.
+
+    The bounds it gives are the ones :meth:`TickFields.finish` sets into the limits:
+    the joint box at :math:`\max(s, 10^{-6})\,\Delta t` times the speeds, the
+    end-effector rows at :math:`\min(b_{ee}, S/t_m)\,\Delta t` (no bound when not
+    finite). Arguments as :func:`assemble_tick`'s, the fields' arrays in ``s``
+    (``f_``). Returns its values, or ``refused`` :data:`FIELDS_REFUSED`.
+    """
+    if not prepared_fields(
+        s.f_inputs, dt, s.f_rules, s.f_force_params, s.f_gains, s.f_vectors, s.f_previous,
+        part_start, part_end, part_radius, part_kind, s.f_out, s.f_forces,
+        s.f_attraction_row, s.f_repulsion_row, s.f_velocity_repulsion_row,
+    ):  # fmt: skip
+        return FIELDS_REFUSED, False, 0, 0
+    out = s.f_out
+    speed_factor = py_max(out[VELOCITY_SCALE], 1e-6) * dt
+    bound = py_min(out[EE_BOUND], out[STEP_RATE]) * dt
+    return assemble_tick(
+        s, term_rows, scale, speed_factor, dt, bound if math.isfinite(bound) else NO_BOUND,
+        part_start, part_end, part_radius, part_velocity, part_uncertainty, part_kind,
+        allowed, detection, max_uncertainty, params,
+    )  # fmt: skip
+
+
 class TickAssembly:
     """Drives :func:`assemble_tick` for a :class:`~qp_psdapf.qp.solver.PsdapfQP`.
 
@@ -167,6 +224,8 @@ class TickAssembly:
         person: The person's block (the first separation rows).
         environment: The table's block (the next).
         stacking: The QP's :class:`~qp_psdapf.qp.row_stack.RowStack`.
+        fields: The fields run before the assembly when they wait for it
+            (:attr:`TickFields.pending`), in the same call; ``None``: none.
     """
 
     def __init__(
@@ -180,13 +239,14 @@ class TickAssembly:
         person: HumanSeparationLimit,
         environment: EnvironmentClearanceLimit,
         stacking: RowStack,
+        fields: TickFields | None = None,
     ) -> None:
         P, q, A, lower, upper = images
         nv = jac.shape[1]
         self._P, self._q, self._jac = P, q, jac
         self.objective, self.joint_box = objective, joint_box
         self.velocity_limit, self.ee_limit = velocity_limit, ee_limit
-        self.person, self.environment = person, environment
+        self.person, self.environment, self.fields = person, environment, fields
         box, speed = joint_box, velocity_limit.velocity
         self._box = (box.lower, box.upper, box.gain, speed, lower[:nv], upper[:nv])
         self._rows = (ee_limit.directions, A, upper, *stacking, person.n_rows)
@@ -200,20 +260,32 @@ class TickAssembly:
 
         ``data`` holds the joints and their kinematics, the Jacobian is computed. The
         blocks' path takes a person with no parts (the detection distance then stays
-        as it was) and a term that cannot be added (it raises mink's error).
+        as it was) and a term that cannot be added (it raises mink's error). Fields
+        that wait are run here (with the assembly when their points are numbers), so
+        the limits hold their bounds whichever path assembles.
         """
-        person = self.person
-        if person.bodies.radius.shape[0] == 0:
-            return False
-        state = self._state_for(data)
+        person, fields = self.person, self.fields
+        state = None if person.bodies.radius.shape[0] == 0 else self._state_for(data)
         if state is None:
+            if fields is not None and fields.pending:
+                fields.run()
             return False
-        speeds, ee = self.velocity_limit, self.ee_limit
-        b = ee.bound(dt)
-        refused, outside, k_person, k_table = assemble_tick(
-            state, self._term_rows, scale, speeds.scale * dt, dt,
-            b if math.isfinite(b) else NO_BOUND, *person.tick_row_arguments(dt),
-        )  # fmt: skip
+        tick = person.tick_row_arguments(dt)
+        refused = FIELDS_REFUSED
+        if fields is not None and fields.pending and fields.count:
+            refused, outside, k_person, k_table = fields_and_assembly(
+                state, self._term_rows, scale, dt, *tick
+            )
+            fields.finish(refused != FIELDS_REFUSED)
+        elif fields is not None and fields.pending:
+            fields.run()
+        speeds = self.velocity_limit
+        if refused == FIELDS_REFUSED:
+            b = self.ee_limit.bound(dt)
+            refused, outside, k_person, k_table = assemble_tick(
+                state, self._term_rows, scale, speeds.scale * dt, dt,
+                b if math.isfinite(b) else NO_BOUND, *tick,
+            )  # fmt: skip
         if refused >= 0:
             return False
         person.rows_written(k_person)
@@ -228,10 +300,12 @@ class TickAssembly:
         """The fixed arrays for ``data``, built again when a block's buffers change."""
         person = self.person.fixed_row_arguments(data)
         table = self.environment.row_arguments(data, shared=False)
+        built = self._built_from
         if (
             self._state is not None
-            and person is self._built_from[0]
-            and table is self._built_from[1]
+            and person is built[0]
+            and table is built[1]
+            and (self.fields is None or self.fields.fixed_arrays() is built[2])
         ):
             return self._state
         rows = self.objective.row_arguments(data)
@@ -240,9 +314,10 @@ class TickAssembly:
         kinds, self._term_rows, x, q = rows
         terms = self.objective
         objective = (kinds, x, q, self._jac, terms.parts_buffer, terms.damping, *self._H_c)
-        self._state = assembly_state(objective, self._box, self._rows, person, table)
-        self._built_from = (person, table)
+        fixed = () if self.fields is None else self.fields.fixed_arrays()
+        state = assembly_state(objective, self._box, self._rows, person, table, fixed or _NO_FIELDS)
+        self._state, self._built_from = state, (person, table, fixed)
         return self._state
 
 
-__all__ = ["TickAssembly", "assemble_tick"]
+__all__ = ["FIELDS_REFUSED", "TickAssembly", "assemble_tick", "fields_and_assembly"]

@@ -67,12 +67,15 @@ class TickTiming(NamedTuple):
         human_us: Observation checks, face state, the person's tracking, prediction
             and parts.
         kinematics_us: The parts into the separation limit, forward kinematics, the
-            speed and step rules, the motion bounds and the forces at the gripper.
-        assembly_us: QP assembly (tasks, limits), distances included.
+            inputs of the speed and step rules, the motion bounds and the forces at
+            the gripper (and, without the assembly's compiled call, their run).
+        assembly_us: QP assembly (tasks, limits), distances included; with the compiled
+            call, the rules, bounds and forces too.
         solve_us: The QP solver.
         total_us: The whole tick, from the observation to the command.
         distances_us: Robot–human distances and their gradients (part of assembly); with
-            the assembly in one compiled call, that call (the objective and bounds too).
+            the assembly in one compiled call, that call (the objective, bounds and
+            fields too).
     """
 
     human_us: float
