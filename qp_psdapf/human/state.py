@@ -103,7 +103,9 @@ class FaceState:
         try:
             if self.e_x not in (0, 1) or self.attention not in (0, 1):
                 return f"e_x and attention must be 0 or 1, got {self.e_x!r}, {self.attention!r}"
-            if self.expression not in _EXPRESSION_CODES:
+            expression = self.expression
+            # An Expression is one (its hash is Python code: the type is asked first).
+            if type(expression) is not Expression and expression not in _EXPRESSION_CODES:
                 return f"expression must be 0 to 3, got {self.expression!r}"
             if not 0.0 <= self.expression_confidence <= 1.0:
                 return (
@@ -115,16 +117,19 @@ class FaceState:
                 )
         except (TypeError, ValueError):
             return "e_x, attention, expression, its confidence, a_h, turn_rate must be numbers"
-        for name, pair in (
-            ("turn_angles", self.turn_angles),
-            ("turn_direction", self.turn_direction),
-        ):
-            if not (type(pair) is np.ndarray and pair.shape == (2,) and pair.dtype.kind in "fiu"):
-                return f"{name} must be a numpy array of 2 numbers, got {pair!r}"
-            first, second = pair.tolist()
-            if not (math.isfinite(first) and math.isfinite(second)):
-                return f"{name} must be finite, got {pair!r}"
-        return None
+        return _pair_problem("turn_angles", self.turn_angles) or _pair_problem(
+            "turn_direction", self.turn_direction
+        )
+
+
+def _pair_problem(name: str, pair: object) -> str | None:
+    """What is wrong with a face's 2-vector ``pair`` (``None``: nothing)."""
+    if not (type(pair) is np.ndarray and pair.shape == (2,) and pair.dtype.kind in "fiu"):
+        return f"{name} must be a numpy array of 2 numbers, got {pair!r}"
+    first, second = pair.tolist()
+    if not (math.isfinite(first) and math.isfinite(second)):
+        return f"{name} must be finite, got {pair!r}"
+    return None
 
 
 _EXPRESSION_CODES = frozenset(int(e) for e in Expression)
