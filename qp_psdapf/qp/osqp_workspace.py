@@ -138,8 +138,7 @@ class OsqpWorkspace:
         self._fresh = not ahead
         self._polish, self._kkt_tolerance = bool(s.polish), float(s.kkt_tolerance)
         self._work = PolishWork(n, m)
-        # The active set kept (osqp_tick): tried first by the compiled call of a warm
-        # workspace that polishes.
+        # The active set kept (osqp_tick): tried first by a warm workspace that polishes.
         self._keep = bool(s.keep_active_set) and warm and self._dense_polish
         self._kept = np.array([-1, 0], dtype=np.intp)
         self._warm_x, self._warm_y = np.zeros(n + extra), np.zeros(m + extra)
@@ -256,7 +255,8 @@ class OsqpWorkspace:
             self.dual = None
             return None, "osqp refused this tick's data", 0
         x, y, status_val, status, iterations, exact = ran
-        self._restore_step(iterations)
+        if iterations:  # none (the active set kept) adapts no step
+            self._restore_step(iterations)
         uncertified = not exact and status_val in self._SOLVED and self._polish
         self.unfinished = uncertified or (
             status_val == self._MAX_ITER_REACHED and self._max_iter < self.qp.settings.max_iter

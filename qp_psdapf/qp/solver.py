@@ -314,7 +314,7 @@ class PsdapfQP:
         """
         nv, k = self.nv, self.n_sep
         if not self.elastic:
-            hard = self._hard_workspace()
+            hard = self._hard or self._hard_workspace()
             x, status, iterations = hard.solve(refine=False)
             if hard.unfinished:
                 # Out of its ADMM budget, or not polished into an optimum (a hand coming at
