@@ -18,10 +18,8 @@ limit keeps from:
   the track is lost, on from where the hand was last seen, the way it was going, at
   the largest hand speed.
 
-With the tracker, the person's state lives in arrays (the trackers' bank, the elbow's
-and the head's rows, the parts' vectors and sizes, the held prediction), one value for
-compiled code (:class:`~.person_state.PersonState`), which one call a tick steps, predicts
-from and draws the parts with (:func:`~.person_tick.perceive_tick`).
+With the tracker, the person's arrays (trackers, points, parts, the held prediction) are
+one value (:class:`~.person_state.PersonState`): :func:`~.person_tick.perceive_tick` steps it.
 """
 
 from __future__ import annotations
@@ -170,6 +168,7 @@ class PerceivedPerson:
         self.extra_delay = 0.0
         self._located: FloatArray | None = None
         self._held[:] = 0.0
+        self._last_parts: tuple[int, float, HumanBodies] | None = None
 
     @property
     def delay(self) -> float:
@@ -357,8 +356,13 @@ class PerceivedPerson:
         """The parts ``person_parts`` drew (its bits ``present``), with this tick's delay."""
         if present == 0 and not self.fixed_parts:
             return HumanBodies(extra_delay=self.delay)
+        delay, last = self.extra_delay + self.ticks.lateness, self._last_parts
+        if last is not None and last[0] == present and last[1] == delay:
+            return last[2]  # the same value: its arrays hold this tick's parts
         layout = self._layouts.get(present) or self._layout(present)
-        return HumanBodies(*layout[:-1], self.extra_delay + self.ticks.lateness)
+        bodies = HumanBodies(*layout[:-1], delay)
+        self._last_parts = (present, delay, bodies)
+        return bodies
 
     def _write_believed(self, hand: FloatArray | None) -> None:
         """Without the tracker: the head, the hand and their velocities into the rows.

@@ -115,3 +115,30 @@ def test_the_controller_hands_the_same_kinds_while_its_parts_stay(scene, ready):
         controller.step(Observation(t=0.01 * k, q=ready, goal=x0, hand=hand))
         kinds.append(controller.separation_limit.bodies.kind)
     assert kinds[2] is kinds[3]
+
+
+def test_the_controllers_parts_are_one_value_while_their_set_and_delay_hold(scene, ready):
+    """The same parts and delay: the same value, which the limit takes without reading it;
+    a late tick (a longer delay) gives a new value, and a new row budget is taken even
+    for the same value."""
+    from qp_psdapf.benchmark import DT as TICK
+    from qp_psdapf.benchmark import tracked_observation
+    from qp_psdapf.human import FaceState
+    from qp_psdapf.qp import PsdapfController
+
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+    seen = []
+    for k in range(40):
+        t = k * TICK + (0.05 if k >= 30 else 0.0)  # late from tick 30 on
+        hand = x0 + np.array([0.3, 0.0, 0.0])
+        controller.step(tracked_observation(t, ready, x0, hand, np.zeros(3), FaceState(t=t)))
+        seen.append(controller.separation_limit.bodies)
+    assert all(b is seen[20] for b in seen[20:30])  # one value, rewritten each tick
+    assert seen[30] is not seen[29] and seen[30].extra_delay > seen[29].extra_delay
+    limit = controller.separation_limit
+    limit.update(seen[-1], trusted=True, rows=2)
+    assert limit._budget == 2
+    limit.update(seen[-1], trusted=True, rows=None)
+    assert limit._budget == limit.max_rows

@@ -13,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import mink
 import mujoco
@@ -126,8 +126,7 @@ class HumanSeparationLimit(RowBlock):
         self.model = model
         self.separation = separation or ProtectiveSeparation()
         self.gain = float(gain)
-        self.max_rows = int(max_rows)
-        self.n_rows = self.max_rows
+        self.max_rows = self.n_rows = int(max_rows)
         self.max_robot_speed = float(max_robot_speed)
         self.speed_margin = float(speed_margin)
         self.human_acceleration = float(human_acceleration)
@@ -162,7 +161,7 @@ class HumanSeparationLimit(RowBlock):
         self._reserve(0)
         self._chosen = np.zeros(0, dtype=np.intp)
         self._chosen_buffer = np.zeros(self.max_rows, dtype=np.intp)
-        self._budget = self.max_rows
+        self._budget, self._asked = self.max_rows, cast("int | None", None)
         self._closest_measured = np.full(1, math.inf)
         self._constants_key: tuple[float, float] = (math.nan, math.nan)
         self._params = np.zeros(11)
@@ -202,9 +201,11 @@ class HumanSeparationLimit(RowBlock):
             DataError: Malformed parts (:meth:`HumanBodies.check`): the compiled
                 rows index without bounds checks, so they are refused here.
         """
+        if trusted and bodies is self.bodies and rows == self._asked:
+            return  # the last tick's value again: its arrays hold this tick's parts
         if not trusted:
             bodies = bodies.checked()
-        self.bodies = bodies
+        self.bodies, self._asked = bodies, rows
         budget = self.max_rows if rows is None else min(max(int(rows), 1), self.max_rows)
         if budget != self._budget:
             self._budget, self._arguments_data = budget, None  # the kernel's chosen rows
