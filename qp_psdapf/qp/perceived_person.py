@@ -61,13 +61,9 @@ _ZERO3 = np.zeros(3)
 _ZERO3.setflags(write=False)
 #: The entries of person_parts' sizes the tracking writes (the rest are the scene's).
 _TRACKED_SIZES = (
-    pp.HAND_UNCERTAINTY,
-    pp.PATH_UNCERTAINTY,
-    pp.PATH_HORIZON,
-    pp.LOST,
-    pp.HEAD_UNCERTAINTY,
+    pp.HAND_UNCERTAINTY, pp.PATH_UNCERTAINTY, pp.PATH_HORIZON, pp.LOST, pp.HEAD_UNCERTAINTY,
     pp.ELBOW_UNCERTAINTY,
-)
+)  # fmt: skip
 #: The names of the parts :func:`~.person_parts.person_parts` adds, by its bits.
 _PART_NAMES = (
     (pp.HEAD, "head"),
@@ -76,6 +72,10 @@ _PART_NAMES = (
     (pp.HAND_PATH, "path"),
     (pp.PREDICTED_HAND, "predicted"),
 )
+#: The hand's entries in the trackers' output rows (``hand_filter.OUT_*``, ``hp``'s).
+_POSITION = slice(hand_filter.OUT_POSITION, hand_filter.OUT_POSITION + 3)
+_VELOCITY = slice(hand_filter.OUT_VELOCITY, hand_filter.OUT_VELOCITY + 3)
+_UNCERTAINTIES_AND_LATE = slice(hp.HAND_UNCERTAINTY, hp.LATE + 1)
 
 
 class PerceivedPerson:
@@ -233,15 +233,12 @@ class PerceivedPerson:
             self._located = None
             return "no hand measurement yet: holding still"
         out = self._outs[0]
-        self._located = out[hand_filter.OUT_POSITION : hand_filter.OUT_POSITION + 3].copy()
-        self.hand_velocity = out[hand_filter.OUT_VELOCITY : hand_filter.OUT_VELOCITY + 3].copy()
-        self.hand_uncertainty = float(out[hp.HAND_UNCERTAINTY])
-        if code == hand_filter.TRACKING:
-            # A perception later than usual lengthens the reaction time of the bound;
-            # changes under 5 ms are ignored.
-            late = float(out[hp.LATE])
-            if abs(late - self.extra_delay) >= 0.005:
-                self.extra_delay = late
+        self._located, self.hand_velocity = out[_POSITION].copy(), out[_VELOCITY].copy()
+        self.hand_uncertainty, _, late = out[_UNCERTAINTIES_AND_LATE].tolist()
+        # With the track: a perception later than usual lengthens the reaction time of the
+        # bound; changes under 5 ms are ignored.
+        if code == hand_filter.TRACKING and abs(late - self.extra_delay) >= 0.005:
+            self.extra_delay = late
         return None
 
     # -- without the tracker -----------------------------------------------------------

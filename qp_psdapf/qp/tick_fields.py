@@ -97,6 +97,7 @@ class TickFields:
         )
         self._force_params = force_parameters(config.psdapf)
         self._weighted = config.psych != "paper"
+        self._psychological = config.uses_psychology
         self._vectors = np.zeros((7, 3))
         self._previous = np.zeros(4)
         self._out = np.zeros(OUT_SIZE)
@@ -154,8 +155,7 @@ class TickFields:
         bodies: HumanBodies,
     ) -> None:
         """This tick's inputs (:meth:`compute`'s arguments), for the run that follows."""
-        cfg = self.config
-        mode = (ADVANCE if face.valid else CAUTIOUS) if cfg.uses_psychology else NOMINAL
+        mode = (ADVANCE if face.valid else CAUTIOUS) if self._psychological else NOMINAL
         vectors = self._vectors
         vectors[GRIPPER] = gripper
         vectors[GOAL] = goal
@@ -168,10 +168,11 @@ class TickFields:
         rules = psychology.speed_step
         last_speed, last_step = psychology.weighted
         attraction = self._terms[0]
+        e_x, attention = float(face.e_x), float(face.attention)
         _INPUTS.pack_into(
-            self._inputs.data, 0, mode, self._weighted, float(face.e_x), float(face.attention),
-            float(face.a_h), bool(face.abnormal), float(rules.speed), float(rules.step),
-            last_speed, last_step, max(count, 1), 1.0 if attraction is None else attraction.k_att,
+            self._inputs.data, 0, mode, self._weighted, e_x, attention, float(face.a_h),
+            bool(e_x or attention), float(rules.speed), float(rules.step), last_speed, last_step,
+            max(count, 1), 1.0 if attraction is None else attraction.k_att,
         )  # fmt: skip
         if psychology.rule_parameters is not self._rules:
             self._rules = psychology.rule_parameters
