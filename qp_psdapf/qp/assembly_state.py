@@ -26,7 +26,6 @@ from .fixed_fields import (
     INDICES1,
     FixedFieldsType,
 )
-from .objective import ROWS
 
 
 @structref.register
@@ -44,7 +43,6 @@ structref.define_boxing(AssemblyStateType, AssemblyState)
 #: The fields: the assembly kernels' fixed arguments, by their names there.
 FIELDS = (
     ("term_kinds", INDICES1),
-    ("term_rows", ROWS),
     ("site_x", FLOATS1),
     ("qpos", FLOATS1),
     ("jac", FLOATS2),
@@ -151,14 +149,13 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     """
     state: Any = structref.new(_STATE)  # type: ignore[call-arg]
     state.term_kinds = objective[0]
-    state.term_rows = objective[1]
-    state.site_x = objective[2]
-    state.qpos = objective[3]
-    state.jac = objective[4]
-    state.parts_buffer = objective[5]
-    state.damping = objective[6]
-    state.H = objective[7]
-    state.c = objective[8]
+    state.site_x = objective[1]
+    state.qpos = objective[2]
+    state.jac = objective[3]
+    state.parts_buffer = objective[4]
+    state.damping = objective[5]
+    state.H = objective[6]
+    state.c = objective[7]
     state.q_lower = box[0]
     state.q_upper = box[1]
     state.box_gain = box[2]

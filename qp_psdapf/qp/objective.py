@@ -20,8 +20,6 @@ import numba
 import numpy as np
 import numpy.typing as npt
 from mink.tasks import BaseTask
-from numba import types
-from numba.typed import List
 
 from .tasks import ObjectiveParts, ObjectiveTerm
 from .tasks.cartesian_force import site_force_row
@@ -31,9 +29,6 @@ from .tasks.smoothing import smoothing_row
 from .tasks.term_parameters import ATTRACTION, DAMPING, NO_ROW, POSTURE, SITE_FORCE, SMOOTHING
 
 FloatArray = npt.NDArray[np.float64]
-#: numba's type of the terms' rows as compiled code holds them: one list of the rows
-#: (each the task's own array), not a tuple numba would type element by element.
-ROWS = types.ListType(types.float64[::1])
 
 
 class Objective:
@@ -67,13 +62,10 @@ class Objective:
             and all(t.site_id in (-1, site_id) for t in terms)
         )
         self._site = site_id
-        #: The terms' rows (a numba list of the tasks' own arrays) and kinds, when every
-        #: term has one (one compiled call).
-        self.rows: List[FloatArray] | None = None
+        #: The terms' rows and kinds, when every term has one (one compiled call).
+        self.rows: tuple[FloatArray, ...] | None = None
         if self.fast and terms and all(t.row_kind != NO_ROW for t in terms):
-            self.rows = List.empty_list(ROWS.item_type)
-            for t in terms:
-                self.rows.append(t.row)
+            self.rows = tuple(t.row for t in terms)
             self._kinds = np.array([t.row_kind for t in terms], dtype=np.intp)
         self._views: tuple[object, FloatArray, FloatArray] | None = None
 
@@ -115,7 +107,7 @@ class Objective:
 
     def row_arguments(
         self, data: mujoco.MjData
-    ) -> tuple[npt.NDArray[np.intp], List[FloatArray], FloatArray, FloatArray] | None:
+    ) -> tuple[npt.NDArray[np.intp], tuple[FloatArray, ...], FloatArray, FloatArray] | None:
         """:func:`objective_from_rows`' first arguments for ``data``, or ``None``.
 
         ``(kinds, rows, site position, joints)``, views of ``data`` (built once); ``None``
@@ -159,7 +151,7 @@ class Objective:
 @numba.njit(cache=True)
 def objective_from_rows(
     kinds: npt.NDArray[np.intp],
-    rows: List[FloatArray],
+    rows: tuple[FloatArray, ...],
     x: FloatArray,
     q: FloatArray,
     jac: FloatArray,
@@ -173,7 +165,7 @@ def objective_from_rows(
 
     Args:
         kinds: Each term's row kind (:mod:`~qp_psdapf.qp.tasks.term_parameters`).
-        rows: Each term's row, in the tasks' order (:data:`ROWS`).
+        rows: Each term's row, in the tasks' order.
         x: The site's position [m], (3,).
         q: The joints (hinges and slides) [rad, m], (nv,).
         jac: The site's translational Jacobian, (3, nv).
@@ -238,4 +230,4 @@ def combine_parts(
         c[a] = linear * scale
 
 
-__all__ = ["ROWS", "Objective", "combine_parts", "objective_from_rows"]
+__all__ = ["Objective", "combine_parts", "objective_from_rows"]

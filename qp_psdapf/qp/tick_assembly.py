@@ -73,6 +73,7 @@ _NO_FIELDS = (
 @numba.njit(cache=True)
 def assemble_tick(
     s: Any,
+    term_rows: tuple[FloatArray, ...],
     scale: float,
     speed_factor: float,
     dt: float,
@@ -95,6 +96,7 @@ def assemble_tick(
             (its :data:`~qp_psdapf.qp.assembly_state.FIELDS` are the kernels'
             arguments of the same names; ``h_`` the person's rows', ``e_`` the
             table's).
+        term_rows: Each objective term's row.
         scale: The objective's scale.
         speed_factor: The period times the speed scale [s] (the joint box).
         dt: The period [s] (the box of lifted limits).
@@ -118,7 +120,7 @@ def assemble_tick(
         written), ``out_of_range`` the joint box's.
     """
     refused = objective_from_rows(
-        s.term_kinds, s.term_rows, s.site_x, s.qpos, s.jac, s.parts_buffer, s.damping, scale,
+        s.term_kinds, term_rows, s.site_x, s.qpos, s.jac, s.parts_buffer, s.damping, scale,
         s.H, s.c,
     )  # fmt: skip
     if refused >= 0:
@@ -169,6 +171,7 @@ def assemble_tick(
 @numba.njit(cache=True)
 def fields_and_assembly(
     s: Any,
+    term_rows: tuple[FloatArray, ...],
     scale: float,
     dt: float,
     part_start: FloatArray,
@@ -200,7 +203,7 @@ def fields_and_assembly(
     speed_factor = py_max(out[VELOCITY_SCALE], 1e-6) * dt
     bound = py_min(out[EE_BOUND], out[STEP_RATE]) * dt
     return assemble_tick(
-        s, scale, speed_factor, dt, bound if math.isfinite(bound) else NO_BOUND,
+        s, term_rows, scale, speed_factor, dt, bound if math.isfinite(bound) else NO_BOUND,
         part_start, part_end, part_radius, part_velocity, part_uncertainty, part_kind,
         allowed, detection, max_uncertainty, params,
     )  # fmt: skip
@@ -250,6 +253,7 @@ class TickAssembly:
         self._H_c = (P[:nv, :nv], q[:nv])
         self._state: AssemblyState | None = None
         self._built_from: tuple[Any, ...] = ()
+        self._term_rows: tuple[FloatArray, ...] = ()
 
     def write(self, data: mujoco.MjData, scale: float, dt: float) -> bool:
         """This tick's assembly, or ``False`` when the blocks' own path must do it.
@@ -269,7 +273,9 @@ class TickAssembly:
         tick = person.tick_row_arguments(dt)
         refused = FIELDS_REFUSED
         if fields is not None and fields.pending and fields.count:
-            refused, outside, k_person, k_table = fields_and_assembly(state, scale, dt, *tick)
+            refused, outside, k_person, k_table = fields_and_assembly(
+                state, self._term_rows, scale, dt, *tick
+            )
             fields.finish(refused != FIELDS_REFUSED)
         elif fields is not None and fields.pending:
             fields.run()
@@ -277,7 +283,7 @@ class TickAssembly:
         if refused == FIELDS_REFUSED:
             b = self.ee_limit.bound(dt)
             refused, outside, k_person, k_table = assemble_tick(
-                state, scale, speeds.scale * dt, dt,
+                state, self._term_rows, scale, speeds.scale * dt, dt,
                 b if math.isfinite(b) else NO_BOUND, *tick,
             )  # fmt: skip
         if refused >= 0:
@@ -305,11 +311,9 @@ class TickAssembly:
         rows = self.objective.row_arguments(data)
         if rows is None:
             return None
-        kinds, term_rows, x, q = rows
+        kinds, self._term_rows, x, q = rows
         terms = self.objective
-        objective = (
-            kinds, term_rows, x, q, self._jac, terms.parts_buffer, terms.damping, *self._H_c
-        )  # fmt: skip
+        objective = (kinds, x, q, self._jac, terms.parts_buffer, terms.damping, *self._H_c)
         fixed = () if self.fields is None else self.fields.fixed_arrays()
         state = assembly_state(objective, self._box, self._rows, person, table, fixed or _NO_FIELDS)
         self._state, self._built_from = state, (person, table, fixed)
