@@ -10,7 +10,7 @@ the end-effector bound, the rules into the controller's psychology.
 from __future__ import annotations
 
 import struct
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -44,12 +44,10 @@ from .fields_kernel import (
     prepared_fields,
 )
 from .forces import force_parameters, repulsive_forces
+from .limits import EndEffectorMotionLimit, ScaledVelocityLimit
 from .psychological_limits import MotionBounds, PsychologicalLimits
 from .tasks.cartesian_force import CartesianForceTask
 from .tasks.goal_attraction import GoalAttractionTask
-
-if TYPE_CHECKING:
-    from .limits import EndEffectorMotionLimit, ScaledVelocityLimit
 
 FloatArray = npt.NDArray[np.float64]
 
