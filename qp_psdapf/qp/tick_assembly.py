@@ -266,19 +266,20 @@ class TickAssembly:
         """
         person, fields = self.person, self.fields
         state = None if person.bodies.radius.shape[0] == 0 else self._state_for(data)
-        if state is None:
-            if fields is not None and fields.pending:
+        fused = False
+        if fields is not None and fields.pending:  # run alone, or in the call below
+            fused = state is not None and fields.count > 0
+            if not fused:
                 fields.run()
+        if state is None:
             return False
         tick = person.tick_row_arguments(dt)
         refused = FIELDS_REFUSED
-        if fields is not None and fields.pending and fields.count:
+        if fused and fields is not None:
             refused, outside, k_person, k_table = fields_and_assembly(
                 state, self._term_rows, scale, dt, *tick
             )
             fields.finish(refused != FIELDS_REFUSED)
-        elif fields is not None and fields.pending:
-            fields.run()
         speeds = self.velocity_limit
         if refused == FIELDS_REFUSED:
             b = self.ee_limit.bound(dt)
