@@ -11,7 +11,9 @@ same phases of a shared machine):
 1. **as it is**: each tick's wall time (the tick, as ``qp-psdapf bench`` times it);
 2. **with every compiled call timed**: the package's numba kernels (every module
    attribute of ``qp_psdapf`` that is a numba dispatcher; OSQP's data updates and
-   solve are inside one, ``osqp_tick.load_and_solve``, through OSQP's C API), OSQP's
+   solve are inside one, ``osqp_tick.load_and_solve``, through OSQP's C API, on the
+   ticks the kept active set, tried in ``tick_assembly.fields_and_assembly``, does
+   not answer), OSQP's
    Python bindings' calls when those solve instead, and MuJoCo's kinematics and
    Jacobians. Each kernel call also costs numba's
    entry into compiled code (typing and unboxing the arguments, 0.5–2.5 µs); a tick

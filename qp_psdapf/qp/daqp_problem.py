@@ -35,6 +35,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .active_set_polish import PolishWork, X, Y, active_set_of, certify_active_set
+from .kept_set import KEPT_SIZE, KeptSet, kept_set
 from .limits import NO_BOUND
 
 FloatArray = npt.NDArray[np.float64]
@@ -161,7 +162,9 @@ class DaqpProblem:
         self.nv, self.n_ee, self.n_sep = nv, n_ee, n_sep
         self._kkt_tolerance = kkt_tolerance
         self._work = PolishWork(nv, nv + n_ee + n_sep) if keep_active_set else None
-        self._kept = -1  # the size of the active set kept (in _work), -1: none
+        # The size of the active set kept (in _work; -1: none); its answer's copy.
+        self._kept = np.array([-1, 0], dtype=np.intp)
+        self._warm = (np.zeros(nv), np.zeros(nv + n_ee + n_sep))
         #: Hard problems the kept active set answered (:meth:`kept_answer`).
         self.kept_active_sets = 0
         nx, rows = nv + n_sep, n_ee + n_sep
@@ -238,18 +241,52 @@ class DaqpProblem:
         KKT point (:func:`~qp_psdapf.qp.active_set_polish.certify_active_set`); else
         DAQP solves (:meth:`write`, :meth:`solve`).
         """
-        w = self._work
-        if w is None or self._kept < 0:
+        w, kept = self._work, self._kept
+        if w is None or kept[KEPT_SIZE] < 0:
             return None
         n, m = self.nv, self.nv + self.n_ee + self.n_sep
         if not certify_active_set(
-            P, q, A, lower, upper, n, m, self._kept, w.matrices, w.vectors, w.indices,
-            self._kkt_tolerance,
+            P, q, A, lower, upper, n, m, int(kept[KEPT_SIZE]), w.matrices, w.vectors,
+            w.indices, self._kkt_tolerance,
         ):  # fmt: skip
-            self._kept = -1
+            kept[KEPT_SIZE] = -1
             return None
         self.kept_active_sets += 1
         return DaqpAnswer(w.vectors[X, :n].copy(), w.vectors[Y, :m].copy(), "solved", 0, False)
+
+    def answer(
+        self,
+        images: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray],
+        elastic: bool,
+        retry_primal_tol: float,
+    ) -> DaqpAnswer:
+        """This tick's answer on the QP's ``images``: the kept active set's, else DAQP's.
+
+        The kept set is tried on the hard problem only (:meth:`kept_answer`); DAQP
+        solves the compact problem (:meth:`write`, :meth:`solve`).
+        """
+        kept = None if elastic else self.kept_answer(*images)
+        if kept is not None:
+            return kept
+        self.write(*images, elastic)
+        return self.solve(retry_primal_tol)
+
+    def kept_set(
+        self, images: tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]
+    ) -> KeptSet | None:
+        """The kept active set over the QP's ``images``, for the assembly's call to try.
+
+        ``None`` without ``keep_active_set``. An answer found there is the one
+        :meth:`kept_answer` would give; count it with :meth:`took_kept`.
+        """
+        if self._work is None:
+            return None
+        m = self.nv + self.n_ee + self.n_sep
+        return kept_set(images, self.nv, m, self._work, self._kkt_tolerance, self._kept, self._warm)
+
+    def took_kept(self) -> None:
+        """Count an answer of :meth:`kept_set` found in the assembly's call."""
+        self.kept_active_sets += 1
 
     def solve(self, retry_primal_tol: float) -> DaqpAnswer:
         """Solve the problem last written (:meth:`write`) with DAQP; again, looser, on failure.
@@ -273,7 +310,7 @@ class DaqpProblem:
         multipliers = None if lam is None else self.row_multipliers(np.asarray(lam))
         if self._work is not None and not self.elastic:
             w, rows = self._work, self.nv + self.n_ee + self.n_sep
-            self._kept = -1 if multipliers is None else active_set_of(
+            self._kept[KEPT_SIZE] = -1 if multipliers is None else active_set_of(
                 multipliers, rows, w.vectors, w.indices
             )  # fmt: skip
         full = self.expand(np.asarray(x, dtype=float))

@@ -10,10 +10,12 @@ same order, as the Python bindings made, without Python between them.
 **The active set kept.** From one tick to the next the rows that bind rarely change.
 Before ADMM, the active set of the last certified answer (or of an answer found
 elsewhere, DAQP's: :meth:`~.osqp_workspace.OsqpWorkspace.warm_start`) is tried on this
-tick's problem (:func:`~qp_psdapf.qp.active_set_polish.certify_active_set`): when its
+tick's problem (:func:`~qp_psdapf.qp.kept_set.answer_on_kept_set`): when its
 equality problem's answer is a KKT point, it is the optimum (the QP is convex), and
 OSQP does not run. Otherwise OSQP solves as above, warm-started from the last kept
-answer when there was one since its last run. On the benchmark's stream the kept set
+answer when there was one since its last run. (The controller's assembly tries the
+set in its own call, on the workspace's :class:`~qp_psdapf.qp.kept_set.KeptSet`: a
+set that failed there is dropped, not tried again here.) On the benchmark's stream the kept set
 answered 2788 of 2802 hard ticks, the answers the same to the bit as OSQP's every tick.
 """
 
@@ -26,7 +28,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import osqp_c
-from .active_set_polish import X, Y, certify_active_set, is_kkt_point, polish
+from .active_set_polish import X, Y, is_kkt_point, polish
+from .kept_set import KEPT_SIZE, WARM_PENDING, answer_on_kept_set
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -34,9 +37,6 @@ IntArray = npt.NDArray[np.intp]
 #: Codes of :func:`load_and_solve`'s first answer: OSQP solved this tick's values; it
 #: refused them; the active set kept gave the optimum (OSQP did not run).
 LOADED, REFUSED, KEPT = 0, 1, 2
-#: Entries of ``kept``: the size of the active set kept (-1: none), whether OSQP is to
-#: start from the kept answer (in ``warm_x``, ``warm_y``) at its next solve.
-KEPT_SIZE, WARM_PENDING = 0, 1
 #: OSQP's status value for a solved problem.
 OSQP_SOLVED = 1
 
@@ -121,19 +121,10 @@ def load_and_solve(
         iterations, status solved); OSQP's status value and iterations; whether the
         answer is a KKT point.
     """
+    if load and keep and s.polish_here and answer_on_kept_set(s, answer):
+        return KEPT, OSQP_SOLVED, 0, True
     P, A, q, lower, upper, n, m = s.P, s.A, s.q, s.lower, s.upper, s.n, s.m
     matrices, vectors, indices, kept = s.matrices, s.vectors, s.indices, s.kept
-    if load and keep and s.polish_here:
-        active = kept[KEPT_SIZE]
-        if certify_active_set(
-            P, q, A, lower, upper, n, m, active, matrices, vectors, indices, s.kkt_tolerance
-        ):
-            answer[:n] = vectors[X, :n]
-            answer[n : n + m] = vectors[Y, :m]
-            s.warm_x[:n] = vectors[X, :n]
-            s.warm_y[:m] = vectors[Y, :m]
-            kept[WARM_PENDING] = 1
-            return KEPT, OSQP_SOLVED, 0, True
     kept[KEPT_SIZE] = -1
     solver, px, ax = s.solver, s.px, s.ax
     if load:

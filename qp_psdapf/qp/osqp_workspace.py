@@ -15,10 +15,12 @@ import scipy.sparse as sp
 
 from ..core.exceptions import SolverError
 from .active_set_polish import PolishWork, X, Y, active_set_of, is_kkt_point, polish
+from .kept_set import KEPT_SIZE, WARM_PENDING, KeptSet, kept_set
 from .limits import NO_BOUND as _INF
 from .osqp_c import CSolver, c_api
+from .osqp_pattern import osqp_pattern
 from .osqp_state import OsqpState, osqp_state
-from .osqp_tick import KEPT, KEPT_SIZE, REFUSED, WARM_PENDING, gather, load_and_solve
+from .osqp_tick import KEPT, REFUSED, gather, load_and_solve
 from .solver_settings import SolverSettings
 
 FloatArray = npt.NDArray[np.float64]
@@ -106,7 +108,10 @@ class OsqpWorkspace:
             self._q[n] = -1.0
             self._lower[m] = -_INF
             self._upper[m] = 0.0
-        p_csc, a_csc = self._index_maps(p_mask, a_mask)
+        p_csc, a_csc, self._p_flat, self._a_flat = osqp_pattern(
+            p_mask, a_mask, (qp.P.shape[1], qp.A.shape[1]), anchor
+        )
+        self._px, self._ax = np.ones(p_csc.nnz), np.ones(a_csc.nnz)
         self._load()
         p_csc.data = self._px.copy()
         a_csc.data = self._ax.copy()
@@ -140,8 +145,11 @@ class OsqpWorkspace:
         self._work = PolishWork(n, m)
         # The active set kept (osqp_tick): tried first by a warm workspace that polishes.
         self._keep = bool(s.keep_active_set) and warm and self._dense_polish
-        self._kept = np.array([-1, 0], dtype=np.intp)
-        self._warm_x, self._warm_y = np.zeros(n + extra), np.zeros(m + extra)
+        self._kept, self._warm_x, self._warm_y = (
+            np.array([-1, 0], dtype=np.intp),
+            np.zeros(n + extra),
+            np.zeros(m + extra),
+        )
         c, w = self.c_solver, self._work
         self._state: OsqpState | None = None if c is None else osqp_state(  # load_and_solve's
             c.address, qp.P, qp.A, qp.q, qp.lower, qp.upper, self._p_flat, self._a_flat,
@@ -149,6 +157,13 @@ class OsqpWorkspace:
             c.info_ints, c.info_floats, self._dense_polish, w.matrices, w.vectors, w.indices,
             self._kkt_tolerance, self._kept, self._warm_x, self._warm_y,
         )  # fmt: skip
+        images, start = (qp.P, qp.q, qp.A, qp.lower, qp.upper), (self._warm_x, self._warm_y)
+        #: The active set kept, for the assembly's call to try (``None``: none kept).
+        self.kept_set: KeptSet | None = (
+            kept_set(images, n, m, w, self._kkt_tolerance, self._kept, start)
+            if c is not None and self._keep
+            else None
+        )
         if anchor:
             self._warm_y[m] = 1.0  # the anchor's optimum: z = 0, multiplier 1
         #: Solves the active set kept answered without OSQP (:mod:`.osqp_tick`), and
@@ -158,41 +173,6 @@ class OsqpWorkspace:
         #: (``max_iter``, below the settings'): :meth:`refine` goes on.
         self.unfinished = False
         self.dual: FloatArray | None = None
-
-    def _index_maps(
-        self, p_mask: npt.NDArray[np.bool_], a_mask: npt.NDArray[np.bool_]
-    ) -> tuple[sp.csc_matrix, sp.csc_matrix]:
-        """The CSC patterns of ``P`` and ``A`` (anchor included) and their index maps."""
-        n, m, qp, anchor = self.n, self.m, self.qp, self.anchor
-        extra = 1 if anchor else 0
-        p_full = np.zeros((n + extra, n + extra), dtype=bool)
-        p_full[:n, :n] = p_mask
-        a_full = np.zeros((m + extra, n + extra), dtype=bool)
-        a_full[:m, :n] = a_mask
-        if anchor:
-            p_full[n, n] = True
-            a_full[m, n] = True
-        p_csc = sp.csc_matrix(p_full.astype(float))
-        a_csc = sp.csc_matrix(a_full.astype(float))
-        # Index maps read the qp's dense images; the anchor's entries (value 1) are
-        # read from a one-element array appended behind them.
-        self._p_index = csc_index(p_csc)
-        self._a_index = csc_index(a_csc)
-        self._p_anchor = self._p_index[0] == n
-        self._a_anchor = self._a_index[0] == m
-        self._px = np.ones(len(self._p_index[0]))
-        self._ax = np.ones(len(self._a_index[0]))
-        # Flat positions in the qp's (C-ordered) dense images of the entries read; the
-        # anchor's entry, alone in the last column, is the last stored one.
-        nx = qp.P.shape[1]
-        p_rows, p_cols = self._p_index
-        a_rows, a_cols = self._a_index
-        keep_p, keep_a = ~self._p_anchor, ~self._a_anchor
-        assert not anchor or (self._p_anchor[-1] and self._a_anchor[-1])
-        self._p_flat = (p_rows[keep_p] * nx + p_cols[keep_p]).astype(np.intp)
-        self._a_flat = (a_rows[keep_a] * qp.A.shape[1] + a_cols[keep_a]).astype(np.intp)
-        self._stored = len(self._p_flat), len(self._a_flat)
-        return p_csc, a_csc
 
     def _setup(self, p_csc: sp.csc_matrix, a_csc: sp.csc_matrix) -> Any:
         """OSQP set up on this workspace's matrices and current vectors."""
@@ -265,6 +245,11 @@ class OsqpWorkspace:
             x, y, status_val, status, more, exact = self._refined()
             iterations += more
         return self._answer(x, y, status_val, status, iterations)
+
+    def took_kept(self, y: FloatArray) -> None:
+        """Take an answer of :attr:`kept_set` found outside :meth:`solve`, ``y`` its multipliers."""
+        self.kept_active_sets += 1
+        self.dual, self.unfinished = y, False
 
     def _bindings_refuse_update(self) -> bool:
         """This tick's values into OSQP's Python bindings; whether it refused them.
@@ -390,11 +375,4 @@ class OsqpWorkspace:
         return w.vectors[X, : self.n].copy(), w.vectors[Y, : self.m].copy(), True
 
 
-def csc_index(matrix: sp.csc_matrix) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
-    """(row, column) of every stored entry of a CSC matrix, in storage order."""
-    rows = matrix.indices.astype(np.intp)
-    cols = np.repeat(np.arange(matrix.shape[1], dtype=np.intp), np.diff(matrix.indptr))
-    return rows, cols
-
-
-__all__ = ["OsqpWorkspace", "QpData", "csc_index"]
+__all__ = ["OsqpWorkspace", "QpData"]

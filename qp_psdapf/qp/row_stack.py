@@ -18,13 +18,15 @@ so :math:`G_k \Delta q \le \max(h_k, 0)`: the arm never closes on a body.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
+import mink
 import numba
 import numpy as np
 import numpy.typing as npt
 
-from .limits.base import ENVIRONMENT, NO_BOUND, ROW_KINDS
+from .limits.base import ENVIRONMENT, NO_BOUND, ROW_KINDS, RowBlock
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -56,6 +58,46 @@ class RowStack(NamedTuple):
         kind_weight = np.array([weights.get(kind, linear) for kind in ROW_KINDS])
         n = penalties.shape[0]
         return cls(penalties, np.full(n, -1, dtype=np.intp), kind_weight, np.full(2, math.inf))
+
+    def elastic_and_lifted(self) -> tuple[bool, bool]:
+        """Whether the problem is elastic and the limits lifted, from the rows' bounds.
+
+        Standing still (dq = 0) is inside the box and the end-effector bound always; it
+        keeps every separation row exactly when all h >= 0. If not, the elastic problem
+        (a slack on every separation row) is solved. When a row of the measured hand or
+        forearm needs it (the person comes in faster than the damper allows, or is
+        inside the bound), physical safety comes first and the psychological limits are
+        lifted too (full URDF joint speeds, no end-effector speed or step bound). A
+        prediction that appears on top of the arm is only an expectation: its rows
+        yield, cheaply, but do not make the arm leap away. The slack caps: see the
+        module's docstring.
+        """
+        lowest, lowest_measured = self.lowest.tolist()
+        return lowest < 0.0, lowest_measured < 0.0
+
+    def write_blocks(
+        self,
+        blocks: Sequence[RowBlock],
+        configuration: mink.Configuration,
+        dt: float,
+        A: FloatArray,
+        upper: FloatArray,
+        first_row: int,
+    ) -> None:
+        """Each block's rows of this tick, stacked from ``first_row`` on, with their caps.
+
+        The blocks in order (:func:`stack_block`), then the elastic slack caps
+        (:func:`elastic_caps`).
+        """
+        offset = 0
+        for block in blocks:
+            count = block.compute_rows(configuration, dt)
+            stack_block(
+                block.G, block.h, block.kinds, count, A, upper, self.penalties,
+                self.row_kinds, first_row, offset, self.kind_weight, self.lowest,
+            )  # fmt: skip
+            offset += block.n_rows
+        elastic_caps(upper, first_row, self.row_kinds)
 
 
 @numba.njit(cache=True)

@@ -50,7 +50,7 @@ from .limits import (
 )
 from .objective import Objective
 from .osqp_workspace import OsqpWorkspace
-from .row_stack import RowStack, elastic_caps, stack_block
+from .row_stack import RowStack
 from .solver_settings import SolveResult, SolverSettings
 from .tick_assembly import TickAssembly
 from .tick_fields import TickFields
@@ -198,36 +198,16 @@ class PsdapfQP:
             r += self.n_ee
         if self.separation_limits:
             t_rows = time.perf_counter()
-            stack = self.stack
-            offset = 0
-            for limit in self.separation_limits:
-                count = limit.compute_rows(configuration, dt)
-                stack_block(
-                    limit.G, limit.h, limit.kinds, count, self.A, self.upper, stack.penalties,
-                    stack.row_kinds, r, offset, stack.kind_weight, stack.lowest,
-                )  # fmt: skip
-                offset += limit.n_rows
+            blocks = self.separation_limits
+            self.stack.write_blocks(blocks, configuration, dt, self.A, self.upper, r)
             self.distances_us = (time.perf_counter() - t_rows) * 1e6
-            if self._read_lowest():
+            if self._read_lowest():  # the caps start past these rows
                 self.joint_box.write(q, speeds.velocity, dt, lo, hi)
                 self.upper[nv : nv + self.n_ee] = NO_BOUND
-            elastic_caps(self.upper, r, stack.row_kinds)
 
     def _read_lowest(self) -> bool:
-        """Whether the problem is elastic and the limits lifted, from the rows' bounds.
-
-        Standing still (dq = 0) is inside the box and the end-effector bound always; it
-        keeps every separation row exactly when all h >= 0. If not, the elastic problem
-        (a slack on every separation row) is solved. When a row of the measured hand or
-        forearm needs it (the person comes in faster than the damper allows, or is
-        inside the bound), physical safety comes first and the psychological limits are
-        lifted too (full URDF joint speeds, no end-effector speed or step bound). A
-        prediction that appears on top of the arm is only an expectation: its rows
-        yield, cheaply, but do not make the arm leap away. The slack caps: see row_stack.
-        """
-        lowest, lowest_measured = self.stack.lowest.tolist()
-        self.elastic = lowest < 0.0
-        self.limits_lifted = lowest_measured < 0.0
+        """Whether the limits are lifted, the problem elastic (:class:`RowStack`'s)."""
+        self.elastic, self.limits_lifted = self.stack.elastic_and_lifted()
         return self.limits_lifted
 
     def compile_assembly(
@@ -247,7 +227,15 @@ class PsdapfQP:
             (self.P, self.q, self.A, self.lower, self.upper), self._jac_ee, objective,
             self.joint_box, self.velocity_limit, ee, person, environment, self.stack, fields,
         )  # fmt: skip
+        self._keep_in_assembly()
         return True
+
+    def _keep_in_assembly(self) -> None:
+        """The hard problem's kept active set tried in the assembly's call (OSQP's once built)."""
+        images, solver = (self.P, self.q, self.A, self.lower, self.upper), self.settings.solver
+        if self.assembly is not None and (solver == "daqp" or self._hard is not None):
+            kept = self.daqp_problem.kept_set(images) if self._hard is None else self._hard.kept_set
+            self.assembly.keep(kept, 2 * self.nv + self.n_ee + self.n_sep)
 
     def problem(self) -> qpsolvers.Problem:
         """The QP this tick solves, as a qpsolvers problem (:func:`as_qpsolvers_problem`)."""
@@ -275,8 +263,11 @@ class PsdapfQP:
         self.assemble(configuration, dt)
         t1 = time.perf_counter()
         nv = self.nv
+        kept = None if self.assembly is None else self.assembly.kept_answer
         try:
-            if self.settings.solver == "osqp":
+            if kept is not None:
+                x, status, iterations = self._took_kept(kept)
+            elif self.settings.solver == "osqp":
                 x, status, iterations = self._solve_osqp()
             else:
                 self.last_dual = None
@@ -305,6 +296,16 @@ class PsdapfQP:
         r"""The last solution :math:`(\Delta q, s)` (zero slacks for the hard problem)."""
         x = self._solution
         return x if x.shape[0] == self.nx else np.concatenate([x, np.zeros(self.n_sep)])
+
+    def _took_kept(self, answer: FloatArray) -> tuple[FloatArray | None, str, int]:
+        """The assembly's call's answer on the kept active set, taken as the solver's."""
+        x, y = answer[: self.nv], answer[self.nv :]
+        if self._hard is not None:
+            self._hard.took_kept(y)
+        else:
+            self.daqp_problem.took_kept()
+        self.elastic_used, self.last_dual = False, y
+        return x, "solved", 0
 
     def _solve_osqp(self) -> tuple[FloatArray | None, str, int]:
         """The hard QP when standing still keeps every bound, else the elastic QP.
@@ -356,6 +357,7 @@ class PsdapfQP:
                 self, nv, rows, self._p_mask[:nv, :nv], self._a_mask[:rows, :nv], anchor=True,
                 dense_polish=True, max_iter=self.settings.admm_budget, warm=True,
             )  # fmt: skip
+            self._keep_in_assembly()
         return self._hard
 
     def _solve_daqp(self, elastic: bool | None = None) -> tuple[FloatArray | None, str, int]:
@@ -367,11 +369,8 @@ class PsdapfQP:
         conversions). Under DAQP, the last hard answer's active set is tried first.
         """
         elastic = self.elastic if elastic is None else elastic
-        problem, images = self.daqp_problem, (self.P, self.q, self.A, self.lower, self.upper)
-        answer = None if elastic else problem.kept_answer(*images)
-        if answer is None:
-            problem.write(*images, elastic)
-            answer = problem.solve(self.settings.daqp_retry_primal_tol)
+        images = (self.P, self.q, self.A, self.lower, self.upper)
+        answer = self.daqp_problem.answer(images, elastic, self.settings.daqp_retry_primal_tol)
         if answer.x is None:
             return None, answer.status, answer.iterations
         if answer.retried:

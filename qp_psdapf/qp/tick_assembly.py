@@ -40,9 +40,11 @@ import numpy as np
 import numpy.typing as npt
 
 from ..core.python_minmax import py_max, py_min
+from .active_set_polish import PolishWork
 from .assembly_state import AssemblyState, assembly_state
 from .fields_kernel import EE_BOUND, STEP_RATE, VELOCITY_SCALE, prepared_fields
 from .joint_box import JointBox, box_bounds
+from .kept_set import KEPT_SIZE, KeptSet, answer_on_kept_set, kept_set
 from .limits import (
     EndEffectorMotionLimit,
     EnvironmentClearanceLimit,
@@ -171,6 +173,8 @@ def assemble_tick(
 @numba.njit(cache=True)
 def fields_and_assembly(
     s: Any,
+    kept: Any,
+    answer: FloatArray,
     term_rows: tuple[FloatArray, ...],
     scale: float,
     dt: float,
@@ -184,29 +188,44 @@ def fields_and_assembly(
     detection: float,
     max_uncertainty: float,
     params: FloatArray,
-) -> tuple[int, bool, int, int]:
-    r"""The fields' call (:func:`~qp_psdapf.qp.fields_kernel.prepared_fields`), then the assembly.
+) -> tuple[int, bool, int, int, bool]:
+    r"""The fields (:func:`~qp_psdapf.qp.fields_kernel.prepared_fields`), assembly, kept set.
 
-    The bounds it gives are the ones :meth:`TickFields.finish` sets into the limits:
-    the joint box at :math:`\max(s, 10^{-6})\,\Delta t` times the speeds, the
+    The bounds the fields give are the ones :meth:`TickFields.finish` sets into the
+    limits: the joint box at :math:`\max(s, 10^{-6})\,\Delta t` times the speeds, the
     end-effector rows at :math:`\min(b_{ee}, S/t_m)\,\Delta t` (no bound when not
-    finite). Arguments as :func:`assemble_tick`'s, the fields' arrays in ``s``
-    (``f_``). Returns its values, or ``refused`` :data:`FIELDS_REFUSED`.
+    finite). When the problem written is the hard one (standing still keeps every
+    row) and no joint is out of its range (whose recovery term Python adds), the
+    solver's ``kept`` active set is tried on it
+    (:func:`~qp_psdapf.qp.kept_set.answer_on_kept_set`, its answer into ``answer``).
+
+    Arguments as :func:`assemble_tick`'s, the fields' arrays in ``s`` (``f_``), and
+    ``kept`` a :class:`~qp_psdapf.qp.kept_set.KeptSet` (one whose ``kept`` size is
+    -1 is never tried). Returns :func:`assemble_tick`'s values, or ``refused``
+    :data:`FIELDS_REFUSED`, and whether the kept set answered.
     """
     if not prepared_fields(
         s.f_inputs, dt, s.f_rules, s.f_force_params, s.f_gains, s.f_vectors, s.f_previous,
         part_start, part_end, part_radius, part_kind, s.f_out, s.f_forces,
         s.f_attraction_row, s.f_repulsion_row, s.f_velocity_repulsion_row,
     ):  # fmt: skip
-        return FIELDS_REFUSED, False, 0, 0
+        return FIELDS_REFUSED, False, 0, 0, False
     out = s.f_out
     speed_factor = py_max(out[VELOCITY_SCALE], 1e-6) * dt
     bound = py_min(out[EE_BOUND], out[STEP_RATE]) * dt
-    return assemble_tick(
+    refused, outside, k_person, k_table = assemble_tick(
         s, term_rows, scale, speed_factor, dt, bound if math.isfinite(bound) else NO_BOUND,
         part_start, part_end, part_radius, part_velocity, part_uncertainty, part_kind,
         allowed, detection, max_uncertainty, params,
     )  # fmt: skip
+    answered = (
+        refused < 0
+        and not outside
+        and s.lowest[0] >= 0.0
+        and kept.kept[KEPT_SIZE] >= 0
+        and answer_on_kept_set(kept, answer)
+    )
+    return refused, outside, k_person, k_table, answered
 
 
 class TickAssembly:
@@ -254,6 +273,20 @@ class TickAssembly:
         self._state: AssemblyState | None = None
         self._built_from: tuple[Any, ...] = ()
         self._term_rows: tuple[FloatArray, ...] = ()
+        self._kept = self._none_kept = kept_set(
+            images, 1, 1, PolishWork(1, 1), 1.0, np.array([-1, 0]), (np.zeros(1), np.zeros(1))
+        )
+        self._answer_size = 1
+        #: The kept active set's answer ``(x, y)`` of the last :meth:`write`, or ``None``.
+        self.kept_answer: FloatArray | None = None
+
+    def keep(self, kept: KeptSet | None, size: int = 1) -> None:
+        """Try ``kept`` on the problem as soon as it is written (``None``: no kept set).
+
+        ``size``: its answer's, ``n + m``.
+        """
+        self._kept = self._none_kept if kept is None else kept
+        self._answer_size = size
 
     def write(self, data: mujoco.MjData, scale: float, dt: float) -> bool:
         """This tick's assembly, or ``False`` when the blocks' own path must do it.
@@ -265,6 +298,7 @@ class TickAssembly:
         the limits hold their bounds whichever path assembles.
         """
         person, fields = self.person, self.fields
+        self.kept_answer = None
         state = None if person.bodies.radius.shape[0] == 0 else self._state_for(data)
         fused = False
         if fields is not None and fields.pending:  # run alone, or in the call below
@@ -276,10 +310,13 @@ class TickAssembly:
         tick = person.tick_row_arguments(dt)
         refused = FIELDS_REFUSED
         if fused and fields is not None:
-            refused, outside, k_person, k_table = fields_and_assembly(
-                state, self._term_rows, scale, dt, *tick
+            answer = np.empty(self._answer_size)
+            refused, outside, k_person, k_table, answered = fields_and_assembly(
+                state, self._kept, answer, self._term_rows, scale, dt, *tick
             )
             fields.finish(refused != FIELDS_REFUSED)
+            if answered:
+                self.kept_answer = answer
         speeds = self.velocity_limit
         if refused == FIELDS_REFUSED:
             b = self.ee_limit.bound(dt)

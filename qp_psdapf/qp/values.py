@@ -70,8 +70,10 @@ class TickTiming(NamedTuple):
             inputs of the speed and step rules, the motion bounds and the forces at
             the gripper (and, without the assembly's compiled call, their run).
         assembly_us: QP assembly (tasks, limits), distances included; with the compiled
-            call, the rules, bounds and forces too.
-        solve_us: The QP solver.
+            call, the rules, bounds and forces too, and the kept active set tried
+            (:mod:`~qp_psdapf.qp.kept_set`).
+        solve_us: The QP solver (next to nothing when the kept active set answered in
+            the assembly's call).
         total_us: The whole tick, from the observation to the command.
         distances_us: Robot–human distances and their gradients (part of assembly); with
             the assembly in one compiled call, that call (the objective, bounds and
