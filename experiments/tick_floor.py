@@ -13,10 +13,10 @@ same phases of a shared machine):
    attribute of ``qp_psdapf`` that is a numba dispatcher; OSQP's data updates and
    solve are inside one, ``osqp_tick.load_and_solve``, through OSQP's C API, on the
    ticks the kept active set, tried in ``tick_assembly.fields_and_assembly``, does
-   not answer), OSQP's
-   Python bindings' calls when those solve instead, and MuJoCo's kinematics and
-   Jacobians. Each kernel call also costs numba's
-   entry into compiled code (typing and unboxing the arguments, 0.5–2.5 µs); a tick
+   not answer), OSQP's Python bindings' calls when those solve instead, and MuJoCo's
+   kinematics and Jacobians when the bindings run them (the assembly's call runs
+   them itself, ``qp/mujoco_c.py``). Each kernel call also costs numba's entry into
+   compiled code (typing and unboxing the arguments, 0.5–2.5 µs); a tick
    compiled as a whole would not pay it, so it is measured per kernel (a kernel that
    does nothing, called with the same arguments) and taken off.
 

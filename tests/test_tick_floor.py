@@ -40,8 +40,12 @@ def test_the_clock_times_compiled_calls_inside_the_tick_and_puts_them_back():
 
     assert len(plain) == len(timed) == len(clock.ticks) == 30
     names = {name for tick in clock.ticks for name in tick}
-    # (OSQP's load_and_solve runs only on ticks the kept active set does not answer.)
-    assert {"mujoco.mj_kinematics", "qp_psdapf.qp.tick_assembly.fields_and_assembly"} <= names
+    # (OSQP's load_and_solve runs only on ticks the kept active set does not answer;
+    # MuJoCo's kinematics run inside the assembly's call.)
+    assert {
+        "qp_psdapf.qp.tick_assembly.fields_and_assembly",
+        "qp_psdapf.qp.person_tick.perceive_tick",
+    } <= names
     # Every tick's compiled time is part of that tick's wall time.
     for tick, wall in zip(clock.ticks, timed, strict=True):
         assert 0.0 < sum(tick.values()) * 1e6 < wall

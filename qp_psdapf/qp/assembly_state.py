@@ -6,7 +6,8 @@ only with the blocks' buffers or the simulation's data. They are kept in one
 :class:`AssemblyState` (a numba structure), built once (:func:`assembly_state`) and
 passed as one argument: its fields are the kernels' arguments of the same names
 (``h_`` the person's rows', ``e_`` the table's, ``f_`` the P-SDAPF fields', which
-:func:`~qp_psdapf.qp.tick_assembly.fields_and_assembly` runs first).
+:func:`~qp_psdapf.qp.tick_assembly.fields_and_assembly` runs first, ``mj_`` MuJoCo's
+model and data, whose kinematics it may run before them).
 """
 
 from __future__ import annotations
@@ -129,13 +130,16 @@ FIELDS = (
     ("f_attraction_row", FLOATS1),
     ("f_repulsion_row", FLOATS1),
     ("f_velocity_repulsion_row", FLOATS1),
+    ("mj_model", INDEX),
+    ("mj_data", INDEX),
+    ("site", INDEX),
 )
 _STATE = AssemblyStateType(list(FIELDS))
 
 
 @numba.njit(cache=True)
 def assembly_state(  # noqa: PLR0915  # one statement a field
-    objective: Any, box: Any, rows: Any, person: Any, table: Any, fields: Any
+    objective: Any, box: Any, rows: Any, person: Any, table: Any, fields: Any, robot: Any
 ) -> AssemblyState:
     """A new state from its groups: tuples of the fields, in :data:`FIELDS`' order.
 
@@ -145,7 +149,8 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     ``h_closest_measured``, ``table`` (the table's,
     :meth:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit.row_arguments`) to
     ``e_kinds``, ``fields`` (:meth:`~qp_psdapf.qp.tick_fields.TickFields.fixed_arrays`)
-    the rest.
+    to ``f_velocity_repulsion_row``, ``robot`` the rest: the addresses of MuJoCo's
+    model and data, the gripper site's id (:func:`~qp_psdapf.qp.mujoco_c.kinematics`).
     """
     state: Any = structref.new(_STATE)  # type: ignore[call-arg]
     state.term_kinds = objective[0]
@@ -235,6 +240,9 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     state.f_attraction_row = fields[8]
     state.f_repulsion_row = fields[9]
     state.f_velocity_repulsion_row = fields[10]
+    state.mj_model = robot[0]
+    state.mj_data = robot[1]
+    state.site = robot[2]
     return state
 
 

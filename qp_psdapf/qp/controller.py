@@ -259,24 +259,26 @@ class PsdapfController:
         )
         t1 = time.perf_counter()
 
-        # 3. The parts into the separation limit; kinematics; the fields' inputs: the
-        # rules, the bounds where the gripper is and the forces run in the assembly's
-        # call (TickFields), which puts the forces into the tasks, the bounds into the
-        # limits. 4. Solve, or fall back.
+        # 3. The parts into the separation limit; the fields' inputs: the kinematics at
+        # q, the rules, the bounds where the gripper is and the forces run in the
+        # assembly's call (TickFields), which puts the forces into the tasks, the bounds
+        # into the limits. 4. Solve, or fall back.
         hand = _PARKED if seen is None else seen  # where the forces see a hand never seen
         self._take_parts(bodies, others)
-        self.configuration.update(q)
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
         fields = self.fields
         fields.prepare(
             self.psychology, face, self._gripper, goal, points, self.separation_limit.bodies
         )
+        joints: FloatArray | None = q
         if self.qp.assembly is None:
+            self.configuration.update(q)
             fields.run()
+            joints = None
         if self.posture is not None and not self.posture.has_target:
             self.posture.set_target(q)
         t2 = time.perf_counter()
-        result = self.qp.solve(self.configuration, dt)
+        result = self.qp.solve(self.configuration, dt, joints)
         bounds, _, goal_distance = fields.take()
         dq, fallback = self._displacement(result, hand_problem)
         # The joints as the configuration holds them (q's values, in an array of the

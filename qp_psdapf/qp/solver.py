@@ -100,7 +100,11 @@ class PsdapfQP:
         self.m = nv + self.n_ee + 2 * k
         self._ee_site = ee_limit.site_id if ee_limit is not None else -1
 
-        self._allocate_images()
+        images = dense_images(nv, self.n_ee, k, self.settings.slack_quadratic)
+        self.P, self.q, self.A, self.lower, self.upper, self._p_mask, self._a_mask = images
+        self._H, self._c = self.P[:nv, :nv], self.q[:nv]  # views: the objective's
+        #: The joint box of this tick :math:`[\underline{b}, \overline{b}]` (views).
+        self.box_lower, self.box_upper = self.lower[:nv], self.upper[:nv]
         #: :meth:`assemble`'s one compiled call (:meth:`compile_assembly`), or ``None``.
         self.assembly: TickAssembly | None = None
         self._hard: OsqpWorkspace | None = None
@@ -110,9 +114,7 @@ class PsdapfQP:
             self._elastic = OsqpWorkspace(
                 self, self.nx, self.m, self._p_mask, self._a_mask, ahead=True
             )
-        self.elastic = False
-        self.limits_lifted = False
-        self.elastic_used = False
+        self.elastic = self.limits_lifted = self.elastic_used = False
         self.distances_us = 0.0
         #: Multipliers of the box, end-effector and separation rows at the last
         #: solution (OSQP and DAQP; ``None`` for other back ends): non-zero marks an
@@ -145,25 +147,16 @@ class PsdapfQP:
         #: Ticks DAQP solved only at ``daqp_retry_primal_tol``.
         self.daqp_retries = 0
 
-    def _allocate_images(self) -> None:
-        """Dense images of P, q, A and the bounds, their masks (:func:`dense_images`), views."""
-        nv = self.nv
-        images = dense_images(nv, self.n_ee, self.n_sep, self.settings.slack_quadratic)
-        self.P, self.q, self.A, self.lower, self.upper, self._p_mask, self._a_mask = images
-        # Views of the images, taken once: the objective, the joint box.
-        self._H = self.P[:nv, :nv]
-        self._c = self.q[:nv]
-        #: The joint box of this tick :math:`[\underline{b}, \overline{b}]` (views).
-        self.box_lower = self.lower[:nv]
-        self.box_upper = self.upper[:nv]
-
     # -- assembly -------------------------------------------------------------------
 
-    def assemble(self, configuration: mink.Configuration, dt: float) -> None:
+    def assemble(
+        self, configuration: mink.Configuration, dt: float, joints: FloatArray | None = None
+    ) -> None:
         r"""Fill :attr:`P`, :attr:`q`, :attr:`A`, :attr:`lower`, :attr:`upper` for this tick.
 
-        ``configuration`` must hold the current joints and the person's bodies, with
-        kinematics up to date (``Configuration.update``). The objective is mink's
+        ``configuration`` must hold the current joints, with kinematics up to date
+        (``Configuration.update``), or is updated to ``joints`` first (in the
+        assembly's compiled call when there is one). The objective is mink's
         (:func:`mink.build_ik`) times :attr:`cost_scale` :math:`= 1/\Delta t^2`:
         mink's objective is in [rad²]-sized units per tick (gradients ~1e-6), and
         OSQP's absolute tolerances need it of order one.
@@ -172,13 +165,16 @@ class PsdapfQP:
         model, data = self.model, configuration.data
         H, c = self._H, self._c
         jac = self._jac_ee
-        if self._ee_site >= 0:
-            mujoco.mj_jacSite(model, data, jac, None, self._ee_site)
         scale = 1.0 / (dt * dt)
         self.cost_scale = scale
+        if joints is not None and self.assembly is None:
+            configuration.update(joints)
+            joints = None
+        if joints is None and self._ee_site >= 0:  # the kinematics done: the Jacobian
+            mujoco.mj_jacSite(model, data, jac, None, self._ee_site)
         if self.assembly is not None:
             t_rows = time.perf_counter()
-            if self.assembly.write(data, scale, dt):
+            if self.assembly.write(configuration, scale, dt, joints):  # (and kinematics)
                 self.distances_us = (time.perf_counter() - t_rows) * 1e6
                 self._read_lowest()
                 return
@@ -226,6 +222,7 @@ class PsdapfQP:
         self.assembly = TickAssembly(
             (self.P, self.q, self.A, self.lower, self.upper), self._jac_ee, objective,
             self.joint_box, self.velocity_limit, ee, person, environment, self.stack, fields,
+            self.model,
         )  # fmt: skip
         self._keep_in_assembly()
         return True
@@ -257,10 +254,12 @@ class PsdapfQP:
         hard = 0 if self._hard is None else self._hard.kept_active_sets
         return hard + self.daqp_problem.kept_active_sets
 
-    def solve(self, configuration: mink.Configuration, dt: float) -> SolveResult:
-        """Assemble and solve this tick's QP. Never raises on solver failure."""
+    def solve(
+        self, configuration: mink.Configuration, dt: float, joints: FloatArray | None = None
+    ) -> SolveResult:
+        """Assemble (:meth:`assemble`) and solve this tick's QP. Never raises on solver failure."""
         t0 = time.perf_counter()
-        self.assemble(configuration, dt)
+        self.assemble(configuration, dt, joints)
         t1 = time.perf_counter()
         nv = self.nv
         kept = None if self.assembly is None else self.assembly.kept_answer
@@ -281,8 +280,8 @@ class PsdapfQP:
         self.solves += 1
         assembly_us, solve_us = (t1 - t0) * 1e6, (t2 - t1) * 1e6
         if x is None:
-            slack, us = np.zeros(self.n_sep), (assembly_us, solve_us, self.distances_us)
-            return SolveResult(None, slack, status, iterations, *us)
+            us = (assembly_us, solve_us, self.distances_us)
+            return SolveResult(None, np.zeros(self.n_sep), status, iterations, *us)
         # The back ends hand out fresh arrays: the solution is not copied again. The
         # hard problem's solution has no slacks (``nv`` long).
         self._solution = x

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import mink
 import mujoco
 import numba
 import numpy as np
@@ -42,7 +43,7 @@ import numpy.typing as npt
 from ..core.python_minmax import py_max, py_min
 from .active_set_polish import PolishWork
 from .assembly_state import AssemblyState, assembly_state
-from .fields_kernel import EE_BOUND, STEP_RATE, VELOCITY_SCALE, prepared_fields
+from .fields_kernel import EE_BOUND, GRIPPER, STEP_RATE, VELOCITY_SCALE, prepared_fields
 from .joint_box import JointBox, box_bounds
 from .kept_set import KEPT_SIZE, KeptSet, answer_on_kept_set, kept_set
 from .limits import (
@@ -54,6 +55,7 @@ from .limits import (
 from .limits.base import NO_BOUND
 from .limits.end_effector_motion import directed_rows
 from .limits.fused_rows import environment_rows, human_rows
+from .mujoco_c import addresses, c_kinematics, kinematics
 from .objective import Objective, objective_from_rows
 from .row_stack import RowStack, elastic_caps, stack_block
 from .tick_fields import TickFields
@@ -175,6 +177,8 @@ def fields_and_assembly(
     s: Any,
     kept: Any,
     answer: FloatArray,
+    q: FloatArray,
+    kinematics_here: bool,
     term_rows: tuple[FloatArray, ...],
     scale: float,
     dt: float,
@@ -189,21 +193,28 @@ def fields_and_assembly(
     max_uncertainty: float,
     params: FloatArray,
 ) -> tuple[int, bool, int, int, bool]:
-    r"""The fields (:func:`~qp_psdapf.qp.fields_kernel.prepared_fields`), assembly, kept set.
+    r"""Kinematics, the fields, the assembly and the kept set, in one call.
 
-    The bounds the fields give are the ones :meth:`TickFields.finish` sets into the
-    limits: the joint box at :math:`\max(s, 10^{-6})\,\Delta t` times the speeds, the
-    end-effector rows at :math:`\min(b_{ee}, S/t_m)\,\Delta t` (no bound when not
-    finite). When the problem written is the hard one (standing still keeps every
-    row) and no joint is out of its range (whose recovery term Python adds), the
-    solver's ``kept`` active set is tried on it
-    (:func:`~qp_psdapf.qp.kept_set.answer_on_kept_set`, its answer into ``answer``).
+    With ``kinematics_here``, the robot's kinematics at the joints ``q`` come first
+    (:func:`~qp_psdapf.qp.mujoco_c.kinematics`: mink's update, the gripper's Jacobian).
+    The fields (:func:`~qp_psdapf.qp.fields_kernel.prepared_fields`) take the gripper
+    where the kinematics put it. The bounds they give are the ones
+    :meth:`TickFields.finish` sets into the limits: the joint box at
+    :math:`\max(s, 10^{-6})\,\Delta t` times the speeds, the end-effector rows at
+    :math:`\min(b_{ee}, S/t_m)\,\Delta t` (no bound when not finite). When the
+    problem written is the hard one (standing still keeps every row) and no joint is
+    out of its range (whose recovery term Python adds), the solver's ``kept`` active
+    set is tried on it (:func:`~qp_psdapf.qp.kept_set.answer_on_kept_set`, its answer
+    into ``answer``).
 
     Arguments as :func:`assemble_tick`'s, the fields' arrays in ``s`` (``f_``), and
     ``kept`` a :class:`~qp_psdapf.qp.kept_set.KeptSet` (one whose ``kept`` size is
     -1 is never tried). Returns :func:`assemble_tick`'s values, or ``refused``
     :data:`FIELDS_REFUSED`, and whether the kept set answered.
     """
+    if kinematics_here:
+        kinematics(s.mj_model, s.mj_data, s.qpos, q, s.jac, s.site)
+    s.f_vectors[GRIPPER, :] = s.site_x
     if not prepared_fields(
         s.f_inputs, dt, s.f_rules, s.f_force_params, s.f_gains, s.f_vectors, s.f_previous,
         part_start, part_end, part_radius, part_kind, s.f_out, s.f_forces,
@@ -245,6 +256,9 @@ class TickAssembly:
         stacking: The QP's :class:`~qp_psdapf.qp.row_stack.RowStack`.
         fields: The fields run before the assembly when they wait for it
             (:attr:`TickFields.pending`), in the same call; ``None``: none.
+        model: The robot's model; with it (and MuJoCo's library callable from compiled
+            code, :func:`~qp_psdapf.qp.mujoco_c.c_kinematics`), a :meth:`write` given
+            the joints runs their kinematics in the same call too.
     """
 
     def __init__(
@@ -259,6 +273,7 @@ class TickAssembly:
         environment: EnvironmentClearanceLimit,
         stacking: RowStack,
         fields: TickFields | None = None,
+        model: mujoco.MjModel | None = None,
     ) -> None:
         P, q, A, lower, upper = images
         nv = jac.shape[1]
@@ -279,6 +294,10 @@ class TickAssembly:
         self._answer_size = 1
         #: The kept active set's answer ``(x, y)`` of the last :meth:`write`, or ``None``.
         self.kept_answer: FloatArray | None = None
+        self._model, site = model, ee_limit.site_id
+        #: Why the joints' kinematics do not run in the compiled call ("": they do).
+        self.kinematics_unavailable = "no model" if model is None else c_kinematics(model, site)
+        self._no_joints = np.zeros(0 if model is None else model.nq)
 
     def keep(self, kept: KeptSet | None, size: int = 1) -> None:
         """Try ``kept`` on the problem as soon as it is written (``None``: no kept set).
@@ -288,31 +307,42 @@ class TickAssembly:
         self._kept = self._none_kept if kept is None else kept
         self._answer_size = size
 
-    def write(self, data: mujoco.MjData, scale: float, dt: float) -> bool:
+    def write(
+        self,
+        configuration: mink.Configuration,
+        scale: float,
+        dt: float,
+        q: FloatArray | None = None,
+    ) -> bool:
         """This tick's assembly, or ``False`` when the blocks' own path must do it.
 
-        ``data`` holds the joints and their kinematics, the Jacobian is computed. The
-        blocks' path takes a person with no parts (the detection distance then stays
-        as it was) and a term that cannot be added (it raises mink's error). Fields
-        that wait are run here (with the assembly when their points are numbers), so
-        the limits hold their bounds whichever path assembles.
+        With ``q``, the configuration is first updated to these joints (in the call, or
+        through mink) and the gripper's Jacobian computed; else the caller has done
+        both. The blocks' path takes a person with no parts (the detection distance
+        then stays as it was) and a term that cannot be added (it raises mink's error);
+        the kinematics are up to date for it. Fields that wait are run here (with the
+        assembly when their points are numbers), so the limits hold their bounds
+        whichever path assembles.
         """
-        person, fields = self.person, self.fields
+        person, fields, data = self.person, self.fields, configuration.data
         self.kept_answer = None
         state = None if person.bodies.radius.shape[0] == 0 else self._state_for(data)
-        fused = False
-        if fields is not None and fields.pending:  # run alone, or in the call below
-            fused = state is not None and fields.count > 0
-            if not fused:
-                fields.run()
+        fused = state is not None and fields is not None and fields.pending and fields.count > 0
+        here = q is not None and fused and not self.kinematics_unavailable
+        if q is not None and not here:
+            configuration.update(q)
+            mujoco.mj_jacSite(configuration.model, data, self._jac, None, self.ee_limit.site_id)
+        if fields is not None and fields.pending and not fused:
+            fields.run()
         if state is None:
             return False
         tick = person.tick_row_arguments(dt)
         refused = FIELDS_REFUSED
         if fused and fields is not None:
             answer = np.empty(self._answer_size)
+            joints = self._no_joints if q is None or not here else _contiguous(q)
             refused, outside, k_person, k_table, answered = fields_and_assembly(
-                state, self._kept, answer, self._term_rows, scale, dt, *tick
+                state, self._kept, answer, joints, here, self._term_rows, scale, dt, *tick
             )
             fields.finish(refused != FIELDS_REFUSED)
             if answered:
@@ -353,9 +383,18 @@ class TickAssembly:
         terms = self.objective
         objective = (kinds, x, q, self._jac, terms.parts_buffer, terms.damping, *self._H_c)
         fixed = () if self.fields is None else self.fields.fixed_arrays()
-        state = assembly_state(objective, self._box, self._rows, person, table, fixed or _NO_FIELDS)
+        model, site = self._model, self.ee_limit.site_id
+        robot = (0, 0, site) if model is None else (*addresses(model, data), site)
+        state = assembly_state(
+            objective, self._box, self._rows, person, table, fixed or _NO_FIELDS, robot
+        )
         self._state, self._built_from = state, (person, table, fixed)
         return self._state
+
+
+def _contiguous(q: FloatArray) -> FloatArray:
+    """``q``, or a C-ordered copy of it (the one layout the compiled call takes)."""
+    return q if q.flags.c_contiguous else np.ascontiguousarray(q)
 
 
 __all__ = ["FIELDS_REFUSED", "TickAssembly", "assemble_tick", "fields_and_assembly"]

@@ -152,7 +152,12 @@ class TickFields:
         points: list[tuple[FloatArray, FloatArray]],
         bodies: HumanBodies,
     ) -> None:
-        """This tick's inputs (:meth:`compute`'s arguments), for the run that follows."""
+        """This tick's inputs (:meth:`compute`'s arguments), for the run that follows.
+
+        ``gripper`` may be a view the robot's kinematics update before the run: the run
+        reads it again (the assembly's call reads the gripper where its kinematics put
+        it).
+        """
         mode = (ADVANCE if face.valid else CAUTIOUS) if self._psychological else NOMINAL
         vectors = self._vectors
         vectors[GRIPPER] = gripper
@@ -178,7 +183,7 @@ class TickFields:
                 self._inputs, self._rules, self._force_params, self._gains, vectors,
                 self._previous, self._out, self.forces, *self._rows,
             )  # fmt: skip
-        self._tick = (psychology, goal, points, bodies)
+        self._tick = (psychology, goal, points, bodies, gripper)
         self.pending, self.count = True, count
 
     def fixed_arrays(self) -> tuple[Any, ...]:
@@ -191,8 +196,9 @@ class TickFields:
 
     def run(self) -> None:
         """The prepared tick's compiled call, then :meth:`finish`."""
-        bodies = self._tick[3]
+        bodies, gripper = self._tick[3:]
         inputs, rules, params, gains, vectors, previous, out, forces, *rows = self._fixed
+        vectors[GRIPPER] = gripper
         computed = prepared_fields(
             inputs, self.config.dt, rules, params, gains, vectors, previous, bodies.start,
             bodies.end, bodies.radius, bodies.kind, out, forces, *rows,
@@ -210,7 +216,7 @@ class TickFields:
         self._sigma = values[SIGMA]
         if not (computed and self.count):
             vectors, forces = self._vectors, self.forces
-            _, goal, points, _ = self._tick
+            _, goal, points, *_ = self._tick
             x, v_ee = vectors[GRIPPER].copy(), vectors[GRIPPER_VELOCITY].copy()
             f = self.config.psdapf
             forces[F_REP], forces[F_REV] = repulsive_forces(f, x, v_ee, goal, points)

@@ -135,7 +135,7 @@ def test_the_blocks_assemble_a_person_with_no_parts_and_other_blocks(scene, read
     controller.separation_limit.update(HumanBodies())
     assembly = controller.qp.assembly
     assert assembly is not None
-    assert not assembly.write(controller.configuration.data, 1e4, 0.01)
+    assert not assembly.write(controller.configuration, 1e4, 0.01)
     controller.qp.assemble(controller.configuration, 0.01)
     assert controller.separation_limit.n_active == 0
     without_table = PsdapfController(scene, ControllerConfig(environment_rows=0))
