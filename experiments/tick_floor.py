@@ -12,7 +12,7 @@ same phases of a shared machine):
 2. **with every compiled call timed**: the package's numba kernels (every module
    attribute of ``qp_psdapf`` that is a numba dispatcher; OSQP's data updates and
    solve are inside one, ``osqp_tick.load_and_solve``, through OSQP's C API, on the
-   ticks the kept active set, tried in ``tick_assembly.fields_and_assembly``, does
+   ticks the kept active set, tried in ``assembly_kernel.fields_and_assembly``, does
    not answer), OSQP's Python bindings' calls when those solve instead, and MuJoCo's
    kinematics and Jacobians when the bindings run them (the assembly's call runs
    them itself, ``qp/mujoco_c.py``). Each kernel call also costs numba's entry into

@@ -43,7 +43,7 @@ def test_the_clock_times_compiled_calls_inside_the_tick_and_puts_them_back():
     # (OSQP's load_and_solve runs only on ticks the kept active set does not answer;
     # MuJoCo's kinematics run inside the assembly's call.)
     assert {
-        "qp_psdapf.qp.tick_assembly.fields_and_assembly",
+        "qp_psdapf.qp.assembly_kernel.fields_and_assembly",
         "qp_psdapf.qp.person_tick.perceive_tick",
     } <= names
     # Every tick's compiled time is part of that tick's wall time.

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numba
 import numpy as np
 import numpy.typing as npt
 
+from .kept_set import ACTIVE_MULTIPLIER, active_rows
 from .solver import PsdapfQP
 
 FloatArray = npt.NDArray[np.float64]
@@ -22,36 +22,28 @@ _TOLERANCE = 1e-6
 
 
 def active_constraints(
-    qp: PsdapfQP, dq: FloatArray, slack: FloatArray, dt: float, dof_names: Sequence[str]
+    qp: PsdapfQP,
+    dq: FloatArray,
+    slack: FloatArray,
+    dt: float,
+    dof_names: Sequence[str],
+    rows: list[int] | None = None,
 ) -> tuple[str, ...]:
     """Names of the constraints active at the solution ``dq`` (with row slacks ``slack``).
 
-    From the solver's multipliers when it gives them (OSQP, DAQP: non-zero = active),
-    else from the primal: rows within 1e-6 of their bound.
+    From the solver's multipliers when it gives them (OSQP, DAQP: non-zero = active;
+    ``rows``, when given, are those rows, found with the answer), else from the
+    primal: rows within 1e-6 of their bound.
     """
     dual = qp.last_dual
-    if dual is not None:
-        rows = np.empty(dual.shape[0], dtype=np.intp)
-        active = rows[: active_rows(dual, 1e-9, rows)].tolist()
+    if rows is not None:
+        active = rows
+    elif dual is not None:
+        found = np.empty(dual.shape[0], dtype=np.intp)
+        active = found[: active_rows(dual, ACTIVE_MULTIPLIER, found)].tolist()
     else:
         active = _tight_rows(qp, dq, slack, dt)
     return _names(qp, active, dof_names) if active else ()
-
-
-@numba.njit(cache=True)
-def active_rows(dual: FloatArray, tolerance: float, rows: npt.NDArray[np.intp]) -> int:
-    """The rows whose multiplier is larger than ``tolerance`` in magnitude, in order.
-
-    One compiled call: numpy's ``flatnonzero(abs(dual) > tolerance)`` took four. Written
-    into ``rows`` (as long as ``dual``), their count returned: an array a compiled call
-    returns carries a dtype numba unpickles each time.
-    """
-    count = 0
-    for i in range(dual.shape[0]):
-        if abs(dual[i]) > tolerance:
-            rows[count] = i
-            count += 1
-    return count
 
 
 def _tight_rows(qp: PsdapfQP, dq: FloatArray, slack: FloatArray, dt: float) -> list[int]:
@@ -103,4 +95,4 @@ def _block_row_name(qp: PsdapfQP, i: int, block_names: dict[int, list[str]]) -> 
     return []
 
 
-__all__ = ["active_constraints", "active_rows"]
+__all__ = ["active_constraints"]

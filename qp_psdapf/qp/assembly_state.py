@@ -6,8 +6,9 @@ only with the blocks' buffers or the simulation's data. They are kept in one
 :class:`AssemblyState` (a numba structure), built once (:func:`assembly_state`) and
 passed as one argument: its fields are the kernels' arguments of the same names
 (``h_`` the person's rows', ``e_`` the table's, ``f_`` the P-SDAPF fields', which
-:func:`~qp_psdapf.qp.tick_assembly.fields_and_assembly` runs first, ``mj_`` MuJoCo's
-model and data, whose kinematics it may run before them).
+:func:`~qp_psdapf.qp.assembly_kernel.fields_and_assembly` runs first, ``mj_`` MuJoCo's
+model and data, whose kinematics it may run before them, and the solver's kept active set,
+which it tries after them).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from .fixed_fields import (
     INDICES1,
     FixedFieldsType,
 )
+from .kept_set import KEPT_SET
 
 
 @structref.register
@@ -133,13 +135,22 @@ FIELDS = (
     ("mj_model", INDEX),
     ("mj_data", INDEX),
     ("site", INDEX),
+    ("kept", KEPT_SET),
+    ("active_rows", INDICES1),
 )
 _STATE = AssemblyStateType(list(FIELDS))
 
 
 @numba.njit(cache=True)
 def assembly_state(  # noqa: PLR0915  # one statement a field
-    objective: Any, box: Any, rows: Any, person: Any, table: Any, fields: Any, robot: Any
+    objective: Any,
+    box: Any,
+    rows: Any,
+    person: Any,
+    table: Any,
+    fields: Any,
+    robot: Any,
+    kept: Any,
 ) -> AssemblyState:
     """A new state from its groups: tuples of the fields, in :data:`FIELDS`' order.
 
@@ -149,8 +160,10 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     ``h_closest_measured``, ``table`` (the table's,
     :meth:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit.row_arguments`) to
     ``e_kinds``, ``fields`` (:meth:`~qp_psdapf.qp.tick_fields.TickFields.fixed_arrays`)
-    to ``f_velocity_repulsion_row``, ``robot`` the rest: the addresses of MuJoCo's
-    model and data, the gripper site's id (:func:`~qp_psdapf.qp.mujoco_c.kinematics`).
+    to ``f_velocity_repulsion_row``, ``robot`` to ``site``: the addresses of MuJoCo's
+    model and data, the gripper site's id (:func:`~qp_psdapf.qp.mujoco_c.kinematics`);
+    ``kept`` the rest: the solver's :class:`~qp_psdapf.qp.kept_set.KeptSet` and the
+    buffer its answer's active rows are written to.
     """
     state: Any = structref.new(_STATE)  # type: ignore[call-arg]
     state.term_kinds = objective[0]
@@ -243,6 +256,8 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     state.mj_model = robot[0]
     state.mj_data = robot[1]
     state.site = robot[2]
+    state.kept = kept[0]
+    state.active_rows = kept[1]
     return state
 
 

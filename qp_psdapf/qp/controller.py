@@ -281,13 +281,13 @@ class PsdapfController:
         result = self.qp.solve(self.configuration, dt, joints)
         bounds, _, goal_distance = fields.take()
         dq, fallback = self._displacement(result, hand_problem)
-        # The joints as the configuration holds them (q's values, in an array of the
-        # one type the compiled call takes).
-        motion = np.empty((3, self.model.nv))
-        tick_motion(
-            dq, self.qp.box_lower, self.qp.box_upper, fallback is None,
-            self._qpos, dt, motion,
-        )  # fmt: skip
+        motion = result.motion if fallback is None else None  # found with the answer
+        if motion is None:  # the joints as the configuration holds them (q's values)
+            motion = np.empty((3, self.model.nv))
+            tick_motion(
+                dq, self.qp.box_lower, self.qp.box_upper, fallback is None,
+                self._qpos, dt, motion,
+            )  # fmt: skip
         dq, qdot, q_target = motion
         if fallback is not None:
             self.fallbacks += 1
@@ -314,7 +314,9 @@ class PsdapfController:
             step_size=rules.step,
             ee_bound=bounds.ee_bound,
             active_constraints=(
-                active_constraints(self.qp, dq, result.slack, dt, self._dof_names)
+                active_constraints(
+                    self.qp, dq, result.slack, dt, self._dof_names, result.active_rows
+                )
                 if fallback is None
                 else ()
             ),

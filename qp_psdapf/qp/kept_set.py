@@ -9,13 +9,13 @@ is convex) and no solver runs (:func:`answer_on_kept_set`).
 OSQP's workspace (:mod:`~qp_psdapf.qp.osqp_tick`) and DAQP's problem
 (:mod:`~qp_psdapf.qp.daqp_problem`) each keep one. A :class:`KeptSet` holds a
 solver's arrays as one numba structure, so the assembly's compiled call
-(:func:`~qp_psdapf.qp.tick_assembly.fields_and_assembly`) tries it as soon as the
+(:func:`~qp_psdapf.qp.assembly_kernel.fields_and_assembly`) tries it as soon as the
 rows are written, without returning to Python in between.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numba
 import numpy as np
@@ -39,6 +39,23 @@ FloatArray = npt.NDArray[np.float64]
 #: Entries of ``kept``: the size of the active set kept (-1: none), whether OSQP is to
 #: start from the kept answer (in ``warm_x``, ``warm_y``) at its next solve.
 KEPT_SIZE, WARM_PENDING = 0, 1
+#: The size above which a row's multiplier marks it active (:func:`active_rows`).
+ACTIVE_MULTIPLIER = 1e-9
+
+
+class KeptAnswer(NamedTuple):
+    """What the kept active set answered in the assembly's call.
+
+    Attributes:
+        answer: :math:`(x, y)`: the hard problem's unknowns, then its rows' multipliers.
+        motion: The tick's motion, rate and target
+            (:func:`~qp_psdapf.qp.tick_motion.tick_motion` of :math:`x`), (3, nv).
+        active_rows: The rows of non-zero multipliers (:func:`active_rows`), in order.
+    """
+
+    answer: FloatArray
+    motion: FloatArray
+    active_rows: list[int]
 
 
 @structref.register
@@ -69,7 +86,8 @@ FIELDS = (
     ("warm_x", FLOATS1),
     ("warm_y", FLOATS1),
 )
-_STATE = KeptSetType(list(FIELDS))
+#: The numba type of every :class:`KeptSet` (a field of the assembly's structure).
+KEPT_SET = KeptSetType(list(FIELDS))
 
 
 @numba.njit(cache=True)
@@ -77,7 +95,7 @@ def _new_kept_set(
     P: Any, A: Any, q: Any, lower: Any, upper: Any, n: Any, m: Any, matrices: Any,
     vectors: Any, indices: Any, kkt_tolerance: Any, kept: Any, warm_x: Any, warm_y: Any,
 ) -> KeptSet:  # fmt: skip
-    state: Any = structref.new(_STATE)  # type: ignore[call-arg]
+    state: Any = structref.new(KEPT_SET)  # type: ignore[call-arg]
     state.P = P
     state.A = A
     state.q = q
@@ -149,4 +167,31 @@ def answer_on_kept_set(k: Any, answer: FloatArray) -> bool:
     return False
 
 
-__all__ = ["FIELDS", "KEPT_SIZE", "WARM_PENDING", "KeptSet", "answer_on_kept_set", "kept_set"]
+@numba.njit(cache=True)
+def active_rows(dual: FloatArray, tolerance: float, rows: npt.NDArray[np.intp]) -> int:
+    """The rows whose multiplier is larger than ``tolerance`` in magnitude, in order.
+
+    One compiled call: numpy's ``flatnonzero(abs(dual) > tolerance)`` took four. Written
+    into ``rows`` (as long as ``dual``), their count returned: an array a compiled call
+    returns carries a dtype numba unpickles each time.
+    """
+    count = 0
+    for i in range(dual.shape[0]):
+        if abs(dual[i]) > tolerance:
+            rows[count] = i
+            count += 1
+    return count
+
+
+__all__ = [
+    "ACTIVE_MULTIPLIER",
+    "FIELDS",
+    "KEPT_SET",
+    "KEPT_SIZE",
+    "WARM_PENDING",
+    "KeptAnswer",
+    "KeptSet",
+    "active_rows",
+    "answer_on_kept_set",
+    "kept_set",
+]

@@ -265,7 +265,7 @@ class PsdapfQP:
         kept = None if self.assembly is None else self.assembly.kept_answer
         try:
             if kept is not None:
-                x, status, iterations = self._took_kept(kept)
+                x, status, iterations = self._took_kept(kept.answer)
             elif self.settings.solver == "osqp":
                 x, status, iterations = self._solve_osqp()
             else:
@@ -286,8 +286,9 @@ class PsdapfQP:
         # hard problem's solution has no slacks (``nv`` long).
         self._solution = x
         slack = np.maximum(x[nv:], 0.0) if x.shape[0] > nv else self._no_slack
+        found = () if kept is None else (kept.motion, kept.active_rows)  # with the answer
         return SolveResult(
-            x[:nv], slack, status, iterations, assembly_us, solve_us, self.distances_us
+            x[:nv], slack, status, iterations, assembly_us, solve_us, self.distances_us, *found
         )
 
     @property

@@ -216,6 +216,10 @@ class SolveResult(NamedTuple):
         solve_us: Time spent in the solver [µs].
         distances_us: The part of ``assembly_us`` spent on robot–human distances [µs] (the
             whole compiled call when the assembly is one).
+        motion: When the kept active set answered in the assembly's compiled call, the
+            tick's motion, rate and target it found with ``dq``
+            (:func:`~qp_psdapf.qp.tick_motion.tick_motion`), (3, nv); else ``None``.
+        active_rows: Then also the rows of non-zero multipliers, in order; else ``None``.
     """
 
     dq: FloatArray | None
@@ -225,6 +229,8 @@ class SolveResult(NamedTuple):
     assembly_us: float
     solve_us: float
     distances_us: float = 0.0
+    motion: FloatArray | None = None
+    active_rows: list[int] | None = None
 
 
 __all__ = ["SolveResult", "SolverSettings"]

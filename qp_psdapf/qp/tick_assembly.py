@@ -1,32 +1,15 @@
-r"""The controller's rows and objective in one compiled call.
+r"""``TickAssembly``: the controller's tick assembled in one compiled call.
 
-What :meth:`~qp_psdapf.qp.solver.PsdapfQP.assemble` does block by block, for the
-blocks of :class:`~qp_psdapf.qp.controller.PsdapfController` (the person's
+For the blocks of :class:`~qp_psdapf.qp.controller.PsdapfController` (the person's
 :class:`~qp_psdapf.qp.limits.HumanSeparationLimit`, then the table's
-:class:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit`), in the same order and
-with the same kernels:
-
-1. the objective :math:`(H, c)` (:func:`~qp_psdapf.qp.objective.objective_from_rows`);
-2. the joint box (:func:`~qp_psdapf.qp.joint_box.box_bounds`);
-3. the end-effector rows :math:`U J_p \Delta q \le b_{ee}`
-   (:func:`~qp_psdapf.qp.limits.end_effector_motion.directed_rows`);
-4. the person's rows, then the table's, each stacked with its slack weights
-   (:func:`~qp_psdapf.qp.limits.fused_rows.human_rows`,
-   :func:`~qp_psdapf.qp.limits.fused_rows.environment_rows`,
-   :func:`~qp_psdapf.qp.row_stack.stack_block`);
-5. when a measured part's row needs it, the limits lifted (the box at full joint
-   speeds, no end-effector bound); the elastic slack caps
-   (:func:`~qp_psdapf.qp.row_stack.elastic_caps`).
-
-With the controller's fields (:class:`~qp_psdapf.qp.tick_fields.TickFields`), the
-same call first runs them (:func:`fields_and_assembly`): the rules, the bounds and
-the forces, whose bounds the box and the end-effector rows then take.
-
-One call instead of nine saves the Python between them and numba's entry into each;
-the arrays that stay from tick to tick reach it as one value
-(:class:`~qp_psdapf.qp.assembly_state.AssemblyState`), not as eighty arguments
-unboxed each tick. The numbers written are the same, bit for bit (tested against the
-block-by-block path).
+:class:`~qp_psdapf.qp.limits.EnvironmentClearanceLimit`) with its compiled objective,
+:class:`TickAssembly` makes what
+:meth:`~qp_psdapf.qp.solver.PsdapfQP.assemble` does block by block one call of
+:mod:`~qp_psdapf.qp.assembly_kernel` (the robot's kinematics, the P-SDAPF fields, the
+objective, the box, the rows, the kept active set), holds its fixed arrays as one value
+(:func:`~qp_psdapf.qp.assembly_state.assembly_state`), and takes its outputs back into
+the blocks and the limits. The numbers written are the same, bit for bit (tested
+against the block-by-block path).
 """
 
 from __future__ import annotations
@@ -36,16 +19,18 @@ from typing import Any
 
 import mink
 import mujoco
-import numba
 import numpy as np
 import numpy.typing as npt
 
-from ..core.python_minmax import py_max, py_min
 from .active_set_polish import PolishWork
+from .assembly_kernel import FIELDS_REFUSED, assemble_tick, fields_and_assembly
 from .assembly_state import AssemblyState, assembly_state
-from .fields_kernel import EE_BOUND, GRIPPER, STEP_RATE, VELOCITY_SCALE, prepared_fields
-from .joint_box import JointBox, box_bounds
-from .kept_set import KEPT_SIZE, KeptSet, answer_on_kept_set, kept_set
+from .joint_box import JointBox
+from .kept_set import (
+    KeptAnswer,
+    KeptSet,
+    kept_set,
+)
 from .limits import (
     EndEffectorMotionLimit,
     EnvironmentClearanceLimit,
@@ -53,190 +38,20 @@ from .limits import (
     ScaledVelocityLimit,
 )
 from .limits.base import NO_BOUND
-from .limits.end_effector_motion import directed_rows
-from .limits.fused_rows import environment_rows, human_rows
-from .mujoco_c import addresses, c_kinematics, kinematics
-from .objective import Objective, objective_from_rows
-from .row_stack import RowStack, elastic_caps, stack_block
+from .mujoco_c import addresses, c_kinematics
+from .objective import Objective
+from .row_stack import RowStack
 from .tick_fields import TickFields
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
 BoolArray = npt.NDArray[np.bool_]
 
-#: :func:`fields_and_assembly`'s ``refused`` when the fields' call could not compute
-#: the forces (nothing else is then written).
-FIELDS_REFUSED = -2
 #: The fields' arrays of an assembly without fields (never read).
 _NO_FIELDS = (
     np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), np.zeros((1, 3)), np.zeros(1),
     np.zeros(1), np.zeros((1, 3)), np.zeros(1), np.zeros(1), np.zeros(1),
 )  # fmt: skip
-
-
-@numba.njit(cache=True)
-def assemble_tick(
-    s: Any,
-    term_rows: tuple[FloatArray, ...],
-    scale: float,
-    speed_factor: float,
-    dt: float,
-    ee_bound: float,
-    part_start: FloatArray,
-    part_end: FloatArray,
-    part_radius: FloatArray,
-    part_velocity: FloatArray,
-    part_uncertainty: FloatArray,
-    part_kind: IntArray,
-    allowed: BoolArray,
-    detection: float,
-    max_uncertainty: float,
-    params: FloatArray,
-) -> tuple[int, bool, int, int]:
-    """The assembly of the module docstring into the QP's images.
-
-    Args:
-        s: The fixed arrays, an :class:`~qp_psdapf.qp.assembly_state.AssemblyState`
-            (its :data:`~qp_psdapf.qp.assembly_state.FIELDS` are the kernels'
-            arguments of the same names; ``h_`` the person's rows', ``e_`` the
-            table's).
-        term_rows: Each objective term's row.
-        scale: The objective's scale.
-        speed_factor: The period times the speed scale [s] (the joint box).
-        dt: The period [s] (the box of lifted limits).
-        ee_bound: The end-effector rows' bound [m].
-        part_start: The person's parts, as :func:`human_rows` takes them (through
-            ``part_kind``), with the pairs ``allowed``, the ``detection`` distance
-            [m], ``max_uncertainty`` [m] and the rows' ``params``.
-        part_end: See ``part_start``.
-        part_radius: See ``part_start``.
-        part_velocity: See ``part_start``.
-        part_uncertainty: See ``part_start``.
-        part_kind: See ``part_start``.
-        allowed: See ``part_start``.
-        detection: See ``part_start``.
-        max_uncertainty: See ``part_start``.
-        params: See ``part_start``.
-
-    Returns:
-        ``(refused, out_of_range, person rows, table rows)``: ``refused`` is the
-        objective's (-1, or the term that cannot be added; nothing else is then
-        written), ``out_of_range`` the joint box's.
-    """
-    refused = objective_from_rows(
-        s.term_kinds, term_rows, s.site_x, s.qpos, s.jac, s.parts_buffer, s.damping, scale,
-        s.H, s.c,
-    )  # fmt: skip
-    if refused >= 0:
-        return refused, False, 0, 0
-    qpos, A, upper = s.qpos, s.A, s.upper
-    outside = box_bounds(
-        s.q_lower, s.q_upper, s.box_gain, qpos, s.speed, speed_factor, s.box_lo, s.box_hi
-    )
-    nv = qpos.shape[0]
-    n_ee = s.directions.shape[0]
-    first = nv + n_ee
-    directed_rows(s.directions, s.jac, ee_bound, A, upper, nv)
-    k_person = human_rows(
-        s.h_shape_geoms, s.h_shape_kind, s.h_shape_size, s.h_shape_offset, s.h_shape_rbound,
-        s.h_shape_bodies, s.geom_pos, s.geom_mat, part_start, part_end, part_radius,
-        part_velocity, part_uncertainty, part_kind, allowed, detection, max_uncertainty,
-        s.chain, s.dof_kind, s.dof_joint, s.dof_axis, s.joint_body, s.xanchor, s.xaxis,
-        s.xmat, s.acceleration, params, s.h_pair_distance, s.h_pair_point, s.h_pair_normal,
-        s.h_pair_shape, s.h_pair_part, s.h_chosen, s.h_G, s.h_h, s.h_bound, s.h_kinds,
-        s.h_closest_measured,
-    )  # fmt: skip
-    penalties, row_kinds, kind_weight, lowest = s.penalties, s.row_kinds, s.kind_weight, s.lowest
-    stack_block(
-        s.h_G, s.h_h, s.h_kinds, k_person, A, upper, penalties, row_kinds, first, 0,
-        kind_weight, lowest,
-    )  # fmt: skip
-    k_table = environment_rows(
-        s.e_shape_geoms, s.e_shape_kind, s.e_shape_size, s.e_shape_offset, s.e_shape_rbound,
-        s.e_capsule_geoms, s.e_capsule_bodies, s.e_local_start, s.e_local_end,
-        s.e_capsule_radius, s.geom_pos, s.geom_mat, s.e_allowed, s.e_reach, s.chain,
-        s.dof_kind, s.dof_joint, s.dof_axis, s.joint_body, s.xanchor, s.xaxis, s.xmat,
-        s.e_clearance, s.e_gain, s.e_start, s.e_end, s.e_pair_distance, s.e_pair_point,
-        s.e_pair_normal, s.e_pair_shape, s.e_pair_part, s.e_chosen, s.e_G, s.e_h,
-        s.e_row_distance,
-    )  # fmt: skip
-    stack_block(
-        s.e_G, s.e_h, s.e_kinds, k_table, A, upper, penalties, row_kinds, first,
-        s.environment_offset, kind_weight, lowest,
-    )  # fmt: skip
-    if lowest[1] < 0.0:  # a measured part's row: the limits lifted
-        box_bounds(s.q_lower, s.q_upper, s.box_gain, qpos, s.speed, dt, s.box_lo, s.box_hi)
-        for k in range(n_ee):
-            upper[nv + k] = NO_BOUND
-    elastic_caps(upper, first, row_kinds)
-    return -1, outside, k_person, k_table
-
-
-@numba.njit(cache=True)
-def fields_and_assembly(
-    s: Any,
-    kept: Any,
-    answer: FloatArray,
-    q: FloatArray,
-    kinematics_here: bool,
-    term_rows: tuple[FloatArray, ...],
-    scale: float,
-    dt: float,
-    part_start: FloatArray,
-    part_end: FloatArray,
-    part_radius: FloatArray,
-    part_velocity: FloatArray,
-    part_uncertainty: FloatArray,
-    part_kind: IntArray,
-    allowed: BoolArray,
-    detection: float,
-    max_uncertainty: float,
-    params: FloatArray,
-) -> tuple[int, bool, int, int, bool]:
-    r"""Kinematics, the fields, the assembly and the kept set, in one call.
-
-    With ``kinematics_here``, the robot's kinematics at the joints ``q`` come first
-    (:func:`~qp_psdapf.qp.mujoco_c.kinematics`: mink's update, the gripper's Jacobian).
-    The fields (:func:`~qp_psdapf.qp.fields_kernel.prepared_fields`) take the gripper
-    where the kinematics put it. The bounds they give are the ones
-    :meth:`TickFields.finish` sets into the limits: the joint box at
-    :math:`\max(s, 10^{-6})\,\Delta t` times the speeds, the end-effector rows at
-    :math:`\min(b_{ee}, S/t_m)\,\Delta t` (no bound when not finite). When the
-    problem written is the hard one (standing still keeps every row) and no joint is
-    out of its range (whose recovery term Python adds), the solver's ``kept`` active
-    set is tried on it (:func:`~qp_psdapf.qp.kept_set.answer_on_kept_set`, its answer
-    into ``answer``).
-
-    Arguments as :func:`assemble_tick`'s, the fields' arrays in ``s`` (``f_``), and
-    ``kept`` a :class:`~qp_psdapf.qp.kept_set.KeptSet` (one whose ``kept`` size is
-    -1 is never tried). Returns :func:`assemble_tick`'s values, or ``refused``
-    :data:`FIELDS_REFUSED`, and whether the kept set answered.
-    """
-    if kinematics_here:
-        kinematics(s.mj_model, s.mj_data, s.qpos, q, s.jac, s.site)
-    s.f_vectors[GRIPPER, :] = s.site_x
-    if not prepared_fields(
-        s.f_inputs, dt, s.f_rules, s.f_force_params, s.f_gains, s.f_vectors, s.f_previous,
-        part_start, part_end, part_radius, part_kind, s.f_out, s.f_forces,
-        s.f_attraction_row, s.f_repulsion_row, s.f_velocity_repulsion_row,
-    ):  # fmt: skip
-        return FIELDS_REFUSED, False, 0, 0, False
-    out = s.f_out
-    speed_factor = py_max(out[VELOCITY_SCALE], 1e-6) * dt
-    bound = py_min(out[EE_BOUND], out[STEP_RATE]) * dt
-    refused, outside, k_person, k_table = assemble_tick(
-        s, term_rows, scale, speed_factor, dt, bound if math.isfinite(bound) else NO_BOUND,
-        part_start, part_end, part_radius, part_velocity, part_uncertainty, part_kind,
-        allowed, detection, max_uncertainty, params,
-    )  # fmt: skip
-    answered = (
-        refused < 0
-        and not outside
-        and s.lowest[0] >= 0.0
-        and kept.kept[KEPT_SIZE] >= 0
-        and answer_on_kept_set(kept, answer)
-    )
-    return refused, outside, k_person, k_table, answered
 
 
 class TickAssembly:
@@ -292,8 +107,10 @@ class TickAssembly:
             images, 1, 1, PolishWork(1, 1), 1.0, np.array([-1, 0]), (np.zeros(1), np.zeros(1))
         )
         self._answer_size = 1
-        #: The kept active set's answer ``(x, y)`` of the last :meth:`write`, or ``None``.
-        self.kept_answer: FloatArray | None = None
+        self._active_rows = np.zeros(1, dtype=np.intp)
+        self._motion_shape = (3, nv)
+        #: What the kept active set answered at the last :meth:`write`, or ``None``.
+        self.kept_answer: KeptAnswer | None = None
         self._model, site = model, ee_limit.site_id
         #: Why the joints' kinematics do not run in the compiled call ("": they do).
         self.kinematics_unavailable = "no model" if model is None else c_kinematics(model, site)
@@ -306,6 +123,8 @@ class TickAssembly:
         """
         self._kept = self._none_kept if kept is None else kept
         self._answer_size = size
+        self._active_rows = np.zeros(size, dtype=np.intp)
+        self._state = None  # it holds the set: made again at the next write
 
     def write(
         self,
@@ -339,14 +158,15 @@ class TickAssembly:
         tick = person.tick_row_arguments(dt)
         refused = FIELDS_REFUSED
         if fused and fields is not None:
-            answer = np.empty(self._answer_size)
+            answer, motion = np.empty(self._answer_size), np.empty(self._motion_shape)
             joints = self._no_joints if q is None or not here else _contiguous(q)
-            refused, outside, k_person, k_table, answered = fields_and_assembly(
-                state, self._kept, answer, joints, here, self._term_rows, scale, dt, *tick
+            refused, outside, k_person, k_table, active = fields_and_assembly(
+                state, answer, motion, joints, here, self._term_rows, scale, dt, *tick
             )
             fields.finish(refused != FIELDS_REFUSED)
-            if answered:
-                self.kept_answer = answer
+            if active >= 0:
+                rows = self._active_rows[:active].tolist()
+                self.kept_answer = KeptAnswer(answer, motion, rows)
         speeds = self.velocity_limit
         if refused == FIELDS_REFUSED:
             b = self.ee_limit.bound(dt)
@@ -385,8 +205,9 @@ class TickAssembly:
         fixed = () if self.fields is None else self.fields.fixed_arrays()
         model, site = self._model, self.ee_limit.site_id
         robot = (0, 0, site) if model is None else (*addresses(model, data), site)
+        kept = (self._kept, self._active_rows)
         state = assembly_state(
-            objective, self._box, self._rows, person, table, fixed or _NO_FIELDS, robot
+            objective, self._box, self._rows, person, table, fixed or _NO_FIELDS, robot, kept
         )
         self._state, self._built_from = state, (person, table, fixed)
         return self._state
@@ -397,4 +218,4 @@ def _contiguous(q: FloatArray) -> FloatArray:
     return q if q.flags.c_contiguous else np.ascontiguousarray(q)
 
 
-__all__ = ["FIELDS_REFUSED", "TickAssembly", "assemble_tick", "fields_and_assembly"]
+__all__ = ["TickAssembly"]

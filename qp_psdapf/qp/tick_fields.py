@@ -59,7 +59,7 @@ class TickFields:
     r"""The buffers of :func:`tick_fields`, and the values it hands the controller.
 
     A tick is :meth:`prepare`, then :meth:`run` (or the assembly's compiled call, which
-    runs the same kernel first: :func:`~qp_psdapf.qp.tick_assembly.fields_and_assembly`,
+    runs the same kernel first: :func:`~qp_psdapf.qp.assembly_kernel.fields_and_assembly`,
     then :meth:`finish`), then :meth:`take`; :meth:`compute` does the three.
 
     Args:

@@ -86,8 +86,14 @@ def test_the_assembly_answers_the_kept_ticks_with_the_solvers_own_bits(scene, re
         assert mine.status == theirs.status and mine.elastic == theirs.elastic
         assert mine.active_constraints == theirs.active_constraints
         assert alone.qp.assembly.kept_answer is None
-        answered = fused.qp.assembly.kept_answer is not None
+        kept = fused.qp.assembly.kept_answer
+        answered = kept is not None
         in_assembly += answered
+        if kept is not None:  # the command's motion is the one found with the answer
+            assert np.shares_memory(mine.dq, kept.motion)
+            assert np.array_equal(kept.motion[2], mine.q_target)
+            rows = np.flatnonzero(np.abs(kept.answer[fused.qp.nv :]) > 1e-9).tolist()
+            assert kept.active_rows == rows
         ticks += 1
         assert not answered or (mine.status == "solved" and not fused.qp.elastic)
     assert fused.qp.kept_active_sets == alone.qp.kept_active_sets == in_assembly

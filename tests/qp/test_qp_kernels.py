@@ -133,7 +133,7 @@ def test_the_terms_kernels_are_their_numpy_forms() -> None:
 
 
 def test_active_rows_are_numpys_nonzero_multipliers() -> None:
-    from qp_psdapf.qp.active_constraints import active_rows
+    from qp_psdapf.qp.kept_set import active_rows
 
     rng = np.random.default_rng(5)
     for size in (0, 1, 7, 45):

@@ -130,7 +130,7 @@ class EnvironmentClearanceLimit(RowBlock):
     def row_arguments(self, data: mujoco.MjData, shared: bool = True) -> tuple[Any, ...]:
         """:func:`~.fused_rows.environment_rows`' arguments for ``data``: arrays or views.
 
-        Built once. Without ``shared``, as :func:`~qp_psdapf.qp.tick_assembly.assemble_tick`
+        Built once. Without ``shared``, as :func:`~qp_psdapf.qp.assembly_kernel.assemble_tick`
         takes them: without the geoms' poses and the joints (the person's rows pass
         them), with the rows' kinds.
         """
