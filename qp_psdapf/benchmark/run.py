@@ -240,6 +240,7 @@ def run_benchmark(
     hand_at = hand_path(x0)
     first_tick = _first_tick_us(model, q0, x0, hand_at)
     loop = _Loop({"ours": ours, "ours_daqp": ours_daqp, **scaled}, stock, q0, hand_at(-DT))
+    loop.counts_before = _solver_counts(ours)
     gc.freeze()  # as the simulator's loop: no full collection lands in a tick
     try:
         with warnings.catch_warnings():
@@ -295,6 +296,8 @@ class _Loop:
         self.q = {name: q0.copy() for name in ours}
         self.previous = previous  # the hand one tick earlier [m]
         self._order = np.random.default_rng(0)
+        #: The solver's counts before the first tick (its warm-up solved some already).
+        self.counts_before: dict[str, int] = {}
 
     def tick(self, k: int, x0: FloatArray, hand_at: Callable[[float], FloatArray]) -> None:
         """Tick ``k``: the hand and goal at ``t = k * DT``, then each controller, timed [µs]."""
@@ -340,11 +343,23 @@ class _Loop:
             self.elastic += command.elastic
 
 
+def _solver_counts(controller: PsdapfController) -> dict[str, int]:
+    """The solver's counts the result reports, by the result's names."""
+    qp = controller.qp
+    return {
+        "osqp_refinements": qp.refinements,
+        "daqp_exact_answers": qp.exact_answers,
+        "kept_active_sets": qp.kept_active_sets,
+    }
+
+
 def _result(
     ticks: int, loop: _Loop, first_tick: float, factors: tuple[float, float]
 ) -> BenchResult:
     """The medians and percentiles of what the loop measured [µs]."""
     ours = loop.ours["ours"]
+    before = loop.counts_before
+    counts = {name: count - before[name] for name, count in _solver_counts(ours).items()}
     median = {name: float(np.median(values)) for name, values in loop.times.items()}
     p99 = {name: float(np.percentile(values, 99)) for name, values in loop.times.items()}
     return BenchResult(
@@ -361,9 +376,9 @@ def _result(
         rows_median=float(np.median(loop.rows)),
         elastic_ticks=int(loop.elastic),
         fallbacks=int(ours.fallbacks),
-        osqp_refinements=ours.qp.refinements,
-        daqp_exact_answers=ours.qp.exact_answers,
-        kept_active_sets=ours.qp.kept_active_sets,
+        osqp_refinements=counts["osqp_refinements"],
+        daqp_exact_answers=counts["daqp_exact_answers"],
+        kept_active_sets=counts["kept_active_sets"],
         first_tick_us=first_tick,
         scaling={
             "1_hand": median["ours"],

@@ -203,6 +203,10 @@ class PsdapfController:
         self.step(
             Observation(t=0.0, q=q, goal=x, hand=TrackedPoint(0.0, far), elbow=elbow, others=others)
         )
+        # Then without others: the structures are made for the rows' usual budget now,
+        # not at the first tick.
+        dt = self.config.dt
+        self.step(Observation(t=dt, q=q, goal=x, hand=TrackedPoint(dt, far), elbow=elbow))
         self.reset()
         if self.posture is not None:
             self.posture.target_q = None

@@ -80,6 +80,7 @@ def test_the_assembly_answers_the_kept_ticks_with_the_solvers_own_bits(scene, re
         controller.reset(ready)
     x0 = gripper(scene, ready)
     in_assembly = ticks = 0
+    before = [c.qp.kept_active_sets for c in (fused, alone)]  # the warm-up's
     streams = [run(c, ready, _crossing(x0), 150) for c in (fused, alone)]
     for (_, _, mine), (_, _, theirs) in zip(*streams, strict=True):
         assert np.array_equal(mine.dq, theirs.dq)
@@ -96,7 +97,8 @@ def test_the_assembly_answers_the_kept_ticks_with_the_solvers_own_bits(scene, re
             assert kept.active_rows == rows
         ticks += 1
         assert not answered or (mine.status == "solved" and not fused.qp.elastic)
-    assert fused.qp.kept_active_sets == alone.qp.kept_active_sets == in_assembly
+    answered_by = [c.qp.kept_active_sets - k for c, k in zip((fused, alone), before, strict=True)]
+    assert answered_by == [in_assembly, in_assembly]
     assert ticks == 150 and in_assembly >= 50
     if solver == "osqp":
         assert np.array_equal(fused.qp._hard.dual, alone.qp._hard.dual)
@@ -123,3 +125,24 @@ def test_a_joint_out_of_range_is_not_answered_in_the_assembly(scene, ready):
         else:
             answered += fused.qp.assembly.kept_answer is not None
     assert outside >= 1 and answered >= 1
+
+
+def test_the_structure_holding_the_set_is_made_at_construction_not_at_the_first_tick(
+    scene, ready, monkeypatch
+):
+    """The warm-up ends on a tick without others: the assembly's structure is made then.
+
+    For the rows' usual budget and with OSQP's kept set (its workspace comes at the
+    warm-up's first solve), so the first ticks do not make it again.
+    """
+    from qp_psdapf.qp import tick_assembly
+
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    made = []
+    original = tick_assembly.assembly_state
+    monkeypatch.setattr(tick_assembly, "assembly_state", lambda *a: made.append(1) or original(*a))
+    x0 = gripper(scene, ready)
+    commands = [c for _, _, c in run(controller, ready, lambda t: x0 + np.array([0.4, 0, 0]), 5)]
+    assert not made and len(commands) == 5
+    assert controller.qp.assembly.kept_answer is not None  # the set, held, answers
