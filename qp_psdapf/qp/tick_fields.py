@@ -155,12 +155,11 @@ class TickFields:
         """This tick's inputs (:meth:`compute`'s arguments), for the run that follows.
 
         ``gripper`` may be a view the robot's kinematics update before the run: the run
-        reads it again (the assembly's call reads the gripper where its kinematics put
+        reads it then (the assembly's call reads the gripper where its kinematics put
         it).
         """
         mode = (ADVANCE if face.valid else CAUTIOUS) if self._psychological else NOMINAL
         vectors = self._vectors
-        vectors[GRIPPER] = gripper
         vectors[GOAL] = goal
         count = len(points)
         try:
