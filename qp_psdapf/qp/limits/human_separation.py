@@ -10,7 +10,6 @@ through :meth:`HumanSeparationLimit.update`), so it works in stock mink::
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from typing import Any, cast
@@ -31,6 +30,7 @@ from .base import NO_BOUND, RowBlock
 from .fused_rows import fastest_speed, human_rows
 from .geoms import arm_geoms, default_robot_geoms, geom_ids
 from .part_layouts import Layout, PartLayouts
+from .row_constants import RowConstants
 from .separation_rows import HumanSeparationRow
 
 FloatArray = npt.NDArray[np.float64]
@@ -163,15 +163,14 @@ class HumanSeparationLimit(RowBlock):
         self._chosen_buffer = np.zeros(self.max_rows, dtype=np.intp)
         self._budget, self._asked = self.max_rows, cast("int | None", None)
         self._closest_measured = np.full(1, math.inf)
-        self._constants_key: tuple[float, float] = (math.nan, math.nan)
-        self._params = np.zeros(11)
-        self._detection = 0.0
-        self._detection_speed = math.nan
+        self.constants = RowConstants(
+            self.separation, self.gain, self.max_robot_speed, self.speed_margin,
+            self.human_acceleration,
+        )  # fmt: skip
         self._reach_override: float | None = None
         self._arguments: tuple[tuple[Any, ...], ...] = ()
         self._fixed_arguments: tuple[Any, ...] = ()
         self._arguments_data: mujoco.MjData | None = None
-        self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
         self._warm_up()
 
     def _warm_up(self) -> None:
@@ -227,36 +226,11 @@ class HumanSeparationLimit(RowBlock):
     # -- rows ----------------------------------------------------------------------
 
     def detection_distance(self, human_speed: float, dt: float) -> float:
-        r"""Distance beyond which a pair cannot bind within a tick [m].
+        """Distance beyond which a pair cannot bind within a tick [m].
 
-        A row can only bind when the robot may close its gap by more than the row
-        allows: :math:`d < S_{static}(v) + \eta_{cap} + ((1 + \xi c_r/\Delta t) v_r
-        \Delta t + v \Delta t)/\xi` for the fastest part :math:`v` (plus the margin)
-        and the largest robot point speed :math:`v_r`; never less than what a part
-        at the separation's largest speed needs to reach its bound in one tick.
+        :meth:`~.row_constants.RowConstants.detection_distance` at the parts' extra delay.
         """
-        sep = self._effective_separation()
-        v = human_speed + self.speed_margin
-        robot_step = (
-            (1.0 + self.gain * sep.robot_speed_coefficient / dt) * self.max_robot_speed * dt
-        )
-        binding = sep.static_part(v) + sep.evasion_cap + (robot_step + v * dt) / self.gain
-        v_max = sep.max_human_speed
-        literal = sep.static_part(v_max) + sep.evasion_cap + (v_max + self.max_robot_speed) * dt
-        return max(binding, literal if human_speed >= v_max else 0.0, sep.floor)
-
-    def _effective_separation(self) -> ProtectiveSeparation:
-        """The separation with the reaction time lengthened by the perception's extra delay."""
-        delay = self.bodies.extra_delay
-        if delay <= 0.0:
-            return self.separation
-        cached_delay, cached = self._delayed
-        if cached_delay != delay or cached is None:
-            cached = dataclasses.replace(
-                self.separation, reaction_time=self.separation.reaction_time + delay
-            )
-            self._delayed = (delay, cached)
-        return cached
+        return self.constants.detection_distance(human_speed, dt, self.bodies.extra_delay)
 
     def compute_rows(self, configuration: mink.Configuration, dt: float) -> int:
         """Fill :attr:`G` and :attr:`h` (rows past :attr:`n_active`: 0 and ``NO_BOUND``).
@@ -297,7 +271,7 @@ class HumanSeparationLimit(RowBlock):
         """This tick's: the parts, their pairs, the detection distance, the rows' parameters."""
         parts = self.bodies
         velocity = parts.velocity
-        params, detection = self._tick_constants(fastest_speed(velocity), dt)
+        params, detection = self.constants.at(fastest_speed(velocity), dt, parts.extra_delay)
         if self._reach_override is not None:  # the warm-up: every kernel must run
             detection = self._reach_override
         return (
@@ -326,39 +300,6 @@ class HumanSeparationLimit(RowBlock):
             self._fixed_arguments = tuple(a for group in self._arguments for a in group)
             self._arguments_data = data
         return self._arguments
-
-    def _tick_constants(self, fastest: float, dt: float) -> tuple[FloatArray, float]:
-        """The rows' parameters and the detection distance, recomputed only on change.
-
-        The detection distance is kept while the fastest part's speed stays within
-        [-0.1, +0.01] m/s of the one it was computed for (its 0.05 m/s margin covers
-        the rise), as the earlier mocap-fed limit did.
-        """
-        key = (self.bodies.extra_delay, dt)
-        if key != self._constants_key:
-            sep = self._effective_separation()
-            self._params = np.array(
-                (
-                    sep.reaction_time + sep.stopping_time,
-                    sep.intrusion + sep.human_uncertainty + sep.robot_uncertainty,
-                    sep.floor,
-                    max(sep.min_human_speed, 0.0),
-                    self.human_acceleration * self.bodies.extra_delay,
-                    sep.evasion_share,
-                    sep.evasion_cap,
-                    self.gain,
-                    self.gain * sep.robot_speed_coefficient / dt,
-                    dt,
-                    sep.max_human_speed,
-                )
-            )
-            self._constants_key = key
-            self._detection_speed = math.nan
-        seen = self._detection_speed
-        if not (seen - 0.1 <= fastest <= seen + 0.01):
-            self._detection = self.detection_distance(fastest + 0.05, dt)
-            self._detection_speed = fastest
-        return self._params, self._detection
 
     def _clear(self, k: int) -> None:
         self.G[k:] = 0.0
