@@ -10,6 +10,7 @@ import numpy as np
 import qpsolvers
 
 from qp_psdapf.human import FaceState
+from qp_psdapf.human.bodies import HumanBodies
 from qp_psdapf.qp import Observation, PsdapfController, TrackedPoint
 
 GOAL = np.array([0.62, -0.15, 0.86])
@@ -132,3 +133,38 @@ def exact_qp(P, q, A, lower, upper):
     x, y = np.asarray(x), np.asarray(info["lam"])  # the box first, as in A
     assert np.abs(P @ x + q + A.T @ y).max() < 1e-9  # OSQP's sign convention
     return x, y
+
+
+def varied_face(t: float) -> FaceState:
+    """A head turn (a prediction), then a lost face, then a neutral one."""
+    if 0.5 <= t < 0.8:
+        return FaceState(t=t, attention=1, a_h=0.6, turn_direction=np.array([1.0, 0.0]))
+    if 1.2 <= t < 1.4:
+        return FaceState(t=t, valid=False, e_x=1, attention=1, lost_reason="lost")
+    return FaceState(t=t)
+
+
+def varied_stream(x0: np.ndarray, ticks: int, dt: float):
+    """``(t, observation without q)``: the ways a tick may differ from the last one.
+
+    A hand coming at the gripper, slowing, speeding and leaving (the detection
+    distance's window); a head turn and a lost face (the predicted hand comes and
+    goes); a stretch of missing hand measurements (the track coasts, then is lost);
+    one late tick (the reaction time's lateness); others for a few ticks.
+    """
+    t, previous = 0.0, None
+    for k in range(ticks):
+        t += 4.0 * dt if k == 90 else dt
+        s = min(t, 2.4)
+        hand = x0 + np.array([0.45 - 0.35 * s + 0.1 * np.sin(6.0 * s), 0.1 * np.cos(3.0 * s), 0.05])
+        velocity = np.zeros(3) if previous is None else (hand - previous) / dt
+        previous = hand
+        seen = hand if not 1.6 <= t < 1.75 else np.full(3, np.nan)
+        others = HumanBodies.hand(x0 + np.array([0.5, 0.3, 0.1])) if 1.9 <= t < 2.0 else None
+        yield t, Observation(
+            t=t, q=np.zeros(0), goal=x0 + np.array([0.05, -0.1, 0.0]),
+            hand=TrackedPoint(t, seen, velocity),
+            elbow=TrackedPoint(t, hand + np.array([0.25, 0.0, 0.0])),
+            head=TrackedPoint(t, x0 + np.array([0.6, 0.0, 0.4])), face=varied_face(t),
+            others=others,
+        )  # fmt: skip
