@@ -94,7 +94,7 @@ class RowConstants:
 
     def at(self, fastest: float, dt: float, delay: float) -> tuple[FloatArray, float]:
         """``(params, detection)`` for the fastest part ``fastest`` [m/s], recomputed on change."""
-        if not self.steady(delay, dt):
+        if self.key != (delay, dt):
             sep = self.effective_separation(delay)
             self.params = np.array(
                 (
