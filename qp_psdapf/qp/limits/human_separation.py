@@ -124,12 +124,12 @@ class HumanSeparationLimit(RowBlock):
                 "and human_acceleration >= 0"
             )
         self.model = model
-        self.separation = separation or ProtectiveSeparation()
-        self.gain = float(gain)
+        #: The rows' constants, and the home of the parameters they come from.
+        self.constants = RowConstants(
+            separation or ProtectiveSeparation(), float(gain), float(max_robot_speed),
+            float(speed_margin), float(human_acceleration),
+        )  # fmt: skip
         self.max_rows = self.n_rows = int(max_rows)
-        self.max_robot_speed = float(max_robot_speed)
-        self.speed_margin = float(speed_margin)
-        self.human_acceleration = float(human_acceleration)
 
         robot = (
             geom_ids(model, robot_geoms) if robot_geoms is not None else default_robot_geoms(model)
@@ -163,15 +163,21 @@ class HumanSeparationLimit(RowBlock):
         self._chosen_buffer = np.zeros(self.max_rows, dtype=np.intp)
         self._budget, self._asked = self.max_rows, cast("int | None", None)
         self._closest_measured = np.full(1, math.inf)
-        self.constants = RowConstants(
-            self.separation, self.gain, self.max_robot_speed, self.speed_margin,
-            self.human_acceleration,
-        )  # fmt: skip
         self._reach_override: float | None = None
         self._arguments: tuple[tuple[Any, ...], ...] = ()
         self._fixed_arguments: tuple[Any, ...] = ()
         self._arguments_data: mujoco.MjData | None = None
         self._warm_up()
+
+    @property
+    def separation(self) -> ProtectiveSeparation:
+        """The ISO/TS 15066 parameters (:class:`~.row_constants.RowConstants`' own)."""
+        return self.constants.separation
+
+    @property
+    def gain(self) -> float:
+        r"""The damper gain :math:`\xi` [-]."""
+        return self.constants.gain
 
     def _warm_up(self) -> None:
         """Compile (or load from numba's cache) the kernels now, not at the first tick."""
