@@ -58,3 +58,20 @@ def test_a_faster_part_or_a_longer_delay_never_shrinks_the_detection_distance(co
     assert all(b >= a for a, b in itertools.pairwise(distances))
     assert constants.detection_distance(1.0, DT, 0.1) > constants.detection_distance(1.0, DT, 0.0)
     assert math.isnan(RowConstants(ProtectiveSeparation(), 0.4, 1.0, 0.5, 10.0).detection_speed)
+
+
+def test_the_limits_parameters_are_its_row_constants(scene):
+    """One home: the limit reads its parameters from the constants its rows use."""
+    from qp_psdapf.qp.limits import HumanSeparationLimit
+
+    separation = ProtectiveSeparation(reaction_time=0.2)
+    limit = HumanSeparationLimit(
+        scene, separation=separation, gain=0.3, max_robot_speed=1.5, speed_margin=0.2,
+        human_acceleration=8.0,
+    )  # fmt: skip
+    constants = limit.constants
+    assert limit.separation is constants.separation is separation
+    read = (limit.gain, limit.max_robot_speed, limit.speed_margin, limit.human_acceleration)
+    assert read == (0.3, 1.5, 0.2, 8.0)
+    assert (constants.gain, constants.max_robot_speed) == (0.3, 1.5)
+    assert limit.detection_distance(1.0, DT) == constants.detection_distance(1.0, DT, 0.0)

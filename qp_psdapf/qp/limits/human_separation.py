@@ -179,6 +179,21 @@ class HumanSeparationLimit(RowBlock):
         r"""The damper gain :math:`\xi` [-]."""
         return self.constants.gain
 
+    @property
+    def max_robot_speed(self) -> float:
+        """The largest robot point speed, for the detection distance [m/s]."""
+        return self.constants.max_robot_speed
+
+    @property
+    def speed_margin(self) -> float:
+        """Added to the fastest part's speed for the detection distance [m/s]."""
+        return self.constants.speed_margin
+
+    @property
+    def human_acceleration(self) -> float:
+        """:math:`a_{h,max}`, for the speed a part may gain unseen [m/s²]."""
+        return self.constants.human_acceleration
+
     def _warm_up(self) -> None:
         """Compile (or load from numba's cache) the kernels now, not at the first tick."""
         configuration = mink.Configuration(self.model)
