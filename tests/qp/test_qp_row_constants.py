@@ -33,7 +33,7 @@ def test_the_parameters_are_made_again_only_for_another_delay_or_period(constant
     assert params[0] == pytest.approx(sep.reaction_time + sep.stopping_time)
     assert delayed[4] == pytest.approx(10.0 * 0.02)  # the speed gained unseen, a_h * delay
     assert constants.at(0.3, 2 * DT, 0.02)[0] is not delayed
-    assert constants.steady(0.02, 2 * DT) and not constants.steady(0.02, DT)
+    assert constants.key == (0.02, 2 * DT)  # what the parameters were made for
 
 
 @pytest.mark.parametrize("step", [-WINDOW_BELOW, -0.05, 0.0, WINDOW_ABOVE])

@@ -33,6 +33,7 @@ class RowConstants:
         human_acceleration: :math:`a_{h,max}` [m/s²].
 
     Attributes:
+        key: ``(delay [s], dt [s])`` :attr:`params` were computed for.
         params: The rows' parameters (:func:`~.fused_rows.human_rows`' ``params``).
         detection: The detection distance [m].
         detection_speed: The fastest part's speed it was computed for [m/s] (NaN:
@@ -87,10 +88,6 @@ class RowConstants:
             )
             self._delayed = (delay, cached)
         return cached
-
-    def steady(self, delay: float, dt: float) -> bool:
-        """Whether :attr:`params` are those of ``delay`` [s] and ``dt`` [s]."""
-        return self.key == (delay, dt)
 
     def at(self, fastest: float, dt: float, delay: float) -> tuple[FloatArray, float]:
         """``(params, detection)`` for the fastest part ``fastest`` [m/s], recomputed on change."""
