@@ -35,7 +35,7 @@ import numpy.typing as npt
 from ..core.exceptions import ConfigError
 from ..core.names import GRIPPER_SITE, HAND_BODY
 from ..human import FaceState
-from ..qp import ControllerConfig, Observation, PsdapfController, SolverSettings, TrackedPoint
+from ..qp import ControllerConfig, Observation, PsdapfController, SolverSettings
 from ..qp.limits import human_geoms, robot_collision_geoms
 from ..robot import READY_QPOS, TiagoOptions
 from ..robot.scenes import load_scene
@@ -263,11 +263,7 @@ def _first_tick_us(
     first.reset(q0)
     hand0 = hand_at(0.0)
     start = time.perf_counter()
-    first.step(
-        Observation(
-            t=0.0, q=q0, goal=goal_at(x0, 0.0), hand=TrackedPoint(0.0, hand0), face=FaceState(t=0.0)
-        )
-    )
+    first.step(tracked_observation(0.0, q0, goal_at(x0, 0.0), hand0, np.zeros(3), FaceState(t=0.0)))
     return (time.perf_counter() - start) * 1e6
 
 

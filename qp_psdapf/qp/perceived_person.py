@@ -10,7 +10,7 @@ limit keeps from:
   leaves, what a noisier camera adds beyond :math:`Z_d`);
 * the forearm, a capsule from the hand towards the elbow, moving with the hand; the
   elbow is tracked like the hand (:class:`~.perceived_point.PerceivedPoint`), and its
-  uncertainty, up to the forearm's length, widens the forearm's;
+  uncertainty, up to the forearm's room (all of it for an elbow never seen), widens it;
 * the head, a sphere, tracked like the hand; the fixed parts, where the scene puts them;
 * the predicted hand (:math:`P_{pre}`), a still sphere whose rows may yield;
 * the hand's path, a capsule from the hand as far as it may go over
@@ -48,7 +48,7 @@ from .hand_prediction import (
     prediction_constants,
 )
 from .perceived_point import PerceivedPoint, believed_velocity, measurement_row
-from .person_perception import forearm_direction, kernel_constants
+from .person_perception import forearm_direction, forearm_room, kernel_constants
 from .person_state import person_state
 from .person_tick import perceive_tick
 from .scene_person import scene_person
@@ -116,11 +116,11 @@ class PerceivedPerson:
         self._forearm_local = (
             np.zeros((2, 3)) if forearm is None else np.array([forearm[0], forearm[1]], dtype=float)
         )
-        self._forearm_reach = float(np.linalg.norm(self._forearm_local, axis=1).max())
+        self._forearm_room = forearm_room(self._forearm_local)
         max_speed = 0.0 if self.tracker is None else self.tracker.config.max_speed
         radii = (self.head_radius, self.hand_radius, 0.0 if forearm is None else forearm[2])
         self._sizes, self._constants = kernel_constants(
-            config, radii, max_speed, self._forearm_reach
+            config, radii, max_speed, self._forearm_room
         )
         self._outs, self._measurements = (
             np.zeros((3, hp.OUT_SIZE)),
@@ -165,6 +165,7 @@ class PerceivedPerson:
         vectors[ppc.DIRECTION_ROW] = (1.0, 0.0, 0.0)
         for entry in _TRACKED_SIZES:
             sizes[entry] = 0.0
+        sizes[pp.ELBOW_UNCERTAINTY] = self._forearm_room  # an elbow not known: anywhere
         self.extra_delay = 0.0
         self._located: FloatArray | None = None
         self._held[:] = 0.0
@@ -256,7 +257,7 @@ class PerceivedPerson:
 
         The hand where it was measured (carried on by its velocity over the measurement's
         age with ``extrapolate_hand``), the forearm pointed at a finite elbow carried with
-        the hand, the head's last finite position.
+        the hand (widened by its room until one is given), the head's last finite position.
         """
         elbow, head = points
         problem = self._believe_hand(hand, float(hand.t), position, now)
@@ -272,6 +273,7 @@ class PerceivedPerson:
                 vx, vy, vz = self.hand_velocity.tolist()
                 ex, ey, ez = ex + vx * age, ey + vy * age, ez + vz * age
             forearm_direction(np.array((ex, ey, ez)), seen, self._vectors[ppc.DIRECTION_ROW])
+            self._sizes[pp.ELBOW_UNCERTAINTY] = 0.0  # known now, believed as given
         self.head.believe(head, now)
         predicted = None if seen is None else self.predict(face, seen, now)
         p_pre = None if predicted is None else predicted[0]

@@ -9,10 +9,21 @@ estimates, points the forearm from the hand towards the elbow,
     \hat d = \frac{e - h}{\lVert e - h \rVert} \quad (\lVert e - h \rVert \ge 10^{-9};
     \text{else, and while the hand's track is lost, } \hat d \text{ is kept}),
 
-widens it by the elbow's uncertainty (at most the forearm's reach), and writes the
+widens it by the elbow's uncertainty (at most the forearm's room :math:`\rho`, below;
+an elbow its tracker never estimated widens it by all of :math:`\rho`), and writes the
 rows :func:`~.person_parts.person_parts` reads (its ``vectors`` and ``sizes``): the
 state of the person lives in arrays, and nothing is handed back but the hand's track
 state. The same float operations as the Python they replace (tested bit for bit).
+
+The forearm's room is how far from its drawn segment :math:`[f_0, f_1]` (in the hand's
+frame) a forearm pointing any way from the hand can be,
+
+.. math::
+
+    \rho = \max(\lVert f_0 \rVert, \lVert f_1 \rVert) + \min_{s \in [f_0, f_1]} \lVert s \rVert,
+
+since each of its points is within the reach of the hand, and the hand within the
+second term of the segment: an unknown elbow is the worst plausible forearm.
 """
 
 from __future__ import annotations
@@ -40,8 +51,8 @@ ELBOW, HEAD = 0, 1
 POSITION, VELOCITY, UNCERTAINTY, KNOWN, SEEN = 0, 3, 6, 7, 8
 POINT_SIZE = 9
 #: ``constants``: :func:`~.hand_perception.perceive_hand`'s, then the path's horizon
-#: [s] and the forearm's reach from the hand [m].
-PATH_HORIZON, FOREARM_REACH = hp.CONSTANTS_SIZE, hp.CONSTANTS_SIZE + 1
+#: [s] and the forearm's room :math:`\rho` (module docstring) [m].
+PATH_HORIZON, FOREARM_ROOM = hp.CONSTANTS_SIZE, hp.CONSTANTS_SIZE + 1
 CONSTANTS_SIZE = hp.CONSTANTS_SIZE + 2
 #: The rows of ``vectors`` (:data:`~.person_parts.VECTORS`).
 (
@@ -62,6 +73,21 @@ def forearm_direction(elbow: FloatArray, hand: FloatArray, direction: FloatArray
     norm = math.sqrt(dx * dx + dy * dy + dz * dz)
     if norm >= 1e-9:
         direction[0], direction[1], direction[2] = dx / norm, dy / norm, dz / norm
+
+
+def forearm_room(segment: FloatArray) -> float:
+    r"""The forearm's room :math:`\rho` (module docstring) [m].
+
+    Args:
+        segment: The forearm's drawn segment in the hand's frame, :math:`(f_0, f_1)` [m],
+            (2, 3).
+    """
+    start, end = np.asarray(segment, dtype=float)
+    axis = end - start
+    length2 = float(axis @ axis)
+    s = 0.0 if length2 == 0.0 else min(max(-float(start @ axis) / length2, 0.0), 1.0)
+    nearest = float(np.linalg.norm(start + s * axis))
+    return float(max(np.linalg.norm(start), np.linalg.norm(end))) + nearest
 
 
 @numba.njit(cache=True)
@@ -124,7 +150,8 @@ def perceive_person(
     vectors[HEAD_ROW] = head[POSITION : POSITION + 3]
     vectors[HEAD_VELOCITY_ROW] = head[VELOCITY : VELOCITY + 3]
     sizes[pp.HEAD_UNCERTAINTY] = head[UNCERTAINTY]
-    sizes[pp.ELBOW_UNCERTAINTY] = py_min(elbow[UNCERTAINTY], constants[FOREARM_REACH])
+    room = constants[FOREARM_ROOM]
+    sizes[pp.ELBOW_UNCERTAINTY] = py_min(elbow[UNCERTAINTY], room) if elbow[KNOWN] != 0.0 else room
     code = codes[0]
     if code == hf.NONE:
         vectors[HAND_VELOCITY_ROW] = 0.0
@@ -146,15 +173,15 @@ def perceive_person(
 
 
 def kernel_constants(
-    config: ControllerConfig, radii: tuple[float, float, float], max_speed: float, reach: float
+    config: ControllerConfig, radii: tuple[float, float, float], max_speed: float, room: float
 ) -> tuple[FloatArray, FloatArray]:
-    """The fixed entries of :func:`~.person_parts.person_parts`' sizes and of the constants.
+    r"""The fixed entries of :func:`~.person_parts.person_parts`' sizes and of the constants.
 
     Args:
         config: The controller's parameters.
         radii: The scene's head, hand and forearm radii [m] (the forearm's 0 without one).
         max_speed: The tracker's largest hand speed [m/s] (0 without a tracker).
-        reach: The forearm's reach from the hand [m].
+        room: The forearm's room :math:`\rho` (:func:`forearm_room`) [m].
     """
     sizes = np.zeros(len(pp.SIZES))
     sizes[pp.HEAD_RADIUS], sizes[pp.HAND_RADIUS], sizes[pp.FOREARM_RADIUS] = radii
@@ -168,7 +195,7 @@ def kernel_constants(
         constants[hp.NOMINAL_AGE] = config.tracker.nominal_age
     constants[hp.DELAY_WINDOW] = DELAY_WINDOW
     constants[PATH_HORIZON] = config.path_horizon
-    constants[FOREARM_REACH] = reach
+    constants[FOREARM_ROOM] = room
     return sizes, constants
 
 
@@ -178,6 +205,7 @@ __all__ = [
     "HEAD",
     "POINT_SIZE",
     "forearm_direction",
+    "forearm_room",
     "kernel_constants",
     "perceive_person",
 ]

@@ -113,12 +113,53 @@ def test_a_phantom_elbow_does_not_swing_the_forearm_and_a_lost_one_widens_it(sce
     forearm = tick(0.30, TrackedPoint(0.30, hand + np.array([-0.4, 0.0, 0.0])))
     assert np.linalg.norm(forearm.end - steady_end) < 0.01
     # No elbow for a second, the hand still seen: the forearm may have turned any way
-    # about the hand, so its room grows, up to the forearm's reach.
+    # about the hand, so its room grows, up to the reach and the hand's gap to the segment.
     rooms = [tick(k * 0.01, None).uncertainty for k in range(31, 131)]
     assert np.all(np.diff(rooms) >= 0.0) and rooms[-1] > rooms[0]
     reach = max(np.linalg.norm(forearm.start - hand), np.linalg.norm(forearm.end - hand))
-    assert rooms[-1] <= steady_room + reach + 1e-9
-    assert rooms[-1] >= steady_room + reach - 0.01
+    room = reach + _segment_distance(hand, forearm.start, forearm.end)
+    assert rooms[-1] <= steady_room + room + 1e-9
+    assert rooms[-1] >= steady_room + room - 0.01
+
+
+def _segment_distance(point, start, end):
+    """The distance from ``point`` to the segment from ``start`` to ``end`` [m]."""
+    axis = end - start
+    s = np.clip(np.dot(point - start, axis) / np.dot(axis, axis), 0.0, 1.0)
+    return float(np.linalg.norm(start + s * axis - point))
+
+
+@pytest.mark.parametrize("tracker", [True, False])
+def test_an_elbow_never_seen_puts_the_forearm_anywhere_about_the_hand(scene, ready, tracker):
+    config = ControllerConfig() if tracker else ControllerConfig(tracker=None)
+    controller = PsdapfController(scene, config)
+    controller.reset(ready)
+    x0 = gripper(scene, ready)
+    hand = x0 + np.array([0.5, 0.0, 0.0])
+
+    def forearm_at(t, elbow_point):
+        obs = observation(t, ready, hand, goal=x0)._replace(elbow=elbow_point)
+        assert controller.step(obs).fallback is None
+        return next(p for p in controller.separation_limit.bodies.parts if p.name == "forearm")
+
+    forearm = forearm_at(0.0, None)
+    # Every forearm from the hand, pointing any way, lies inside the part as drawn: its
+    # segment widened by its radius and uncertainty.
+    rng = np.random.default_rng(0)
+    directions = rng.normal(size=(500, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    length = max(np.linalg.norm(forearm.start - hand), np.linalg.norm(forearm.end - hand))
+    gaps = [
+        _segment_distance(hand + s * length * d, forearm.start, forearm.end)
+        for d in directions
+        for s in np.linspace(0.0, 1.0, 11)
+    ]
+    assert max(gaps) <= forearm.uncertainty + 1e-9
+    assert max(gaps) >= forearm.uncertainty - 0.01  # and not much more than that room
+    # Once an elbow is given, the forearm follows it and narrows.
+    for k in range(1, 20):
+        forearm = forearm_at(k * 0.01, TrackedPoint(k * 0.01, hand + np.array([0.25, 0.0, 0.0])))
+    assert forearm.uncertainty < 0.05
 
 
 def _bodies_over(controller, ready, hand, elbow, head, ticks):

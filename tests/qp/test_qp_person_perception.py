@@ -23,8 +23,8 @@ from qp_psdapf.qp import person_perception as ppc
 from qp_psdapf.qp.perceived_point import NOT_GIVEN, PerceivedPoint, measurement_row
 from qp_psdapf.qp.values import TrackedPoint
 
-HORIZON, REACH = 0.3, 0.27
-CONSTANTS = np.array([0.1, 0.066, 0.3, HORIZON, REACH])
+HORIZON, ROOM = 0.3, 0.33
+CONSTANTS = np.array([0.1, 0.066, 0.3, HORIZON, ROOM])
 DEFAULT_HEAD = np.array([1.0, 0.0, 1.5])
 
 
@@ -82,7 +82,8 @@ class Reference:
                 self.uncertainty[p] = values[hp.HAND_UNCERTAINTY]
         s = self.sizes
         s[pp.HEAD_UNCERTAINTY] = self.uncertainty[1]
-        s[pp.ELBOW_UNCERTAINTY] = min(self.uncertainty[0], REACH)
+        # An elbow never estimated may be anywhere: the forearm's whole room.
+        s[pp.ELBOW_UNCERTAINTY] = min(self.uncertainty[0], ROOM) if self.seen[0] else ROOM
         code = int(codes[0])
         if code == hf.NONE:
             return code

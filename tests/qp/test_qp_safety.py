@@ -141,9 +141,13 @@ def test_a_phantom_on_the_gripper_does_not_move_the_arm(scene, ready):
             measured = hand.copy()
             if phantom and capture == 10 / 30:
                 measured = gripper(scene, ready)  # one frame puts the hand on the gripper
+            # The elbow given, as the simulator gives it: an elbow never seen puts the
+            # forearm anywhere about the hand, and the arm would sit on its rows.
+            elbow = TrackedPoint(capture, hand + np.array([0.25, 0.0, 0.0]))
             obs = Observation(
-                t=t, q=q, goal=gripper(scene, ready), hand=TrackedPoint(capture, measured)
-            )
+                t=t, q=q, goal=gripper(scene, ready), hand=TrackedPoint(capture, measured),
+                elbow=elbow,
+            )  # fmt: skip
             command = controller.step(obs)
             q = command.q_target
             path.append(gripper(scene, q))
