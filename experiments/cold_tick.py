@@ -7,8 +7,8 @@ gripper, its elbow, goals every 2 s, a neutral face) in two ways, alternately, o
 ``--repeats`` rounds:
 
 * **hot**: the controller's ticks back to back;
-* **cold**: before each tick, one tick of stock ``mink.solve_ik`` (DAQP, the gripper's
-  frame task, a posture task and mink's collision avoidance), as in the benchmark.
+* **cold**: before each tick, one tick of stock ``mink.solve_ik`` with DAQP
+  (:class:`qp_psdapf.benchmark.StockMink`), as in the benchmark.
 
 For each, the median of the tick's wall time and of its parts (``Command.timing``:
 the person, the fields' inputs, the assembly's call, the solve; the rest is the
@@ -30,43 +30,16 @@ import mink
 import numpy as np
 from _common import print_rows
 
-from qp_psdapf.benchmark import DT, goal_at, hand_path, tracked_observation
+from qp_psdapf.benchmark import DT, StockMink, goal_at, hand_path, tracked_observation
 from qp_psdapf.core.names import GRIPPER_SITE
 from qp_psdapf.human import FaceState
 from qp_psdapf.qp import ControllerConfig, PsdapfController, SolverSettings
-from qp_psdapf.qp.limits import human_geoms, robot_collision_geoms
 from qp_psdapf.robot import READY_QPOS, TiagoOptions
 from qp_psdapf.robot.scenes import load_scene
 
 #: Ticks left out at the start of each run (the hand's and the rules' transients).
 WARM_UP = 200
 PARTS = ("total", "person", "inputs", "assembly", "solve", "command")
-
-
-class StockMink:
-    """One tick of stock mink's differential IK with its collision avoidance (DAQP)."""
-
-    def __init__(self, model: object, q0: np.ndarray) -> None:
-        self.configuration = mink.Configuration(model)
-        self.configuration.update(q0)
-        self.task = mink.FrameTask(GRIPPER_SITE, "site", position_cost=1.0, orientation_cost=0.0)
-        self.posture = mink.PostureTask(model, cost=1e-2)
-        self.posture.set_target(q0)
-        robot = [model.geom(g).name for g in robot_collision_geoms(model)]  # type: ignore[attr-defined]
-        people = [model.geom(g).name for g in human_geoms(model)]  # type: ignore[attr-defined]
-        self.limits = [
-            mink.ConfigurationLimit(model),
-            mink.CollisionAvoidanceLimit(model, [(robot, people)], 0.05, 0.3),
-        ]
-
-    def tick(self, goal: np.ndarray) -> None:
-        self.configuration.update(self.configuration.q)
-        target = mink.SE3.from_rotation_and_translation(mink.SO3.identity(), goal)
-        self.task.set_target(target)
-        velocity = mink.solve_ik(
-            self.configuration, [self.task, self.posture], DT, "daqp", limits=self.limits
-        )
-        self.configuration.integrate_inplace(velocity, DT)
 
 
 def run(
@@ -94,7 +67,7 @@ def run(
             goal = goal_at(x0, t)
             observation = tracked_observation(t, q, goal, hand, velocity, FaceState(t=t))
             if stock is not None:
-                stock.tick(goal)
+                stock.tick(goal, hand)
             start = time.perf_counter()
             command = controller.step(observation)
             total = (time.perf_counter() - start) * 1e6
@@ -128,7 +101,7 @@ def main(argv: list[str] | None = None) -> int:
     controller = PsdapfController(
         model, ControllerConfig(solver=SolverSettings(solver=args.solver))
     )
-    stock = StockMink(model, np.array(READY_QPOS))
+    stock = StockMink(model, np.array(READY_QPOS), "daqp")
     rows = []
     for round_ in range(args.repeats):
         for mode, polluter in (("hot", None), ("cold", stock)):

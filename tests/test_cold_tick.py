@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from qp_psdapf.benchmark import StockMink
 from qp_psdapf.qp import PsdapfController
 from qp_psdapf.robot import READY_QPOS, TiagoOptions
 from qp_psdapf.robot.scenes import load_scene
@@ -18,7 +19,7 @@ import cold_tick
 def test_a_cold_run_times_the_same_ticks_as_a_hot_one():
     model = load_scene("table", TiagoOptions(visual_meshes=False))
     controller = PsdapfController(model)
-    stock = cold_tick.StockMink(model, np.array(READY_QPOS))
+    stock = StockMink(model, np.array(READY_QPOS), "daqp")
     before = stock.configuration.q.copy()
     hot, q_hot = cold_tick.run(controller, None, cold_tick.WARM_UP + 30)
     cold, q_cold = cold_tick.run(controller, stock, cold_tick.WARM_UP + 30)

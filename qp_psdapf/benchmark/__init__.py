@@ -5,12 +5,13 @@
 
 from __future__ import annotations
 
-from .run import BenchResult, realtime_factors, run_benchmark, timed_episode
+from .run import BenchResult, StockMink, realtime_factors, run_benchmark, timed_episode
 from .stream import DT, goal_at, hand_path, other_parts, tracked_observation
 
 __all__ = [
     "DT",
     "BenchResult",
+    "StockMink",
     "goal_at",
     "hand_path",
     "other_parts",

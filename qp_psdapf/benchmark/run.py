@@ -116,8 +116,13 @@ class BenchResult:
         }
 
 
-class _StockMink:
-    """Stock mink differential IK with its collision avoidance, as a user would write it."""
+class StockMink:
+    """Stock mink differential IK with its collision avoidance, as a user would write it.
+
+    The gripper's frame task and a posture task, mink's configuration, velocity and
+    collision-avoidance limits (d_min 0.05 m, detection 0.3 m), solved by ``solver``
+    (a qpsolvers name) on a configuration of its own.
+    """
 
     def __init__(self, model: object, q0: FloatArray, solver: str) -> None:
         self.configuration = mink.Configuration(model)
@@ -145,6 +150,7 @@ class _StockMink:
         self._hand_mocap = int(model.body_mocapid[model.body(HAND_BODY).id])  # type: ignore[attr-defined]
 
     def tick(self, goal: FloatArray, hand: FloatArray) -> None:
+        """One tick: the hand [m] into the scene, the gripper to ``goal`` [m], integrated."""
         self.configuration.data.mocap_pos[self._hand_mocap] = hand
         self.configuration.update(self.configuration.q)
         target = mink.SE3.from_rotation_and_translation(mink.SO3.identity(), goal)
@@ -233,7 +239,7 @@ def run_benchmark(
     scaled = {name: PsdapfController(model) for name in _SCALED}
     for controller in scaled.values():
         controller.reset(q0)
-    stock = {name: _StockMink(model, q0, name) for name in ("osqp", "daqp")}
+    stock = {name: StockMink(model, q0, name) for name in ("osqp", "daqp")}
     data = mink.Configuration(model)
     data.update(q0)
     x0 = data.data.site(GRIPPER_SITE).xpos.copy()
@@ -279,7 +285,7 @@ class _Loop:
     def __init__(
         self,
         ours: dict[str, PsdapfController],
-        stock: dict[str, _StockMink],
+        stock: dict[str, StockMink],
         q0: FloatArray,
         previous: FloatArray,
     ) -> None:
