@@ -42,6 +42,29 @@ from ..core.exceptions import ConfigError
 FloatArray = npt.NDArray[np.float64]
 
 
+#: The tracked approach speeds [m/s] over which a part comes to count as approaching,
+#: and so as possibly faster than tracked (:func:`approach_lag`): from none at the
+#: first to all at the second (a resting hand's tracked speed is noise below 0.1).
+LAG_FROM, LAG_TO = 0.1, 0.3
+
+
+@numba.njit(cache=True)
+def approach_lag(approach: float, lag_speed: float) -> float:
+    r"""How much faster than tracked a part approaching at ``approach`` may be [m/s].
+
+    A tracked velocity lags a hand speeding up (the frames' age, the filter's
+    smoothing): a part coming at the robot may be :math:`a_{h,max} \tau_{lag}` faster
+    (``lag_speed``) than tracked. A part at rest, or leaving, is not taken as faster
+    (its start is the hand's path's to cover); between :data:`LAG_FROM` and
+    :data:`LAG_TO` the lag ramps in, so the bound is continuous in the speed.
+    """
+    if approach <= LAG_FROM or lag_speed <= 0.0:
+        return 0.0
+    if approach >= LAG_TO:
+        return lag_speed
+    return lag_speed * (approach - LAG_FROM) / (LAG_TO - LAG_FROM)
+
+
 @numba.njit(cache=True)
 def evasion_room(speed: float, acceleration: float, share: float, cap: float) -> float:
     r"""The evasion term :math:`\min(v^2 / (2 \eta a_n), cap)`, 0 for :math:`v \le 0` [m].
@@ -59,7 +82,7 @@ def evasion_room(speed: float, acceleration: float, share: float, cap: float) ->
 
 @dataclass(frozen=True)
 class ProtectiveSeparation:
-    """Parameters of the protective separation distance, with units.
+    r"""Parameters of the protective separation distance, with units.
 
     The defaults describe TIAGo tracking a hand with an RGB-D camera at 30 Hz and a
     100 Hz controller.
@@ -88,6 +111,15 @@ class ProtectiveSeparation:
         evasion_cap: Largest evasion term [m]: a pair whose witness point can hardly
             accelerate along its normal (the torso lift, sideways) cannot evade
             anyway. 0.15 m.
+        velocity_lag: :math:`\tau_{lag}`, how long a tracked approach speed lags a
+            hand speeding up [s]: a part approaching faster than 0.3 m/s is kept
+            from as if :math:`a_{h,max} \tau_{lag}` faster (:func:`approach_lag`).
+            0 (the default): as tracked. In a 2 m/s strike (19 m/s² at its peak) the
+            tracked speed ran 0.5-0.65 m/s behind the hand's. Measured (docs/results.md,
+            2026-12-25): 0.1 s took the strikes judged avoidable from 6 to 3 of 2800
+            and those below d_min from 83 to 65, but the arm no longer reached its goal
+            in ``head_turn`` and Monte Carlo success fell from 0.933 to 0.921; 0.05 s
+            kept ``head_turn`` but let one two-handed strike through.
     """
 
     reaction_time: float = 0.05
@@ -100,6 +132,7 @@ class ProtectiveSeparation:
     max_human_speed: float = 2.0
     evasion_share: float = 0.5
     evasion_cap: float = 0.15
+    velocity_lag: float = 0.0
 
     def __post_init__(self) -> None:
         for name in (
@@ -109,6 +142,7 @@ class ProtectiveSeparation:
             "human_uncertainty",
             "robot_uncertainty",
             "min_human_speed",
+            "velocity_lag",
         ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):

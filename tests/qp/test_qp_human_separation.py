@@ -16,6 +16,7 @@ from qp_psdapf.qp.limits import (
     robot_collision_geoms,
 )
 from qp_psdapf.qp.limits.human_separation import MAX_UNCERTAINTY
+from qp_psdapf.qp.separation import LAG_FROM, LAG_TO, ProtectiveSeparation, approach_lag
 
 DT = 0.01
 
@@ -273,3 +274,47 @@ def test_the_rows_a_tick_may_use_are_a_value_of_the_update(scene, ready):
         counts.append(limit.compute_rows(configuration, DT))
         assert np.all(limit.h[counts[-1] :] == limit.h.max())  # the rest relaxed
     assert counts == [3, 12, 12, 1]
+
+
+def test_the_lag_of_a_tracked_approach_ramps_in_from_rest_and_is_whole_when_coming():
+    lag = 1.0
+    speeds = np.linspace(-1.0, 2.0, 301)
+    values = np.array([approach_lag(s, lag) for s in speeds])
+    assert np.all(values[speeds <= LAG_FROM] == 0.0)  # at rest or leaving: as tracked
+    assert np.all(values[speeds >= LAG_TO] == lag)
+    assert np.all(np.diff(values) >= 0.0)  # continuous and never shrinking with speed
+    assert (
+        np.max(np.abs(np.diff(values)))
+        <= lag * (speeds[1] - speeds[0]) / (LAG_TO - LAG_FROM) + 1e-12
+    )
+    assert approach_lag(1.0, 0.0) == 0.0
+
+
+@pytest.mark.parametrize("velocity", [(-1.0, 0.0, 0.0), (-0.2, 0.0, 0.0)])
+def test_an_approaching_part_is_kept_from_as_if_faster_than_tracked(scene, ready, velocity):
+    # The tracked speed of a hand speeding up lags it: an approaching part's bound
+    # counts a_h,max * velocity_lag more speed (ramped in); a still or leaving part's
+    # does not.
+    x0 = gripper(scene, ready)
+    configuration = _configuration(scene, ready, np.array([0.0, 0.0, -100.0]))
+    centre = x0 + np.array([0.3, 0.0, 0.0])
+    lagging = HumanSeparationLimit(
+        scene, separation=ProtectiveSeparation(velocity_lag=0.05), human_acceleration=10.0
+    )
+    exact = HumanSeparationLimit(scene, human_acceleration=10.0)
+    assert exact.separation.velocity_lag == 0.0  # off by default
+    for v, grows in ((velocity, True), ((0.0, 0.0, 0.0), False), ((1.0, 0.0, 0.0), False)):
+        with_lag = _rows_by_name(lagging, configuration, centre, v)
+        without = _rows_by_name(exact, configuration, centre, v)
+        assert with_lag.keys() == without.keys() and with_lag
+        for name, (h, bound) in with_lag.items():
+            if grows:
+                # At least the reaction and stopping times' worth of the lag speed.
+                approach = -float(np.dot(v, (1.0, 0.0, 0.0)))
+                extra = approach_lag(approach, 10.0 * 0.05) * (
+                    lagging.separation.reaction_time + lagging.separation.stopping_time
+                )
+                assert bound >= without[name][1] + extra * 0.5, name
+                assert h < without[name][0], name
+            else:
+                assert bound == without[name][1] and h == without[name][0], name

@@ -63,7 +63,9 @@ class HumanSeparationLimit(RowBlock):
     where :math:`S_{static} = \max(v (T_r + T_s) + C + Z_d + Z_r + v^2/(2\eta a_n),\
     d_{min} + Z_d + Z_r) + u`: :math:`v` the part's approach speed (at least
     :math:`v_{max}` for a part said to be faster, :mod:`.separation_rows`; plus the
-    speed it may have gained unseen, :math:`a_{h,max}` times the perception's extra delay),
+    speed it may have gained unseen, :math:`a_{h,max}` times the perception's extra delay,
+    and for a part approaching, the lag of its tracked speed, up to
+    :math:`a_{h,max} \tau_{lag}`: :func:`~qp_psdapf.qp.separation.approach_lag`),
     :math:`v^2/(2\eta a_n)` the room the arm needs to reach that speed along :math:`n`
     at the acceleration :math:`a_n = \sum_j |\partial d/\partial q_j|\, \ddot q_{max,j}`
     its joints allow (:meth:`~ProtectiveSeparation.evasion_term`), and :math:`u` the

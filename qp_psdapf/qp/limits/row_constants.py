@@ -13,7 +13,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from ..separation import ProtectiveSeparation
+from ..separation import ProtectiveSeparation, approach_lag
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -52,7 +52,7 @@ class RowConstants:
         self.max_robot_speed, self.speed_margin = max_robot_speed, speed_margin
         self.human_acceleration = human_acceleration
         self.key: tuple[float, float] = (math.nan, math.nan)
-        self.params = np.zeros(11)
+        self.params = np.zeros(12)
         self.detection = 0.0
         self.detection_speed = math.nan
         self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
@@ -62,13 +62,16 @@ class RowConstants:
 
         A row can only bind when the robot may close its gap by more than the row
         allows: :math:`d < S_{static}(v) + \eta_{cap} + ((1 + \xi c_r/\Delta t) v_r
-        \Delta t + v \Delta t)/\xi` for the fastest part :math:`v` (plus the margin)
-        and the largest robot point speed :math:`v_r`; never less than what a part
+        \Delta t + v \Delta t)/\xi` for the fastest part :math:`v` (plus the margin,
+        and the lag of a part approaching that fast,
+        :func:`~qp_psdapf.qp.separation.approach_lag`) and the largest robot point
+        speed :math:`v_r`; never less than what a part
         at the separation's largest speed needs to reach its bound in one tick.
         ``delay``: the perception's extra delay [s].
         """
         sep = self.effective_separation(delay)
-        v = human_speed + self.speed_margin
+        lag = self.human_acceleration * sep.velocity_lag
+        v = human_speed + self.speed_margin + float(approach_lag(human_speed, lag))
         robot_step = (
             (1.0 + self.gain * sep.robot_speed_coefficient / dt) * self.max_robot_speed * dt
         )
@@ -106,6 +109,7 @@ class RowConstants:
                     self.gain * sep.robot_speed_coefficient / dt,
                     dt,
                     sep.max_human_speed,
+                    self.human_acceleration * sep.velocity_lag,
                 )
             )
             self.key = (delay, dt)

@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ...human.bodies import PREDICTED
-from ..separation import evasion_room
+from ..separation import approach_lag, evasion_room
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -83,16 +83,18 @@ def separation_rows(
         uncertainty: Uncertainty of each part [m], (P,).
         acceleration: Acceleration limit of each degree of freedom [rad/s², m/s²], (nv,).
         params: ``(T_r + T_s, C + Z_d + Z_r, floor, min human speed, unseen speed,
-            evasion share, evasion cap, gain, gain (T_r + T_s/2)/dt, dt, v_max)``;
-            a part faster than ``v_max`` [m/s] (or of no number speed) is taken as
-            coming at the robot (the module docstring).
+            evasion share, evasion cap, gain, gain (T_r + T_s/2)/dt, dt, v_max, lag
+            speed)``; a part faster than ``v_max`` [m/s] (or of no number speed) is
+            taken as coming at the robot (the module docstring); one approaching may be
+            the lag speed [m/s] faster than tracked
+            (:func:`~qp_psdapf.qp.separation.approach_lag`).
         G: Written, (k, nv).
         h: Written, (k,).
         bound: Written: the protective distance of each row [m], (k,).
     """
     k_human, constant, floor, speed_floor = params[0], params[1], params[2], params[3]
     unseen, share, cap, gain = params[4], params[5], params[6], params[7]
-    robot_coefficient, dt, believable = params[8], params[9], params[10]
+    robot_coefficient, dt, believable, lag = params[8], params[9], params[10], params[11]
     nv = gradient.shape[1]
     for row in range(distance.shape[0]):
         j = part[row]
@@ -103,7 +105,7 @@ def separation_rows(
             if not v0 * v0 + v1 * v1 + v2 * v2 <= believable * believable:
                 coming = -closing if -closing <= FASTEST_BODY_SPEED else FASTEST_BODY_SPEED
                 closing = -coming if coming >= believable else -believable
-        approach = max(-closing, speed_floor) + unseen
+        approach = max(-closing, speed_floor) + unseen + approach_lag(-closing, lag)
         reach = 0.0  # the acceleration the witness point can reach along the normal
         for dof in range(nv):
             reach += abs(gradient[row, dof]) * acceleration[dof]
