@@ -19,7 +19,8 @@ Writes metrics.csv (the contract's columns plus direction, aim, speed, fault), a
 summary per method and fault (summary.json), a table on stdout and a figure
 (strike_suite.png). ``--variant NAME=VALUE`` (repeatable) changes a ControllerConfig
 field of the QP methods for an ablation (values are JSON: numbers, null, objects for
-the nested configs such as tracker).
+the nested configs such as tracker). ``--camera-noise M`` sets the camera's position
+noise [m] (3 mm by default) for every fault but ``noise``, which sets its own (1 cm).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -99,15 +101,30 @@ def controller_config(variant: dict[str, Any]) -> ControllerConfig:
     return dataclasses.replace(ControllerConfig(), **changes)
 
 
+def sim_config(fault: str, camera_noise: float | None = None) -> SimConfig:
+    """The simulator's settings for one fault of :data:`FAULTS`.
+
+    ``camera_noise``: the camera's position noise [m] instead of the default 3 mm, for
+    every fault but ``noise`` (which sets its own); ``None``: the default.
+    """
+    changes: dict[str, float] = {}
+    if camera_noise is not None:
+        if not (math.isfinite(camera_noise) and camera_noise >= 0.0):
+            raise ValueError(f"the camera noise must be >= 0 m, got {camera_noise!r}")
+        changes["position_noise"] = camera_noise
+    return dataclasses.replace(SimConfig(), **(changes | FAULTS[fault]))
+
+
 def run_case(
     case: tuple[str, str, float, int, str, str | None],
     methods: tuple[str, ...],
     variant: dict[str, Any] | None = None,
+    camera_noise: float | None = None,
 ) -> list[dict]:
     direction, aim, speed, seed, fault, second = case
     model = scenario_model()
     options = ScenarioOptions(direction=direction, aim=aim, hand_speed=speed, second_hand=second)
-    sim = dataclasses.replace(SimConfig(), **FAULTS[fault])
+    sim = sim_config(fault, camera_noise)
     config = controller_config(variant or {})
     rows = []
     for method in methods:
@@ -127,8 +144,8 @@ def run_case(
 
 
 def _worker(args: tuple) -> list[dict]:
-    case, methods, variant = args
-    return run_case(case, methods, variant)
+    case, methods, variant, camera_noise = args
+    return run_case(case, methods, variant, camera_noise)
 
 
 def summarise(rows: list[dict]) -> list[dict[str, Any]]:
@@ -196,7 +213,13 @@ def figure(rows: list[dict], path: Path, d_min: float) -> Path | None:
     return path
 
 
-def run_all(todo: list, methods: tuple[str, ...], variant: dict[str, Any], jobs: int) -> list[dict]:
+def run_all(
+    todo: list,
+    methods: tuple[str, ...],
+    variant: dict[str, Any],
+    jobs: int,
+    camera_noise: float | None = None,
+) -> list[dict]:
     """Every case across ``jobs`` processes, with a progress bar when tqdm is installed."""
     rows: list[dict] = []
     try:
@@ -205,7 +228,9 @@ def run_all(todo: list, methods: tuple[str, ...], variant: dict[str, Any], jobs:
         tqdm = None
     bar = tqdm(total=len(todo), desc="strike suite", file=sys.stderr) if tqdm else None
     with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
-        for result in pool.map(_worker, [(c, methods, variant) for c in todo], chunksize=4):
+        for result in pool.map(
+            _worker, [(c, methods, variant, camera_noise) for c in todo], chunksize=4
+        ):
             rows.extend(result)
             if bar is not None:
                 bar.update(1)
@@ -255,7 +280,18 @@ def main(argv: list[str] | None = None) -> int:
         default="",
         help="two-handed strikes: the second hand's directions, comma-separated, or 'all'",
     )
+    parser.add_argument(
+        "--camera-noise",
+        type=float,
+        default=None,
+        metavar="M",
+        help="the camera's position noise [m] for every fault but noise (default 0.003)",
+    )
     args = parser.parse_args(argv)
+    if args.camera_noise is not None and not (
+        math.isfinite(args.camera_noise) and args.camera_noise >= 0.0
+    ):
+        parser.error(f"--camera-noise must be >= 0 m, got {args.camera_noise}")
     variant = {}
     for item in args.variant:
         name, _, value = item.partition("=")
@@ -273,11 +309,17 @@ def main(argv: list[str] | None = None) -> int:
     )
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    rows = run_all(todo, methods, variant, args.jobs)
+    rows = run_all(todo, methods, variant, args.jobs, args.camera_noise)
     elapsed = time.perf_counter() - started
     write_csv(rows, args.out / "metrics.csv")
     summary = summarise(rows)
-    record = {"variant": variant, "seeds": seeds, "summary": summary, "seconds": elapsed}
+    record = {
+        "variant": variant,
+        "seeds": seeds,
+        "camera_noise": args.camera_noise,
+        "summary": summary,
+        "seconds": elapsed,
+    }
     (args.out / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     print(format_table(summary))
     print(f"{len(rows)} episodes in {elapsed:.0f} s; metrics: {args.out / 'metrics.csv'}")
