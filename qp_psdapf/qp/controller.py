@@ -308,34 +308,35 @@ class PsdapfController:
             result.distances_us,
         )
         rules = self.psychology.speed_step
+        active = (
+            active_constraints(self.qp, dq, result.slack, dt, self._dof_names, result.active_rows)
+            if fallback is None
+            else ()
+        )
+        slack = max(result.slack.tolist(), default=0.0) if self.qp.elastic_used else 0.0
+        # In the fields' order: built from keywords, the command took 1.3 µs more a tick.
         return Command(
-            t=obs_t,
-            dq=dq,
-            qdot=qdot,
-            q_target=q_target,
-            velocity_scale=bounds.velocity_scale,
-            speed=rules.speed,
-            step_size=rules.step,
-            ee_bound=bounds.ee_bound,
-            active_constraints=(
-                active_constraints(
-                    self.qp, dq, result.slack, dt, self._dof_names, result.active_rows
-                )
-                if fallback is None
-                else ()
-            ),
-            slack=max(result.slack.tolist(), default=0.0) if self.qp.elastic_used else 0.0,
-            min_separation=self.separation_limit.min_measured_distance(),
-            predicted_hand=None if predicted is None else predicted[0],
-            net_force=self.fields.forces[F_NET].copy(),
-            elastic=self.qp.elastic,
-            face=face,
-            fallback=fallback,
-            status=result.status,
-            reached=goal_distance <= self.config.goal_tolerance,
-            timing=timing,
-            hand_state=self.person.hand_state,
-            hand_uncertainty=self.person.hand_uncertainty,
+            obs_t,  # t
+            dq,
+            qdot,
+            q_target,
+            bounds.velocity_scale,
+            rules.speed,
+            rules.step,  # step_size
+            bounds.ee_bound,
+            active,  # active_constraints
+            slack,
+            self.separation_limit.min_measured_distance(),  # min_separation
+            None if predicted is None else predicted[0],  # predicted_hand
+            self.fields.forces[F_NET].copy(),  # net_force
+            self.qp.elastic,
+            face,
+            fallback,
+            result.status,
+            goal_distance <= self.config.goal_tolerance,  # reached
+            timing,
+            self.person.hand_state,
+            self.person.hand_uncertainty,
         )
 
     # -- pieces of the tick --------------------------------------------------------
