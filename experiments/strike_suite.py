@@ -285,13 +285,14 @@ def main(argv: list[str] | None = None) -> int:
         type=float,
         default=None,
         metavar="M",
-        help="the camera's position noise [m] for every fault but noise (default 0.003)",
+        help="the camera's position noise [m] for every fault but noise "
+        f"(default {SimConfig().position_noise})",
     )
     args = parser.parse_args(argv)
-    if args.camera_noise is not None and not (
-        math.isfinite(args.camera_noise) and args.camera_noise >= 0.0
-    ):
-        parser.error(f"--camera-noise must be >= 0 m, got {args.camera_noise}")
+    try:
+        sim_config("none", args.camera_noise)  # refused here, not in every worker
+    except ValueError as error:
+        parser.error(f"--camera-noise: {error}")
     variant = {}
     for item in args.variant:
         name, _, value = item.partition("=")
