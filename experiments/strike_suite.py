@@ -21,6 +21,9 @@ summary per method and fault (summary.json), a table on stdout and a figure
 field of the QP methods for an ablation (values are JSON: numbers, null, objects for
 the nested configs such as tracker). ``--camera-noise M`` sets the camera's position
 noise [m] (3 mm by default) for every fault but ``noise``, which sets its own (1 cm).
+``--fault-spec NAME=JSON`` (repeatable) defines a fault of its own, as SimConfig
+changes (``worse='{"latency": 0.1, "position_noise": 0.01}'``); ``--faults`` picks among
+them all (default: every one defined).
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from qp_psdapf.analysis import METRICS_COLUMNS, format_table, run_and_score
+from qp_psdapf.core.exceptions import QpPsdapfError
 from qp_psdapf.human.tracking import TrackerConfig
 from qp_psdapf.qp import ControllerConfig, ProtectiveSeparation, SolverSettings
 from qp_psdapf.sim.config import SimConfig
@@ -101,18 +105,33 @@ def controller_config(variant: dict[str, Any]) -> ControllerConfig:
     return dataclasses.replace(ControllerConfig(), **changes)
 
 
-def sim_config(fault: str, camera_noise: float | None = None) -> SimConfig:
-    """The simulator's settings for one fault of :data:`FAULTS`.
+def sim_config(
+    fault: str,
+    camera_noise: float | None = None,
+    faults: dict[str, dict[str, float]] | None = None,
+) -> SimConfig:
+    """The simulator's settings for one fault of ``faults`` (default :data:`FAULTS`).
 
     ``camera_noise``: the camera's position noise [m] instead of the default 3 mm, for
-    every fault but ``noise`` (which sets its own); ``None``: the default.
+    every fault but those that set their own (``noise``); ``None``: the default.
+
+    Raises:
+        ValueError: A camera noise below zero or not finite, an unknown fault, or a
+            fault's changes that are no valid :class:`SimConfig` (unknown fields, bad
+            values).
     """
+    faults = FAULTS if faults is None else faults
+    if fault not in faults:
+        raise ValueError(f"unknown fault {fault!r} (known: {', '.join(faults)})")
     changes: dict[str, float] = {}
     if camera_noise is not None:
         if not (math.isfinite(camera_noise) and camera_noise >= 0.0):
             raise ValueError(f"the camera noise must be >= 0 m, got {camera_noise!r}")
         changes["position_noise"] = camera_noise
-    return dataclasses.replace(SimConfig(), **(changes | FAULTS[fault]))
+    try:
+        return dataclasses.replace(SimConfig(), **(changes | faults[fault]))
+    except (TypeError, QpPsdapfError) as error:
+        raise ValueError(f"fault {fault!r}: {error}") from None
 
 
 def run_case(
@@ -120,11 +139,12 @@ def run_case(
     methods: tuple[str, ...],
     variant: dict[str, Any] | None = None,
     camera_noise: float | None = None,
+    faults: dict[str, dict[str, float]] | None = None,
 ) -> list[dict]:
     direction, aim, speed, seed, fault, second = case
     model = scenario_model()
     options = ScenarioOptions(direction=direction, aim=aim, hand_speed=speed, second_hand=second)
-    sim = sim_config(fault, camera_noise)
+    sim = sim_config(fault, camera_noise, faults)
     config = controller_config(variant or {})
     rows = []
     for method in methods:
@@ -144,8 +164,8 @@ def run_case(
 
 
 def _worker(args: tuple) -> list[dict]:
-    case, methods, variant, camera_noise = args
-    return run_case(case, methods, variant, camera_noise)
+    case, methods, variant, camera_noise, faults = args
+    return run_case(case, methods, variant, camera_noise, faults)
 
 
 def summarise(rows: list[dict]) -> list[dict[str, Any]]:
@@ -219,6 +239,7 @@ def run_all(
     variant: dict[str, Any],
     jobs: int,
     camera_noise: float | None = None,
+    faults: dict[str, dict[str, float]] | None = None,
 ) -> list[dict]:
     """Every case across ``jobs`` processes, with a progress bar when tqdm is installed."""
     rows: list[dict] = []
@@ -229,7 +250,7 @@ def run_all(
     bar = tqdm(total=len(todo), desc="strike suite", file=sys.stderr) if tqdm else None
     with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
         for result in pool.map(
-            _worker, [(c, methods, variant, camera_noise) for c in todo], chunksize=4
+            _worker, [(c, methods, variant, camera_noise, faults) for c in todo], chunksize=4
         ):
             rows.extend(result)
             if bar is not None:
@@ -262,7 +283,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--methods", default=",".join(METHODS))
-    parser.add_argument("--faults", default=",".join(FAULTS))
+    parser.add_argument(
+        "--faults", default=None, help="comma-separated faults (default: every one defined)"
+    )
+    parser.add_argument(
+        "--fault-spec",
+        action="append",
+        default=[],
+        metavar="NAME=JSON",
+        help="define a fault: SimConfig changes, e.g. "
+        'worse=\'{"latency": 0.1, "position_noise": 0.01}\' (repeatable)',
+    )
     parser.add_argument("--speeds", default=",".join(str(s) for s in SPEEDS))
     parser.add_argument("--directions", default=",".join(STRIKE_DIRECTIONS))
     parser.add_argument(
@@ -289,10 +320,22 @@ def main(argv: list[str] | None = None) -> int:
         f"(default {SimConfig().position_noise})",
     )
     args = parser.parse_args(argv)
-    try:
-        sim_config("none", args.camera_noise)  # refused here, not in every worker
+    faults = dict(FAULTS)
+    for item in args.fault_spec:
+        name, _, value = item.partition("=")
+        try:
+            changes = json.loads(value)
+        except json.JSONDecodeError as error:
+            parser.error(f"--fault-spec {item!r}: not JSON ({error})")
+        if not (name and isinstance(changes, dict)):
+            parser.error(f"--fault-spec {item!r}: give NAME={{SimConfig field: value, ...}}")
+        faults[name] = changes
+    chosen = list(faults) if args.faults is None else [f for f in args.faults.split(",") if f]
+    try:  # refused here, not in every worker
+        for fault in chosen:
+            sim_config(fault, args.camera_noise, faults)
     except ValueError as error:
-        parser.error(f"--camera-noise: {error}")
+        parser.error(str(error))
     variant = {}
     for item in args.variant:
         name, _, value = item.partition("=")
@@ -303,14 +346,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     todo = cases(
         seeds,
-        [f for f in args.faults.split(",") if f],
+        chosen,
         [float(s) for s in args.speeds.split(",") if s],
         [d for d in args.directions.split(",") if d],
         [d for d in args.second_hands.split(",") if d],
     )
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    rows = run_all(todo, methods, variant, args.jobs, args.camera_noise)
+    rows = run_all(todo, methods, variant, args.jobs, args.camera_noise, faults)
     elapsed = time.perf_counter() - started
     write_csv(rows, args.out / "metrics.csv")
     summary = summarise(rows)
@@ -318,6 +361,7 @@ def main(argv: list[str] | None = None) -> int:
         "variant": variant,
         "seeds": seeds,
         "camera_noise": args.camera_noise,
+        "faults": {f: faults[f] for f in chosen},
         "summary": summary,
         "seconds": elapsed,
     }

@@ -39,3 +39,36 @@ def test_a_strike_with_a_perfect_camera_is_another_episode():
     assert noisy["fault"] == perfect["fault"] == "none"
     # The same strike seen without noise: the tracker, so the arm, moved otherwise.
     assert noisy["min_separation_m"] != perfect["min_separation_m"]
+
+
+def test_a_fault_of_ones_own_is_applied_on_top_of_the_camera_noise():
+    faults = strike_suite.FAULTS | {"worse": {"latency": 0.1, "position_noise": 0.02}}
+    sim = strike_suite.sim_config("worse", 0.0, faults)
+    assert (sim.latency, sim.position_noise) == (0.1, 0.02)
+    assert "worse" not in strike_suite.FAULTS  # the suite's own faults are not changed
+    with pytest.raises(ValueError, match="unknown fault 'worse'"):
+        strike_suite.sim_config("worse")
+
+
+@pytest.mark.parametrize(
+    "spec",
+    [
+        "worse={latency: 0.1}",  # not JSON
+        "worse=[0.1]",  # not an object
+        '={"latency": 0.1}',  # no name
+        'worse={"lateness": 0.1}',  # no such field
+        'worse={"latency": -0.1}',  # a bad value
+        'worse={"latency": "fast"}',
+    ],
+)
+def test_a_fault_spec_that_is_no_fault_is_refused_before_anything_runs(spec, tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        strike_suite.main(["--fault-spec", spec, "--seeds", "1", "--out", str(tmp_path)])
+    assert "error" in capsys.readouterr().err
+    assert not (tmp_path / "metrics.csv").exists()
+
+
+def test_an_unknown_fault_is_refused_before_anything_runs(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        strike_suite.main(["--faults", "none,lateness", "--seeds", "1", "--out", str(tmp_path)])
+    assert "unknown fault 'lateness'" in capsys.readouterr().err
