@@ -118,10 +118,12 @@ def lag_summary(log: EpisodeLog, position: FloatArray, velocity: FloatArray) -> 
 def figure(
     log: EpisodeLog,
     replays: dict[float, tuple[FloatArray, FloatArray]],
+    start: float,
     path: Path,
     title: str,
 ) -> Path | None:
-    """True and tracked speed, and the position error, against time."""
+    """True and tracked speed, and the position error, against time (``start`` [s]:
+    when the hand starts, :func:`lag_summary`'s ``start_s``)."""
     try:
         import matplotlib
 
@@ -130,7 +132,6 @@ def figure(
     except ImportError:  # pragma: no cover
         return None
     t = np.asarray(log.t)
-    start = lag_summary(log, *next(iter(replays.values())))["start_s"]
     window = (t > start - 0.5) & (t < start + 0.6)
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 5.5), sharex=True)
     top.plot(t[window], np.linalg.norm(true_velocity(log), axis=1)[window], "k", label="true")
@@ -194,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     record = {"case": case | {"camera_noise": args.camera_noise}, "replays": rows}
     (args.out / "summary.json").write_text(json.dumps(record, indent=2) + "\n")
     title = f"{args.direction} {args.aim} {args.speed:g} m/s, seed {args.seed}, {args.fault}"
-    path = figure(log, replays, args.out / "tracker_lag.png", title)
+    path = figure(log, replays, rows[0]["start_s"], args.out / "tracker_lag.png", title)
     print(f"summary: {args.out / 'summary.json'}" + (f"; figure: {path}" if path else ""))
     return 0
 
