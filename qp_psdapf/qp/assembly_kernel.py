@@ -135,9 +135,9 @@ def assemble_tick(
         s.h_shape_bodies, s.geom_pos, s.geom_mat, part_start, part_end, part_radius,
         part_velocity, part_uncertainty, part_kind, allowed, detection, max_uncertainty,
         s.chain, s.dof_kind, s.dof_joint, s.dof_axis, s.joint_body, s.xanchor, s.xaxis,
-        s.xmat, s.acceleration, params, s.h_pair_distance, s.h_pair_point, s.h_pair_normal,
-        s.h_pair_shape, s.h_pair_part, s.h_chosen, s.h_G, s.h_h, s.h_bound, s.h_kinds,
-        s.h_closest_measured,
+        s.xmat, s.acceleration, s.robot_velocity, params, s.h_pair_distance, s.h_pair_point,
+        s.h_pair_normal, s.h_pair_shape, s.h_pair_part, s.h_chosen, s.h_G, s.h_h, s.h_bound,
+        s.h_kinds, s.h_closest_measured,
     )  # fmt: skip
     penalties, row_kinds, kind_weight, lowest = s.penalties, s.row_kinds, s.kind_weight, s.lowest
     stack_block(

@@ -84,6 +84,7 @@ FIELDS = (
     ("xaxis", FLOATS2),
     ("xmat", FLOATS2),
     ("acceleration", FLOATS1),
+    ("robot_velocity", FLOATS2),
     ("h_pair_distance", FLOATS1),
     ("h_pair_point", FLOATS2),
     ("h_pair_normal", FLOATS2),
@@ -205,17 +206,18 @@ def assembly_state(  # noqa: PLR0915  # one statement a field
     state.xaxis = person[14]
     state.xmat = person[15]
     state.acceleration = person[16]
-    state.h_pair_distance = person[17]
-    state.h_pair_point = person[18]
-    state.h_pair_normal = person[19]
-    state.h_pair_shape = person[20]
-    state.h_pair_part = person[21]
-    state.h_chosen = person[22]
-    state.h_G = person[23]
-    state.h_h = person[24]
-    state.h_bound = person[25]
-    state.h_kinds = person[26]
-    state.h_closest_measured = person[27]
+    state.robot_velocity = person[17]
+    state.h_pair_distance = person[18]
+    state.h_pair_point = person[19]
+    state.h_pair_normal = person[20]
+    state.h_pair_shape = person[21]
+    state.h_pair_part = person[22]
+    state.h_chosen = person[23]
+    state.h_G = person[24]
+    state.h_h = person[25]
+    state.h_bound = person[26]
+    state.h_kinds = person[27]
+    state.h_closest_measured = person[28]
     state.e_shape_geoms = table[0]
     state.e_shape_kind = table[1]
     state.e_shape_size = table[2]

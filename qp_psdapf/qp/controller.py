@@ -221,6 +221,7 @@ class PsdapfController:
         self.person.reset()
         if self.smoothing is not None:
             self.smoothing.set_previous(None)
+        self._commanded_qdot = np.zeros(self.model.nv)
         self.fallbacks = 0
         self.ticks = 0
         if q is not None:
@@ -251,8 +252,8 @@ class PsdapfController:
         """
         t0 = time.perf_counter()
         dt = self.config.dt
-        obs_t, q, goal, hand_at, others = checked_observation(
-            observation, self._t_prev, self.model.nq
+        obs_t, q, goal, hand_at, others, measured_qdot = checked_observation(
+            observation, self._t_prev, self.model.nq, self.model.nv
         )
         self._t_prev = obs_t
         # 1. The face; 2. the person: tracked, predicted, their parts.
@@ -269,6 +270,7 @@ class PsdapfController:
         # into the limits. 4. Solve, or fall back.
         hand = _PARKED if seen is None else seen  # where the forces see a hand never seen
         self._take_parts(bodies, others)
+        self.separation_limit.set_robot_motion(measured_qdot, self._commanded_qdot)
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
         fields = self.fields
         fields.prepare(
@@ -297,6 +299,7 @@ class PsdapfController:
             self.fallbacks += 1
         if self.smoothing is not None:
             self.smoothing.set_previous(dq)
+        self._commanded_qdot = qdot
         self.ticks += 1
         t3 = time.perf_counter()
         timing = TickTiming(

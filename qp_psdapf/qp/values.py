@@ -48,6 +48,10 @@ class Observation(NamedTuple):
             their velocities and uncertainties): the other hand, a second person.
             Each is guarded like the hand; ``hand``, ``elbow`` and ``head`` are the
             shorthand for the first person's tracked hand.
+        qdot: The joints' measured velocities, ``model.nv`` values [rad/s, m/s], or
+            ``None`` (the arm taken to move as it was commanded). With them, a robot
+            point the arm carries towards a person faster than it was commanded (the
+            servos' lag, the momentum of an escape) is kept farther from them.
     """
 
     t: float
@@ -58,6 +62,7 @@ class Observation(NamedTuple):
     head: TrackedPoint | None = None
     face: OpenFaceFrame | FaceState | None = None
     others: HumanBodies | None = None
+    qdot: npt.ArrayLike | None = None
 
 
 class TickTiming(NamedTuple):
@@ -179,9 +184,9 @@ def checked_time(name: str, value: object) -> float:
 
 
 def checked_observation(
-    observation: Observation, previous_t: float | None, nq: int
-) -> tuple[float, FloatArray, FloatArray, FloatArray, HumanBodies | None]:
-    """``(t, q, goal, hand position, others)`` of a well-formed observation.
+    observation: Observation, previous_t: float | None, nq: int, nv: int | None = None
+) -> tuple[float, FloatArray, FloatArray, FloatArray, HumanBodies | None, FloatArray | None]:
+    """``(t, q, goal, hand position, others, qdot)`` of a well-formed observation.
 
     Everything is checked before anything is used, so a refused observation changes
     no state of the controller.
@@ -190,12 +195,14 @@ def checked_observation(
         observation: This tick's observation.
         previous_t: The previous tick's time [s] (``None``: the first tick).
         nq: Number of joint positions.
+        nv: Number of joint velocities (``None``: ``nq``).
 
     Raises:
         ObservationError: Not an :class:`Observation`; a time that is no number, not
             finite or not after ``previous_t``; ``q`` or ``goal`` of the wrong size or
             not finite; ``hand`` not a :class:`TrackedPoint` (``elbow``, ``head`` one or
-            ``None``), its time (or theirs) no number or its position not 3 numbers; ``face`` of
+            ``None``), its time (or theirs) no number or its position not 3 numbers;
+            ``qdot`` of the wrong size or not finite; ``face`` of
             another type; ``others`` not a valid
             :class:`~qp_psdapf.human.bodies.HumanBodies` (it is returned with the
             arrays' types the compiled rows read).
@@ -216,6 +223,11 @@ def checked_observation(
     goal = checked_vector("goal", observation.goal, 3)
     if not (math.isfinite(sum(q.tolist())) and math.isfinite(sum(goal.tolist()))):
         raise ObservationError("q and goal must be finite")
+    qdot = observation.qdot
+    if qdot is not None:
+        qdot = checked_vector("qdot", qdot, nq if nv is None else nv)
+        if not math.isfinite(sum(qdot.tolist())):
+            raise ObservationError("qdot must be finite (or None: not measured)")
     hand_position = _checked_points(observation)
     face = observation.face
     if face is not None and not isinstance(face, (FaceState, OpenFaceFrame)):
@@ -230,7 +242,7 @@ def checked_observation(
             others = others.checked()
         except DataError as error:
             raise ObservationError(f"observation.others: {error}") from None
-    return obs_t, q, goal, hand_position, others
+    return obs_t, q, goal, hand_position, others, qdot
 
 
 def _checked_points(observation: Observation) -> FloatArray:

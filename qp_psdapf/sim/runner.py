@@ -285,6 +285,7 @@ def _observation(
         head=TrackedPoint(t_capture, measured["head"], velocity["head"]),
         face=face,
         others=others,
+        qdot=data.qvel[:8].copy(),
     )
 
 

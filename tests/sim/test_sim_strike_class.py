@@ -1,5 +1,8 @@
 """The safety model's guarantees over the whole class of strikes of seed 0.
 
+And, for strikes slower than the suite's (0.1 m/s, every direction, aim and fault), that
+none comes within ``d_min`` at all.
+
 Every direction and aim, every peak speed of the suite (0.5-2.0 m/s), every perception
 fault: 280 strikes, run as ``experiments/strike_suite.py --seeds 1 --methods qp_psdapf``
 runs them, each below ``d_min`` judged by the evasion oracle. DESIGN.md's first two
@@ -53,3 +56,23 @@ def test_no_strike_of_seed_0_that_could_be_escaped_gets_through_and_none_is_met_
     # The class is not trivial: some strikes do come within d_min (the hand faster than
     # the arm), so the oracle and the closing speed were exercised.
     assert below
+
+
+def test_no_slow_strike_of_seed_0_comes_within_d_min():
+    # A hand at 0.1 m/s never outruns the arm, however the perception fails. Without
+    # the rows' carry-on (the arm measured closing faster than commanded) an escape from
+    # a still hand's path ran on into its forearm: `person path 0.1` went to 4.5 cm
+    # (and 4.4 with dropout), the servos carrying the arm on after the command turned.
+    cases = strike_suite.cases(
+        [0], list(strike_suite.FAULTS), [0.1], list(strike_suite.STRIKE_DIRECTIONS)
+    )
+    assert len(cases) == 70
+    rows = strike_suite.run_all(cases, ("qp_psdapf",), {}, jobs=2)
+    assert len(rows) == len(cases)
+    d_min = ControllerConfig().separation.d_min
+    below = [
+        f"{r['direction']} {r['aim']} {r['fault']}: {r['min_separation_m']:.4f} m"
+        for r in rows
+        if not r["min_separation_m"] >= d_min
+    ]
+    assert not below, below

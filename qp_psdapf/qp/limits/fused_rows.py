@@ -102,6 +102,7 @@ def human_rows(
     xaxis: FloatArray,
     xmat: FloatArray,
     acceleration: FloatArray,
+    robot_velocity: FloatArray,
     params: FloatArray,
     pair_distance: FloatArray,
     pair_point: FloatArray,
@@ -166,7 +167,7 @@ def human_rows(
     distance_gradients(point[rows], normal[rows], bodies, chain, joints, gradient)
     separation_rows(
         distance[rows], normal[rows], part[rows], gradient, part_velocity, part_kind,
-        uncertainty, acceleration, params, G[:k], h[:k], bound[:k],
+        uncertainty, acceleration, robot_velocity, params, G[:k], h[:k], bound[:k],
     )  # fmt: skip
     relax(G, h, k)
     for r in range(k):

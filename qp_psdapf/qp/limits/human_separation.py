@@ -69,7 +69,12 @@ class HumanSeparationLimit(RowBlock):
     :math:`v^2/(2\eta a_n)` the room the arm needs to reach that speed along :math:`n`
     at the acceleration :math:`a_n = \sum_j |\partial d/\partial q_j|\, \ddot q_{max,j}`
     its joints allow (:meth:`~ProtectiveSeparation.evasion_term`), and :math:`u` the
-    part's uncertainty (a lost track's reachable set).
+    part's uncertainty (a lost track's reachable set). Inside the maximum, the arm's
+    carry-on :math:`c_r \max(n^\top J_{p_r} \dot q_m - \max(n^\top J_{p_r} \dot q_c, 0),
+    0)` counts the robot's share for the speed the arm is *measured* to close at
+    (:math:`\dot q_m`) past the one it was last commanded (:math:`\dot q_c`): the
+    servos' lag, or the momentum of an escape the command has already turned from
+    (:meth:`set_robot_motion`; none until it is called).
 
     Predicted parts are kept from as if still (:math:`v_h = 0`); path parts (where a
     moving part sweeps next) by the arm proper only. Of the pairs within the detection
@@ -145,6 +150,9 @@ class HumanSeparationLimit(RowBlock):
         self._layouts = PartLayouts(np.isin(self.shapes.geoms, path))
         self.chains = JointChains.from_model(model)
         self.acceleration = dof_accelerations(model, acceleration)
+        #: The joints' measured velocity and the last command's [rad/s, m/s], (2, nv):
+        #: the arm carried on past its command (the rows' carry-on term).
+        self.robot_velocity = np.zeros((2, model.nv))
         self._geom_names = [
             mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or f"geom{g}"
             for g in self.shapes.geoms
@@ -170,6 +178,18 @@ class HumanSeparationLimit(RowBlock):
         self._fixed_arguments: tuple[Any, ...] = ()
         self._arguments_data: mujoco.MjData | None = None
         self._warm_up()
+
+    def set_robot_motion(self, measured: FloatArray | None, commanded: FloatArray) -> None:
+        """The joints' measured velocity and the last command's [rad/s, m/s], for the carry-on.
+
+        Args:
+            measured: ``model.nv`` values, or ``None`` (not measured: the arm taken to
+                move as commanded, no carry-on).
+            commanded: ``model.nv`` values: the velocity the last tick commanded.
+        """
+        motion = self.robot_velocity
+        motion[1] = commanded
+        motion[0] = commanded if measured is None else measured
 
     @property
     def separation(self) -> ProtectiveSeparation:
@@ -314,7 +334,7 @@ class HumanSeparationLimit(RowBlock):
             shapes, chains = self.shapes, self.chains
             self._arguments = (
                 (*shapes.geometry, shapes.bodies, data.geom_xpos, data.geom_xmat),
-                (chains.chain, *chains.joints(data), self.acceleration),
+                (chains.chain, *chains.joints(data), self.acceleration, self.robot_velocity),
                 (
                     *self._buffers, self._chosen_buffer[: self._budget], self.G, self.h,
                     self.bound, self.kinds, self._closest_measured,

@@ -52,7 +52,7 @@ class RowConstants:
         self.max_robot_speed, self.speed_margin = max_robot_speed, speed_margin
         self.human_acceleration = human_acceleration
         self.key: tuple[float, float] = (math.nan, math.nan)
-        self.params = np.zeros(12)
+        self.params = np.zeros(13)
         self.detection = 0.0
         self.detection_speed = math.nan
         self._delayed: tuple[float, ProtectiveSeparation | None] = (0.0, None)
@@ -110,6 +110,7 @@ class RowConstants:
                     dt,
                     sep.max_human_speed,
                     self.human_acceleration * sep.velocity_lag,
+                    self.separation.robot_speed_coefficient,
                 )
             )
             self.key = (delay, dt)

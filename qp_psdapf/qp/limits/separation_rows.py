@@ -66,6 +66,7 @@ def separation_rows(
     kind: npt.NDArray[np.intp],
     uncertainty: FloatArray,
     acceleration: FloatArray,
+    robot_velocity: FloatArray,
     params: FloatArray,
     G: FloatArray,
     h: FloatArray,
@@ -82,11 +83,15 @@ def separation_rows(
         kind: Kind of each part (index in ``PART_KINDS``), (P,).
         uncertainty: Uncertainty of each part [m], (P,).
         acceleration: Acceleration limit of each degree of freedom [rad/s², m/s²], (nv,).
+        robot_velocity: The joints' measured velocity and the last command's [rad/s,
+            m/s], (2, nv).
         params: ``(T_r + T_s, C + Z_d + Z_r, floor, min human speed, unseen speed,
             evasion share, evasion cap, gain, gain (T_r + T_s/2)/dt, dt, v_max, lag
-            speed)``; a part faster than ``v_max`` [m/s] (or of no number speed) is
-            taken as coming at the robot (the module docstring); one approaching may be
-            the lag speed [m/s] faster than tracked
+            speed, T_r + T_s/2)``, the last without the perception's extra delay (the
+            arm's carry-on: the robot's share for the measured closing speed past the
+            commanded one, ``robot_velocity``); a part faster than ``v_max`` [m/s] (or
+            of no number speed) is taken as coming at the robot (the module
+            docstring); one approaching may be the lag speed [m/s] faster than tracked
             (:func:`~qp_psdapf.qp.separation.approach_lag`).
         G: Written, (k, nv).
         h: Written, (k,).
@@ -96,6 +101,7 @@ def separation_rows(
     unseen, share, cap, gain = params[4], params[5], params[6], params[7]
     robot_coefficient, dt, believable, lag = params[8], params[9], params[10], params[11]
     nv = gradient.shape[1]
+    carry_time = params[12]
     for row in range(distance.shape[0]):
         j = part[row]
         closing = 0.0  # > 0: moving away; a predicted part is where it will be: still
@@ -107,9 +113,16 @@ def separation_rows(
                 closing = -coming if coming >= believable else -believable
         approach = max(-closing, speed_floor) + unseen + approach_lag(-closing, lag)
         reach = 0.0  # the acceleration the witness point can reach along the normal
+        measured = 0.0  # the witness point's approach, measured and commanded [m/s]
+        commanded = 0.0
         for dof in range(nv):
             reach += abs(gradient[row, dof]) * acceleration[dof]
+            measured -= gradient[row, dof] * robot_velocity[0, dof]
+            commanded -= gradient[row, dof] * robot_velocity[1, dof]
+        carry = measured - max(commanded, 0.0)
         b = k_human * approach + constant + evasion_room(approach, reach, share, cap)
+        if carry > 0.0:
+            b += carry * carry_time
         b = max(b, floor) + uncertainty[j]
         bound[row] = b
         h_row = gain * (distance[row] - b) + closing * dt
