@@ -79,6 +79,9 @@ from .values import (
 
 FloatArray = npt.NDArray[np.float64]
 
+#: The longest gap between two ticks whose joints give the arm's velocity [s].
+MAX_RATE_GAP = 0.1
+
 #: Where the forces see a hand never seen: far away [m].
 _PARKED = np.array([0.0, 0.0, -100.0])
 
@@ -222,6 +225,7 @@ class PsdapfController:
         if self.smoothing is not None:
             self.smoothing.set_previous(None)
         self._commanded_qdot = np.zeros(self.model.nv)
+        self._q_prev: FloatArray | None = None
         self.fallbacks = 0
         self.ticks = 0
         if q is not None:
@@ -255,6 +259,9 @@ class PsdapfController:
         obs_t, q, goal, hand_at, others, measured_qdot = checked_observation(
             observation, self._t_prev, self.model.nq, self.model.nv
         )
+        if measured_qdot is None:
+            measured_qdot = self._joint_rate(q, obs_t)
+        self._q_prev = q.copy()
         self._t_prev = obs_t
         # 1. The face; 2. the person: tracked, predicted, their parts.
         face = self.psychology.read_face(observation.face, obs_t)
@@ -343,6 +350,20 @@ class PsdapfController:
         )
 
     # -- pieces of the tick --------------------------------------------------------
+
+    def _joint_rate(self, q: FloatArray, t: float) -> FloatArray | None:
+        """The joints' velocity from the last tick's joints, when none is measured [rad/s].
+
+        ``None`` (the arm taken to move as commanded) at the first tick, after a gap of
+        more than :data:`MAX_RATE_GAP`, or for a model whose positions are not its
+        velocities' integrals (``nq != nv``).
+        """
+        q_prev, t_prev = self._q_prev, self._t_prev
+        if q_prev is None or t_prev is None or not 0.0 < t - t_prev <= MAX_RATE_GAP:
+            return None
+        if q.shape != (self.model.nv,):
+            return None
+        return (q - q_prev) / (t - t_prev)
 
     def _take_parts(self, bodies: HumanBodies, others: HumanBodies | None) -> None:
         """The person's parts (and ``others``, with their paths) into the separation limit."""

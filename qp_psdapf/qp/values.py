@@ -49,9 +49,11 @@ class Observation(NamedTuple):
             Each is guarded like the hand; ``hand``, ``elbow`` and ``head`` are the
             shorthand for the first person's tracked hand.
         qdot: The joints' measured velocities, ``model.nv`` values [rad/s, m/s], or
-            ``None`` (the arm taken to move as it was commanded). With them, a robot
-            point the arm carries towards a person faster than it was commanded (the
-            servos' lag, the momentum of an escape) is kept farther from them.
+            ``None``: the joints' change since the last tick over its period (the arm
+            taken to move as commanded at the first tick, after a gap of more than
+            0.1 s, or when ``nq != nv``). With them, a robot point the arm carries
+            towards a person faster than it was commanded (the servos' lag, the
+            momentum of an escape) is kept farther from them.
     """
 
     t: float

@@ -130,3 +130,26 @@ def test_malformed_joint_velocities_are_refused_and_nothing_is_lost(scene, ready
     # The refused ticks changed nothing: the next one at 0 s is accepted.
     command = controller.step(observation(0.0, ready, hand)._replace(qdot=np.zeros(8)))
     assert command.fallback is None
+
+
+def test_without_measured_velocities_the_joints_change_since_the_last_tick_stands_for_them(
+    scene, ready
+):
+    x0 = gripper(scene, ready)
+    hand = x0 + OFFSET
+    configuration = mink.Configuration(scene)
+    place_hand(configuration, np.array([0.0, 0.0, -100.0]), ready)
+    towards = _towards_hand(scene, configuration, 0.8)
+    bounds = {}
+    for moved, t in ((False, DT), (True, DT), (False, 0.2), (True, 0.2)):
+        controller = PsdapfController(scene)
+        controller.reset(ready)
+        first = controller.step(observation(0.0, ready, hand, COMING, goal=x0))
+        # The arm moved 0.8 m/s at the hand in the tick, whatever it was commanded.
+        q = ready + first.dq + (towards * t if moved else 0.0)
+        controller.step(observation(t, q, hand, COMING, goal=x0))
+        limit = controller.separation_limit
+        bounds[moved, t] = limit.bound[: limit.n_active].max()
+    assert bounds[True, DT] > bounds[False, DT] + 0.03
+    # After a gap of 0.2 s (longer than MAX_RATE_GAP) the arm is taken as commanded.
+    assert bounds[True, 0.2] == pytest.approx(bounds[False, 0.2], abs=0.02)
