@@ -153,3 +153,21 @@ def test_without_measured_velocities_the_joints_change_since_the_last_tick_stand
     assert bounds[True, DT] > bounds[False, DT] + 0.03
     # After a gap of 0.2 s (longer than MAX_RATE_GAP) the arm is taken as commanded.
     assert bounds[True, 0.2] == pytest.approx(bounds[False, 0.2], abs=0.02)
+
+
+@pytest.mark.parametrize("scale", [1e3, 1e300])
+def test_an_absurd_joint_velocity_counts_as_the_fastest_arm_and_the_solver_takes_the_rows(
+    scene, ready, scale
+):
+    # A reading no arm gives (a sensor fault) is not believed: its carry-on is capped at
+    # FASTEST_BODY_SPEED, so the rows' numbers stay in a range the solvers take.
+    x0 = gripper(scene, ready)
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    hand = x0 + OFFSET
+    obs = observation(0.0, ready, hand, COMING, goal=x0)._replace(qdot=np.full(8, scale))
+    command = controller.step(obs)
+    assert command.fallback is None, command.fallback
+    assert np.all(np.isfinite(command.dq))
+    limit = controller.separation_limit
+    assert limit.bound[: limit.n_active].max() <= 0.075 + 10.0 * 0.125 + 0.2

@@ -5,6 +5,9 @@ r"""The rows of the human-separation limit, compiled, and the record of one row.
 the protective distance from the part's approach speed, the evasion room its witness
 point has along the normal, the part's uncertainty, and the closing-only coefficient.
 
+The arm's measured closing speed past its command (the carry-on) counts at most
+:data:`FASTEST_BODY_SPEED` too, and a reading that gives no number counts as that.
+
 A part said to move faster than the largest human speed :math:`v_{max}` the limit is
 built for moves in no way a person does: its velocity is not believed, and it is kept
 from as if coming straight at the robot at :math:`\max(v_{max}, -n^\top v_h)` (at most
@@ -120,6 +123,8 @@ def separation_rows(
             measured -= gradient[row, dof] * robot_velocity[0, dof]
             commanded -= gradient[row, dof] * robot_velocity[1, dof]
         carry = measured - max(commanded, 0.0)
+        if not carry <= FASTEST_BODY_SPEED:  # no arm is faster; NaN: unknown, the worst
+            carry = FASTEST_BODY_SPEED
         b = k_human * approach + constant + evasion_room(approach, reach, share, cap)
         if carry > 0.0:
             b += carry * carry_time
