@@ -107,6 +107,10 @@ class ControllerConfig:
             reaches both goals in only 65 % of the episodes, at 0.3 m in 80 %, at
             0.2 m in 96 %.
         comfort_far: Beyond this distance there is no reduction [m]; 0.35 m.
+        carry_on: Whether the person's rows count the robot's share for the speed a
+            robot point is measured to close at past its command (``Observation.qdot``,
+            else the joints' change since the last tick): the servos' lag, an escape's
+            momentum. ``False`` is an ablation: a 0.1 m/s strike then went to 4.5 cm.
     """
 
     dt: float = 0.01
@@ -144,6 +148,7 @@ class ControllerConfig:
     psych: Literal["distance", "paper"] = "distance"
     comfort_near: float = 0.2
     comfort_far: float = 0.35
+    carry_on: bool = True
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:

@@ -259,7 +259,9 @@ class PsdapfController:
         obs_t, q, goal, hand_at, others, measured_qdot = checked_observation(
             observation, self._t_prev, self.model.nq, self.model.nv
         )
-        if measured_qdot is None:
+        if not self.config.carry_on:
+            measured_qdot = None
+        elif measured_qdot is None:
             measured_qdot = self._joint_rate(q, obs_t)
         self._q_prev = q.copy()
         self._t_prev = obs_t
