@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from qp_psdapf.analysis import METRICS_COLUMNS, format_table, run_and_score
-from qp_psdapf.core.exceptions import QpPsdapfError
+from qp_psdapf.core.exceptions import ConfigError, QpPsdapfError
 from qp_psdapf.human.tracking import TrackerConfig
 from qp_psdapf.qp import ControllerConfig, ProtectiveSeparation, SolverSettings
 from qp_psdapf.sim.config import SimConfig
@@ -140,10 +140,13 @@ def run_case(
     variant: dict[str, Any] | None = None,
     camera_noise: float | None = None,
     faults: dict[str, dict[str, float]] | None = None,
+    tilt: float | None = None,
 ) -> list[dict]:
     direction, aim, speed, seed, fault, second = case
     model = scenario_model()
-    options = ScenarioOptions(direction=direction, aim=aim, hand_speed=speed, second_hand=second)
+    options = ScenarioOptions(
+        direction=direction, aim=aim, hand_speed=speed, second_hand=second, strike_tilt=tilt
+    )
     sim = sim_config(fault, camera_noise, faults)
     config = controller_config(variant or {})
     rows = []
@@ -164,8 +167,8 @@ def run_case(
 
 
 def _worker(args: tuple) -> list[dict]:
-    case, methods, variant, camera_noise, faults = args
-    return run_case(case, methods, variant, camera_noise, faults)
+    case, methods, variant, camera_noise, faults, tilt = args
+    return run_case(case, methods, variant, camera_noise, faults, tilt)
 
 
 def summarise(rows: list[dict]) -> list[dict[str, Any]]:
@@ -240,6 +243,7 @@ def run_all(
     jobs: int,
     camera_noise: float | None = None,
     faults: dict[str, dict[str, float]] | None = None,
+    tilt: float | None = None,
 ) -> list[dict]:
     """Every case across ``jobs`` processes, with a progress bar when tqdm is installed."""
     rows: list[dict] = []
@@ -250,7 +254,9 @@ def run_all(
     bar = tqdm(total=len(todo), desc="strike suite", file=sys.stderr) if tqdm else None
     with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
         for result in pool.map(
-            _worker, [(c, methods, variant, camera_noise, faults) for c in todo], chunksize=4
+            _worker,
+            [(c, methods, variant, camera_noise, faults, tilt) for c in todo],
+            chunksize=4,
         ):
             rows.extend(result)
             if bar is not None:
@@ -277,7 +283,7 @@ def write_csv(rows: list[dict], path: Path) -> None:
     path.write_text("\n".join(lines) + "\n")
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/strike_suite"))
     parser.add_argument("--seeds", type=int, default=5)
@@ -319,7 +325,24 @@ def main(argv: list[str] | None = None) -> int:
         help="the camera's position noise [m] for every fault but noise "
         f"(default {SimConfig().position_noise})",
     )
+    parser.add_argument(
+        "--tilt",
+        type=float,
+        default=None,
+        metavar="DEG",
+        help="the largest tilt of a perturbed strike's direction [deg] (seeds other than 0; "
+        "default 10): 30 and more reach between the fixed directions",
+    )
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _parser()
     args = parser.parse_args(argv)
+    try:
+        ScenarioOptions(strike_tilt=args.tilt)
+    except ConfigError as error:
+        parser.error(f"--tilt: {error}")
     faults = dict(FAULTS)
     for item in args.fault_spec:
         name, _, value = item.partition("=")
@@ -353,7 +376,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    rows = run_all(todo, methods, variant, args.jobs, args.camera_noise, faults)
+    rows = run_all(todo, methods, variant, args.jobs, args.camera_noise, faults, args.tilt)
     elapsed = time.perf_counter() - started
     write_csv(rows, args.out / "metrics.csv")
     summary = summarise(rows)
@@ -361,6 +384,7 @@ def main(argv: list[str] | None = None) -> int:
         "variant": variant,
         "seeds": seeds,
         "camera_noise": args.camera_noise,
+        "tilt": args.tilt,
         "faults": {f: faults[f] for f in chosen},
         "summary": summary,
         "seconds": elapsed,

@@ -72,3 +72,11 @@ def test_an_unknown_fault_is_refused_before_anything_runs(tmp_path, capsys):
     with pytest.raises(SystemExit):
         strike_suite.main(["--faults", "none,lateness", "--seeds", "1", "--out", str(tmp_path)])
     assert "unknown fault 'lateness'" in capsys.readouterr().err
+
+
+def test_a_tilt_outside_0_to_90_degrees_is_refused_before_anything_runs(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        strike_suite.main(["--tilt", "120", "--out", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "--tilt" in capsys.readouterr().err
+    assert not (tmp_path / "metrics.csv").exists()

@@ -131,6 +131,7 @@ def plan_strike(
     start: float | None = None,
     jitter: np.random.Generator | None = None,
     extra_run_up: float = 0.0,
+    tilt: float = JITTER_ANGLE,
 ) -> Strike:
     """The hand's line and timing for one strike.
 
@@ -146,6 +147,7 @@ def plan_strike(
             to :data:`JITTER_AIM`, the start moved by up to :data:`JITTER_START`.
         extra_run_up: Start this much farther back along the line [m] (not from below:
             that hand starts on the table).
+        tilt: The largest tilt of a perturbed direction [rad] (with ``jitter``).
 
     Raises:
         ConfigError: Unknown direction or aim, or a speed that is not > 0.
@@ -164,7 +166,7 @@ def plan_strike(
     point = np.array(PARK_POSITION) if aim == "gripper" else 0.5 * (p1 + p2)
     u = _travel(direction, p1, p2)
     if jitter is not None:
-        u, point = _jittered(u, point, jitter)
+        u, point = _jittered(u, point, jitter, tilt)
     run_up = RUN_UP + max(extra_run_up, 0.0)
     if direction == "below":  # from a hand resting on the table
         run_up = float(point[2] - HAND_ON_TABLE_Z)
@@ -203,24 +205,23 @@ def _travel(direction: str, p1: FloatArray, p2: FloatArray) -> FloatArray:
 
 
 def _jittered(
-    u: FloatArray, point: FloatArray, jitter: np.random.Generator
+    u: FloatArray, point: FloatArray, jitter: np.random.Generator, tilt: float = JITTER_ANGLE
 ) -> tuple[FloatArray, FloatArray]:
     """A jittered strike line: its direction and aim point, perturbed.
 
-    The direction is tilted by up to :data:`JITTER_ANGLE`, the aim point moved by
-    up to :data:`JITTER_AIM` [m].
+    The direction is tilted by up to ``tilt`` [rad] (:data:`JITTER_ANGLE` by default),
+    the aim point moved by up to :data:`JITTER_AIM` [m].
 
     Args:
         u: Unit direction of travel, shape (3,).
         point: Aim point [m], shape (3,).
         jitter: Draws the perturbation.
+        tilt: The largest tilt [rad].
     """
-    tilt = jitter.normal(size=3)
-    tilt -= (tilt @ u) * u
-    tilt /= max(float(np.linalg.norm(tilt)), 1e-9)
-    u = u * math.cos(JITTER_ANGLE * jitter.random()) + tilt * math.sin(
-        JITTER_ANGLE * jitter.random()
-    )
+    axis = jitter.normal(size=3)
+    axis -= (axis @ u) * u
+    axis /= max(float(np.linalg.norm(axis)), 1e-9)
+    u = u * math.cos(tilt * jitter.random()) + axis * math.sin(tilt * jitter.random())
     u /= np.linalg.norm(u)
     offset = jitter.normal(size=3)
     point = point + offset / max(float(np.linalg.norm(offset)), 1e-9) * JITTER_AIM * (
@@ -296,6 +297,7 @@ def _tuple(v: FloatArray) -> tuple[float, float, float]:
 
 
 __all__ = [
+    "JITTER_ANGLE",
     "STRIKE_AIMS",
     "STRIKE_DIRECTIONS",
     "Strike",

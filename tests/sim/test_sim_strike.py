@@ -22,6 +22,7 @@ from qp_psdapf.sim.scenarios import (
 from qp_psdapf.sim.strike import (
     FOLLOW_THROUGH,
     JITTER_AIM,
+    JITTER_ANGLE,
     STRIKE_AIMS,
     STRIKE_DIRECTIONS,
     plan_strike,
@@ -84,6 +85,40 @@ def test_seeds_jitter_the_strike_within_bounds():
     assert any(np.linalg.norm(p - aim) > 1e-3 for p in points)
     again = build_scenario("strike", 2, ScenarioOptions(direction="left"))
     assert again.meta == others[1].meta  # deterministic per seed
+
+
+def _tilts(tilt_deg: float | None) -> list[float]:
+    """The angles [deg] between seeds 1-40's ``left`` strike lines and the canonical one."""
+    out = []
+    for seed in range(1, 41):
+        options = ScenarioOptions(direction="left", strike_tilt=tilt_deg)
+        tilt = JITTER_ANGLE if tilt_deg is None else math.radians(tilt_deg)
+        plan = plan_strike(
+            "left", "gripper", 1.0, None, np.random.default_rng([seed, 5]), 0.0, tilt
+        )
+        u = np.subtract(plan.target, plan.origin)
+        cos = float(-u[1] / np.linalg.norm(u))
+        out.append(math.degrees(math.acos(min(1.0, cos))))
+        # The scenario draws the same line: its hand starts on it, behind the aim point.
+        spec = build_scenario("strike", seed, options)
+        along = np.subtract(spec.meta["strike"]["aim_point"], spec.person.sample(0.0).hand)
+        assert along @ u / (np.linalg.norm(along) * np.linalg.norm(u)) == pytest.approx(1.0)
+    return out
+
+
+def test_a_strike_is_tilted_by_at_most_its_tilt_and_a_wider_one_reaches_between():
+    default, wide = _tilts(None), _tilts(30.0)
+    assert max(default) <= 10.0 + 1e-9
+    assert max(wide) <= 30.0 + 1e-9 and max(wide) > 15.0
+    assert _tilts(0.0) == pytest.approx([0.0] * 40, abs=1e-6)
+    # The default tilt is the old jitter's: the same strike as before for every seed.
+    assert _tilts(10.0) == pytest.approx(default)
+
+
+@pytest.mark.parametrize("tilt", [-1.0, 91.0, math.nan, math.inf])
+def test_a_tilt_outside_0_to_90_degrees_is_refused(tilt):
+    with pytest.raises(ConfigError, match="strike_tilt"):
+        ScenarioOptions(strike_tilt=tilt)
 
 
 def test_strike_options_are_checked():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 
 import mujoco
 import numpy as np
@@ -15,6 +16,7 @@ from ...safety.meter import SeparationMeter
 from ..person import Person, TwoHandedPerson
 from ..runner import EpisodeSpec
 from ..strike import (
+    JITTER_ANGLE,
     START_CLEARANCE,
     STRIKE_AIMS,
     STRIKE_DIRECTIONS,
@@ -34,18 +36,22 @@ def strike(seed: int = 0, options: ScenarioOptions | None = None) -> EpisodeSpec
     options = options or ScenarioOptions()
     speed = options.hand_speed or DEFAULT_STRIKE_SPEED
     model = scenario_model()
+    tilt = JITTER_ANGLE if options.strike_tilt is None else math.radians(options.strike_tilt)
     # Seed 0 is the canonical strike; every other seed perturbs it (direction, aim, start).
     # The hand starts clear of the arm: farther back along its line if need be.
     for extra in np.arange(0.0, 0.45, 0.05):
         jitter = np.random.default_rng([seed, 5]) if seed else None
         plan = plan_strike(
-            options.direction, options.aim, speed, options.strike_start, jitter, float(extra)
-        )
+            options.direction, options.aim, speed, options.strike_start, jitter, float(extra),
+            tilt,
+        )  # fmt: skip
         goals = strike_goals(plan)
         duration = options.duration or max(plan.end + 1.5, 4.0 if plan.aim == "path" else 3.0)
         person: Person = strike_person(plan, duration)
         if options.second_hand is not None:
-            second = plan_strike(options.second_hand, "gripper", speed, plan.start, jitter)
+            second = plan_strike(
+                options.second_hand, "gripper", speed, plan.start, jitter, tilt=tilt
+            )
             person = TwoHandedPerson(person, strike_person(second, duration))
         q0 = np.array(gripper_ik(model, goals[0]))
         if _clearance(model, q0, person) >= START_CLEARANCE or plan.direction == "below":

@@ -41,6 +41,10 @@ class ScenarioOptions:
         strike_start: When a ``strike`` starts [s] (default: the scenario's timing).
         second_hand: A second hand that strikes at the same time, at the gripper, from
             this direction (``strike``; ``None``: one hand).
+        strike_tilt: The largest tilt of a perturbed strike's direction [deg], in
+            [0, 90] (``strike``, seeds other than 0; ``None``: 10°,
+            :data:`~qp_psdapf.sim.strike.JITTER_ANGLE`). 30° and more reach between the
+            fixed directions.
     """
 
     face_csv: Path | None = None
@@ -55,6 +59,7 @@ class ScenarioOptions:
     aim: str = "gripper"
     strike_start: float | None = None
     second_hand: str | None = None
+    strike_tilt: float | None = None
 
     def __post_init__(self) -> None:
         if self.hand_speed is not None and not (
@@ -66,6 +71,22 @@ class ScenarioOptions:
                 f"--hand-speed {self.hand_speed!r} m/s is beyond what a human hand does "
                 f"(at most {MAX_HAND_SPEED} m/s)"
             )
+        self._check_strike()
+        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
+            raise ConfigError(f"--duration must be > 0 s, got {self.duration!r}")
+        if self.follow_pid is not None and not self.follow_pid > 0:
+            raise ConfigError(f"--follow-pid must be a process id (> 0), got {self.follow_pid!r}")
+        if not (math.isfinite(self.follow_stall) and self.follow_stall > 0.0):
+            raise ConfigError(f"--follow-stall must be > 0 s, got {self.follow_stall!r}")
+        if self.follow and self.face_csv is None:
+            raise ConfigError("--follow follows the OpenFace CSV of --face-csv: give one")
+        for name in ("hand_data",) if self.follow else ("face_csv", "hand_data"):
+            path = getattr(self, name)
+            if path is not None and not Path(path).exists():
+                raise ConfigError(f"--{name.replace('_', '-')} {path}: no such file")
+
+    def _check_strike(self) -> None:
+        """The ``strike`` fields: direction, second hand, aim, start and tilt."""
         if self.direction not in STRIKE_DIRECTIONS:
             raise ConfigError(
                 f"--direction must be one of {', '.join(STRIKE_DIRECTIONS)}, got {self.direction!r}"
@@ -81,18 +102,10 @@ class ScenarioOptions:
             math.isfinite(self.strike_start) and self.strike_start >= 0
         ):
             raise ConfigError(f"strike_start must be >= 0 s, got {self.strike_start!r}")
-        if self.duration is not None and not (math.isfinite(self.duration) and self.duration > 0):
-            raise ConfigError(f"--duration must be > 0 s, got {self.duration!r}")
-        if self.follow_pid is not None and not self.follow_pid > 0:
-            raise ConfigError(f"--follow-pid must be a process id (> 0), got {self.follow_pid!r}")
-        if not (math.isfinite(self.follow_stall) and self.follow_stall > 0.0):
-            raise ConfigError(f"--follow-stall must be > 0 s, got {self.follow_stall!r}")
-        if self.follow and self.face_csv is None:
-            raise ConfigError("--follow follows the OpenFace CSV of --face-csv: give one")
-        for name in ("hand_data",) if self.follow else ("face_csv", "hand_data"):
-            path = getattr(self, name)
-            if path is not None and not Path(path).exists():
-                raise ConfigError(f"--{name.replace('_', '-')} {path}: no such file")
+        if self.strike_tilt is not None and not (
+            math.isfinite(self.strike_tilt) and 0.0 <= self.strike_tilt <= 90.0
+        ):
+            raise ConfigError(f"strike_tilt must be in [0, 90] degrees, got {self.strike_tilt!r}")
 
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly form."""
@@ -109,6 +122,7 @@ class ScenarioOptions:
             "aim": self.aim,
             "strike_start": self.strike_start,
             "second_hand": self.second_hand,
+            "strike_tilt": self.strike_tilt,
         }
 
 
