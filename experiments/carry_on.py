@@ -37,6 +37,7 @@ import numpy as np
 from _common import RESULTS, print_rows
 from strike_suite import FAULTS, sim_config
 
+from qp_psdapf.analysis.plots.common import save_figure
 from qp_psdapf.core.atomic import atomic_open
 from qp_psdapf.qp import ControllerConfig
 from qp_psdapf.sim.log import EpisodeLog
@@ -114,8 +115,7 @@ def figure(logs: dict[bool, EpisodeLog], d_min: float, path: Path, title: str) -
         axis.grid(alpha=0.3)
         axis.legend(fontsize=8)
     fig.tight_layout()
-    with atomic_open(path, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120)
+    save_figure(fig, path)
     plt.close(fig)
     return path
 
