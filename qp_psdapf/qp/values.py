@@ -51,9 +51,10 @@ class Observation(NamedTuple):
         qdot: The joints' measured velocities, ``model.nv`` values [rad/s, m/s], or
             ``None``: the joints' change since the last tick over its period (the arm
             taken to move as commanded at the first tick, after a gap of more than
-            0.1 s, or when ``nq != nv``). With them, a robot point the arm carries
-            towards a person faster than it was commanded (the servos' lag, the
-            momentum of an escape) is kept farther from them.
+            :data:`~qp_psdapf.qp.controller.MAX_RATE_GAP`, or when ``nq != nv``).
+            With them, a robot point the arm carries towards a person faster than it
+            was commanded (the servos' lag, the momentum of an escape) is kept farther
+            from them.
     """
 
     t: float
