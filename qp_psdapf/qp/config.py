@@ -83,6 +83,11 @@ class ControllerConfig:
         path_acceleration: The capsule reaches as far as a hand speeding up at this
             rate goes over the horizon [m/s²]: at the start of a fast strike the hand
             accelerates at up to 11 m/s² and the tracker's velocity lags it.
+        unseen_head_room: How far from the scene's head a head never measured may be
+            [m]: until its first measurement, the head's rows keep the arm from that
+            whole set (unknown means dangerous), not from the scene's head alone. 0.3 m:
+            a person at the table leaning in or turning; a head once measured is
+            tracked, and while its track is lost its set grows at the largest speed.
         max_hand_age: Without a tracker: a hand measurement older than this is stale [s].
         extrapolate_hand: Without a tracker: move the measured hand (and forearm)
             forward to the tick's time by the tracked velocity times the
@@ -140,6 +145,7 @@ class ControllerConfig:
     path_horizon: float = 0.3
     path_min_speed: float = 0.15
     path_acceleration: float = 5.0
+    unseen_head_room: float = 0.3
     max_hand_age: float = 0.25
     extrapolate_hand: bool = True
     max_face_age: float = 0.5
@@ -177,7 +183,7 @@ class ControllerConfig:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"ControllerConfig.{name} must be >= 0, got {value!r}")
-        for name in ("path_horizon", "path_min_speed", "path_acceleration"):
+        for name in ("path_horizon", "path_min_speed", "path_acceleration", "unseen_head_room"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ConfigError(f"ControllerConfig.{name} must be >= 0, got {value!r}")

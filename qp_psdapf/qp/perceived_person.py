@@ -11,7 +11,8 @@ limit keeps from:
 * the forearm, a capsule from the hand towards the elbow, moving with the hand; the
   elbow is tracked like the hand (:class:`~.perceived_point.PerceivedPoint`), and its
   uncertainty, up to the forearm's room (all of it for an elbow never seen), widens it;
-* the head, a sphere, tracked like the hand; the fixed parts, where the scene puts them;
+* the head, a sphere, tracked like the hand (at first the scene's head, widened by
+  ``unseen_head_room``); the fixed parts, where the scene puts them;
 * the predicted hand (:math:`P_{pre}`), a still sphere whose rows may yield;
 * the hand's path, a capsule from the hand as far as it may go over
   ``path_horizon`` (speeding up at ``path_acceleration``), kept from by the arm; while
@@ -95,7 +96,6 @@ class PerceivedPerson:
         self.tracker: HandTracker | None = None if self._bank is None else self._bank.trackers[0]
         scene = scene_person(model)
         self.hand_radius, self.head_radius = scene.hand_radius, scene.head_radius
-        self._default_head = scene.head
         forearm, fixed = scene.forearm, scene.fixed_parts
         self.fixed_parts = fixed
         # The fixed parts' rows and the forearm's segment as the compiled rows take them.
@@ -134,7 +134,7 @@ class PerceivedPerson:
         self._points = np.zeros((2, ppc.POINT_SIZE))
         self._vectors = np.zeros((len(pp.VECTORS), 3))
         self.elbow = PerceivedPoint(self._points[ppc.ELBOW], None)
-        self.head = PerceivedPoint(self._points[ppc.HEAD], self._default_head)
+        self.head = PerceivedPoint(self._points[ppc.HEAD], scene.head, config.unseen_head_room)
         self.ticks = TickLateness(config.dt)
         self._prediction_constants = prediction_constants(config)
         self._turn_source = config.arm_motion.direction_source == "turn"
@@ -367,12 +367,13 @@ class PerceivedPerson:
         """Without the tracker: the head, the hand and their velocities into the rows.
 
         The compiled call writes them with the tracker; without, the uncertainties stay
-        zero and there is no path (no track).
+        zero (but a head never measured: its room) and there is no path (no track).
         """
         vectors = self._vectors
         head = self._points[ppc.HEAD]
         vectors[ppc.HEAD_ROW] = head[ppc.POSITION : ppc.POSITION + 3]
         vectors[ppc.HEAD_VELOCITY_ROW] = head[ppc.VELOCITY : ppc.VELOCITY + 3]
+        self._sizes[pp.HEAD_UNCERTAINTY] = head[ppc.UNCERTAINTY]  # a head not yet seen: its room
         if hand is not None:
             vectors[ppc.HAND_ROW] = hand
         vectors[ppc.HAND_VELOCITY_ROW] = self.hand_velocity

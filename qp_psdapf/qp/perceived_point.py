@@ -13,7 +13,8 @@ longer measured (a lost track) may be anywhere in a set growing at :math:`v_{h,m
 
 with :math:`r` the track's room and :math:`\sigma` the measured noise, as for the hand
 (:mod:`~qp_psdapf.qp.hand_perception`). Before the first measurement the point is at
-its default (the scene's head), or unknown. Without a tracker configuration the point is
+its default (the scene's head) widened by its room (anywhere within it: unknown means
+dangerous), or unknown. Without a tracker configuration the point is
 believed as given (:meth:`PerceivedPoint.believe`): its last finite position, its
 velocity (the successive positions' when none is given).
 
@@ -60,13 +61,18 @@ class PerceivedPoint:
         state: Its row of the person's arrays (``POINT_SIZE`` entries), kept as a view.
         default: Where the point is before it is seen [m] (the scene's head), or
             ``None`` (unknown until seen).
+        room: How far from ``default`` the point may be before it is seen [m]: its
+            uncertainty until then.
     """
 
-    def __init__(self, state: FloatArray, default: FloatArray | None) -> None:
+    def __init__(self, state: FloatArray, default: FloatArray | None, room: float = 0.0) -> None:
         if state.shape != (ppc.POINT_SIZE,):
             raise ConfigError(f"a point's state has {ppc.POINT_SIZE} entries, got {state.shape}")
+        if not (math.isfinite(room) and room >= 0.0):
+            raise ConfigError(f"a point's room must be finite and >= 0, got {room!r}")
         self._state = state
         self._default = default
+        self._room = float(room)
         self.reset()
 
     def reset(self) -> None:
@@ -76,6 +82,7 @@ class PerceivedPoint:
         if self._default is not None:
             state[ppc.POSITION : ppc.POSITION + 3] = self._default
             state[ppc.KNOWN] = 1.0
+            state[ppc.UNCERTAINTY] = self._room
         self._previous: tuple[float, FloatArray] | None = None
 
     @property
@@ -116,6 +123,7 @@ class PerceivedPoint:
         state = self._state
         state[ppc.POSITION : ppc.POSITION + 3] = at
         state[ppc.VELOCITY : ppc.VELOCITY + 3] = velocity
+        state[ppc.UNCERTAINTY] = 0.0  # believed as given
         state[ppc.KNOWN] = 1.0
         self._previous = (t, at)
 

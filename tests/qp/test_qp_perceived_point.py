@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from _qp_helpers import gripper, observation
 
+from qp_psdapf.core.exceptions import ConfigError
 from qp_psdapf.qp import ControllerConfig, PsdapfController, TrackedPoint
+from qp_psdapf.qp.scene_person import scene_person
 
 
 def _head(controller, name="head"):
@@ -199,3 +201,45 @@ def test_after_a_reset_the_elbow_and_the_head_are_forgotten(scene, ready, tracke
         assert mine[0] == theirs[0]
         for a, b in zip(mine[1:], theirs[1:], strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("tracked", [True, False])
+def test_a_head_never_measured_may_be_anywhere_within_its_room_of_the_scene_head(
+    scene, ready, tracked
+):
+    # A room that reaches the arm from the scene's head (1.5 m in front of it).
+    room = 1.2
+    config = ControllerConfig(unseen_head_room=room)
+    if not tracked:
+        config = ControllerConfig(unseen_head_room=room, tracker=None)
+    controller, head, tick = _setup(scene, ready, config)
+    default = scene_person(scene).head
+    assert default is not None
+    command = tick(0.0, None)
+    assert command.fallback is None
+    position, _, uncertainty = _head(controller)
+    np.testing.assert_array_equal(position, default)
+    assert uncertainty == room
+    # The rows keep the arm from the whole set, not from the scene's head alone.
+    limit = controller.separation_limit
+    rows = [r for r in limit.rows if limit.bodies.names[r.part] == "head"]
+    assert rows and min(r.bound for r in rows) >= room
+    # Measured, the head is where it was seen, and the room is gone.
+    for k in range(1, 6):
+        tick(k * 0.01, TrackedPoint(k * 0.01, head))
+    position, _, uncertainty = _head(controller)
+    assert np.linalg.norm(position - head) < 0.01
+    assert uncertainty < 0.05
+    # After a reset it is unknown again.
+    controller.reset(ready)
+    tick(1.0, None)
+    assert _head(controller)[2] == room
+
+
+def test_the_default_room_of_a_head_never_measured_and_a_bad_one(scene, ready):
+    controller, _, tick = _setup(scene, ready)
+    tick(0.0, None)
+    assert _head(controller)[2] == ControllerConfig().unseen_head_room == 0.3
+    for bad in (-0.1, float("nan"), float("inf")):
+        with pytest.raises(ConfigError, match="unseen_head_room"):
+            ControllerConfig(unseen_head_room=bad)
