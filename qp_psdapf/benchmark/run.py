@@ -296,6 +296,9 @@ class _Loop:
         self.rows: list[int] = []
         self.elastic = 0
         self.q = {name: q0.copy() for name in ours}
+        # The joints follow each command exactly: their measured velocity is the last
+        # command's (given, as a robot's driver or the simulator gives it).
+        self.qdot: dict[str, FloatArray | None] = dict.fromkeys(ours)
         self.previous = previous  # the hand one tick earlier [m]
         self._order = np.random.default_rng(0)
         #: The solver's counts before the first tick (its warm-up solved some already).
@@ -311,7 +314,7 @@ class _Loop:
         face = FaceState(t=t)
         # The scaling runs follow the one-hand run's joints: only the parts they guard differ.
         for name in _SCALED:
-            self.q[name] = self.q["ours"]
+            self.q[name], self.qdot[name] = self.q["ours"], self.qdot["ours"]
         for name in self.order():
             if name in self.stock:
                 start = time.perf_counter()
@@ -319,7 +322,9 @@ class _Loop:
                 self.times[name].append((time.perf_counter() - start) * 1e6)
                 continue
             others = other_parts(hand, velocity, _SCALED[name]) if name in _SCALED else None
-            observation = tracked_observation(t, self.q[name], goal, hand, velocity, face, others)
+            observation = tracked_observation(
+                t, self.q[name], goal, hand, velocity, face, others, self.qdot[name]
+            )
             self._step(name, observation)
 
     def order(self) -> list[str]:
@@ -333,7 +338,7 @@ class _Loop:
         start = time.perf_counter()
         command = controller.step(observation)
         self.times[name].append((time.perf_counter() - start) * 1e6)
-        self.q[name] = command.q_target
+        self.q[name], self.qdot[name] = command.q_target, command.qdot
         if name == "ours":
             timing = command.timing
             self.parts["human"].append(timing.human_us)

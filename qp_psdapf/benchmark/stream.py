@@ -50,15 +50,17 @@ def tracked_observation(
     velocity: FloatArray,
     face: FaceState,
     others: HumanBodies | None = None,
+    qdot: FloatArray | None = None,
 ) -> Observation:
     """One controller's observation at ``t`` [s].
 
     The hand [m] with its velocity [m/s], the elbow 25 cm behind it along +x, ``goal``
-    [m], ``face`` and ``others``.
+    [m], ``face``, ``others`` and the joints' measured velocity ``qdot`` [rad/s, m/s]
+    (``None``: not measured).
     """
     return Observation(
         t=t, q=q, goal=goal, hand=TrackedPoint(t, hand, velocity),
-        elbow=TrackedPoint(t, hand + _ELBOW), face=face, others=others,
+        elbow=TrackedPoint(t, hand + _ELBOW), face=face, others=others, qdot=qdot,
     )  # fmt: skip
 
 
