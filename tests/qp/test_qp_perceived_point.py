@@ -207,7 +207,7 @@ def test_after_a_reset_the_elbow_and_the_head_are_forgotten(scene, ready, tracke
 def test_a_head_never_measured_may_be_anywhere_within_its_room_of_the_scene_head(
     scene, ready, tracked
 ):
-    # A room that reaches the arm from the scene's head (1.5 m in front of it).
+    # A room that brings the set about the scene's head (across the table) to the arm.
     room = 1.2
     config = ControllerConfig(unseen_head_room=room)
     if not tracked:
