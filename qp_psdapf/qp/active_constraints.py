@@ -69,7 +69,6 @@ def _names(qp: PsdapfQP, active: list[int], dof_names: Sequence[str]) -> tuple[s
     nv, n_ee = qp.nv, qp.n_ee
     names: list[str] = []
     ee_named = False
-    block_names: dict[int, list[str]] = {}  # each block's row names, asked for once
     for row in active:
         if row < nv:
             names.append(dof_names[row])
@@ -78,19 +77,15 @@ def _names(qp: PsdapfQP, active: list[int], dof_names: Sequence[str]) -> tuple[s
                 names.append(qp.ee_limit.binding)
                 ee_named = True
         else:
-            names.extend(_block_row_name(qp, row - nv - n_ee, block_names))
+            names.extend(_block_row_name(qp, row - nv - n_ee))
     return tuple(names)
 
 
-def _block_row_name(qp: PsdapfQP, i: int, block_names: dict[int, list[str]]) -> list[str]:
-    """The name of separation row ``i`` (none for an inactive row)."""
-    for b, block in enumerate(qp.separation_limits):
+def _block_row_name(qp: PsdapfQP, i: int) -> list[str]:
+    """The name of separation row ``i`` (none for an inactive row), from its block."""
+    for block in qp.separation_limits:
         if i < block.n_rows:
-            if i >= block.n_active:
-                return []
-            if b not in block_names:
-                block_names[b] = list(block.row_names)
-            return [block_names[b][i]]
+            return [block.row_name(i)] if i < block.n_active else []
         i -= block.n_rows
     return []
 

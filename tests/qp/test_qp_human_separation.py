@@ -87,6 +87,7 @@ def test_a_path_is_kept_from_by_the_arm_only_and_rows_are_named(scene, ready):
     limit.update(HumanBodies.of([path, hand]))
     limit.compute_rows(configuration, DT)
     names = limit.row_names
+    assert [limit.row_name(i) for i in range(limit.n_active)] == names  # one row, or all
     assert "separation:torso_lift_link_collision/hand" in names
     assert "separation:torso_lift_link_collision/path" not in names
     assert limit.row_kind.count("path") >= 1

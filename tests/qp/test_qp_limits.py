@@ -225,6 +225,7 @@ def test_environment_rows_keep_the_clearance_from_the_table(scene, ready):
         env = range(limit.n_active)
         assert all(limit.row_geoms(i)[1] in environment_geoms(scene) for i in env)
         assert all(kind == "environment" for kind in limit.row_kind)
+        assert [limit.row_name(i) for i in env] == limit.row_names  # one row, or all
         table_rows = [i for i in env if limit.row_geoms(i)[1] == table_top]
         assert table_rows
         i = table_rows[0]

@@ -78,6 +78,10 @@ class RowBlock(mink.Limit):
     def row_names(self) -> list[str]:
         """A name for each active row (``"<limit>:<robot geom>/<other>"``)."""
 
+    def row_name(self, row: int) -> str:
+        """The name of active row ``row``: :attr:`row_names`' entry (a block may make it alone)."""
+        return self.row_names[row]
+
     def compute_qp_inequalities(
         self, configuration: mink.Configuration, dt: float
     ) -> mink.Constraint:

@@ -180,6 +180,12 @@ class EnvironmentClearanceLimit(RowBlock):
         names = self._geom_names
         return [f"clearance:{names[r]}/{names[o]}" for r, o in self._pairs]
 
+    def row_name(self, row: int) -> str:
+        """:attr:`row_names`' entry ``row``, made alone (the diagnostics name a few rows)."""
+        i = int(self._chosen[row])
+        robot, other = self.capsules.geoms[self._part[i]], self.shapes.geoms[self._shape[i]]
+        return f"clearance:{self._geom_names[robot]}/{self._geom_names[other]}"
+
     def row_geoms(self, row: int) -> tuple[int, int] | None:
         """``(robot geom, environment geom)`` of active row ``row``, or ``None``."""
         return self._pairs[row] if row < self.n_active else None

@@ -363,6 +363,11 @@ class HumanSeparationLimit(RowBlock):
             for s, j in zip(shapes, parts, strict=True)
         ]
 
+    def row_name(self, row: int) -> str:
+        """:attr:`row_names`' entry ``row``, made alone (the diagnostics name a few rows)."""
+        i = int(self._chosen[row])
+        return f"separation:{self._geom_names[self._shape[i]]}/{self._names[self._part[i]]}"
+
     def min_measured_distance(self) -> float:
         """Smallest distance among the active rows of measured parts [m] (``inf``: none)."""
         return float(self._closest_measured[0]) if self.n_active else math.inf
