@@ -84,6 +84,7 @@ def assemble_tick(
     allowed: BoolArray,
     detection: float,
     max_uncertainty: float,
+    every_part: bool,
     params: FloatArray,
 ) -> tuple[int, bool, int, int]:
     """The assembly of the module docstring into the QP's images.
@@ -100,7 +101,7 @@ def assemble_tick(
         ee_bound: The end-effector rows' bound [m].
         part_start: The person's parts, as :func:`human_rows` takes them (through
             ``part_kind``), with the pairs ``allowed``, the ``detection`` distance
-            [m], ``max_uncertainty`` [m] and the rows' ``params``.
+            [m], ``max_uncertainty`` [m], ``every_part`` and the rows' ``params``.
         part_end: See ``part_start``.
         part_radius: See ``part_start``.
         part_velocity: See ``part_start``.
@@ -109,6 +110,7 @@ def assemble_tick(
         allowed: See ``part_start``.
         detection: See ``part_start``.
         max_uncertainty: See ``part_start``.
+        every_part: See ``part_start``.
         params: See ``part_start``.
 
     Returns:
@@ -134,7 +136,7 @@ def assemble_tick(
         s.h_shape_geoms, s.h_shape_kind, s.h_shape_size, s.h_shape_offset, s.h_shape_rbound,
         s.h_shape_bodies, s.geom_pos, s.geom_mat, part_start, part_end, part_radius,
         part_velocity, part_uncertainty, part_kind, allowed, detection, max_uncertainty,
-        s.chain, s.dof_kind, s.dof_joint, s.dof_axis, s.joint_body, s.xanchor, s.xaxis,
+        every_part, s.chain, s.dof_kind, s.dof_joint, s.dof_axis, s.joint_body, s.xanchor, s.xaxis,
         s.xmat, s.acceleration, s.robot_velocity, params, s.h_pair_distance, s.h_pair_point,
         s.h_pair_normal, s.h_pair_shape, s.h_pair_part, s.h_chosen, s.h_G, s.h_h, s.h_bound,
         s.h_kinds, s.h_closest_measured,
@@ -184,6 +186,7 @@ def fields_and_assembly(
     allowed: BoolArray,
     detection: float,
     max_uncertainty: float,
+    every_part: bool,
     params: FloatArray,
 ) -> tuple[int, bool, int, int, int]:
     r"""Kinematics, the fields, the assembly and the kept set, in one call.
@@ -222,7 +225,7 @@ def fields_and_assembly(
     refused, outside, k_person, k_table = assemble_tick(
         s, term_rows, scale, speed_factor, dt, bound if math.isfinite(bound) else NO_BOUND,
         part_start, part_end, part_radius, part_velocity, part_uncertainty, part_kind,
-        allowed, detection, max_uncertainty, params,
+        allowed, detection, max_uncertainty, every_part, params,
     )  # fmt: skip
     kept = s.kept
     if (

@@ -372,7 +372,7 @@ class PsdapfController:
         rows = self.config.max_separation_rows
         if others is not None:
             bodies, rows = bodies.merged(with_paths(others, self.config)), 2 * rows
-        self.separation_limit.update(bodies, trusted=True, rows=rows)
+        self.separation_limit.update(bodies, trusted=True, rows=rows, every_part=others is not None)
 
     def _displacement(
         self, result: SolveResult, hand_problem: str | None

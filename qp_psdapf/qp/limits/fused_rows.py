@@ -29,6 +29,9 @@ BoolArray = npt.NDArray[np.bool_]
 
 #: The farthest a part's uncertainty takes its reach [m] (a finite number for any).
 _FARTHEST = 1e300
+#: A measured part less uncertain than this is tracked: with more than one hand its
+#: nearest pair always has a row (:func:`choose_rows_per_part`) [m].
+TRACKED_UNCERTAINTY = 0.05
 
 
 @numba.njit(cache=True, inline="always")
@@ -74,6 +77,58 @@ def choose_rows(key: FloatArray, count: int, chosen: IntArray) -> int:
     return k
 
 
+@numba.njit(cache=True, inline="always")
+def choose_rows_per_part(
+    key: FloatArray,
+    part: IntArray,
+    part_kind: IntArray,
+    uncertainty: FloatArray,
+    count: int,
+    chosen: IntArray,
+) -> int:
+    """:func:`choose_rows`, but every tracked part found first gets its nearest pair's row.
+
+    A tracked part is a measured one whose ``uncertainty`` [m] is below
+    :data:`TRACKED_UNCERTAINTY`. Their nearest pairs come first (ascending key, while
+    rows remain), then the other pairs by key: one part's many pairs (a long path
+    through the arm) never leave a tracked hand or forearm, met by the arm at the same
+    time, without a row. A lost track's wide set needs no such place: its pairs' keys
+    are the lowest there are.
+
+    Returns:
+        How many were chosen.
+    """
+    budget, n_parts = chosen.shape[0], part_kind.shape[0]
+    nearest = np.full(n_parts, -1, dtype=np.intp)
+    for i in range(count):
+        j = part[i]
+        tracked = part_kind[j] == MEASURED and uncertainty[j] < TRACKED_UNCERTAINTY
+        if tracked and (nearest[j] < 0 or key[i] < key[nearest[j]]):
+            nearest[j] = i
+    used = np.zeros(count, dtype=np.bool_)
+    k = 0
+    while k < budget:  # the parts' nearest pairs, ascending
+        best = -1
+        for j in range(n_parts):
+            i = nearest[j]
+            if i >= 0 and not used[i] and (best < 0 or key[i] < key[best]):
+                best = i
+        if best < 0:
+            break
+        used[best] = True
+        chosen[k] = best
+        k += 1
+    while k < min(count, budget):  # then the rest, ascending
+        best = -1
+        for i in range(count):
+            if not used[i] and (best < 0 or key[i] < key[best]):
+                best = i
+        used[best] = True
+        chosen[k] = best
+        k += 1
+    return k
+
+
 @numba.njit(cache=True)
 def human_rows(
     shape_geoms: IntArray,
@@ -93,6 +148,7 @@ def human_rows(
     allowed: BoolArray,
     detection: float,
     max_uncertainty: float,
+    every_part: bool,
     chain: BoolArray,
     dof_kind: IntArray,
     dof_joint: IntArray,
@@ -123,7 +179,9 @@ def human_rows(
     :func:`~qp_psdapf.qp.limits.separation_rows.separation_rows`, but for the part
     uncertainty, capped here at ``max_uncertainty`` [m] past the part's nearest pair
     distance, and each part's reach, the ``detection`` distance [m] plus its
-    uncertainty; ``chosen`` receives the
+    uncertainty; with ``every_part`` (more than one hand) each tracked part's nearest
+    pair has a row before the other pairs take theirs (:func:`choose_rows_per_part`);
+    ``chosen`` receives the
     chosen pairs' indices in the pair buffers (its length is the most rows), ``kinds``
     each row's part kind, ``closest_measured[0]`` the smallest distance among the rows
     of measured parts (``inf``: none). Their tuples come spread (``shape_*``: the
@@ -160,7 +218,10 @@ def human_rows(
     key = np.empty(found)
     for i in range(found):
         key[i] = distance[i] - uncertainty[part[i]]
-    k = choose_rows(key, found, chosen)
+    if every_part:
+        k = choose_rows_per_part(key, part, part_kind, uncertainty, found, chosen)
+    else:
+        k = choose_rows(key, found, chosen)
     rows = chosen[:k]
     gradient = np.empty((k, G.shape[1]))
     bodies = shape_bodies[shape[rows]]
@@ -260,4 +321,11 @@ def environment_rows(
     return k
 
 
-__all__ = ["choose_rows", "environment_rows", "fastest_speed", "human_rows", "relax"]
+__all__ = [
+    "choose_rows",
+    "choose_rows_per_part",
+    "environment_rows",
+    "fastest_speed",
+    "human_rows",
+    "relax",
+]

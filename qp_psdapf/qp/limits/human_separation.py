@@ -165,6 +165,7 @@ class HumanSeparationLimit(RowBlock):
         self.kinds = np.zeros(self.max_rows, dtype=np.intp)
         self.n_active = 0
         self.bodies = HumanBodies()
+        self.every_part = False
         self._names: tuple[str, ...] = ()
         self._layout: Layout | None = None
         self._allowed = np.zeros((len(robot), 0), dtype=bool)
@@ -229,7 +230,12 @@ class HumanSeparationLimit(RowBlock):
     # -- the person ----------------------------------------------------------------
 
     def update(
-        self, bodies: HumanBodies, *, trusted: bool = False, rows: int | None = None
+        self,
+        bodies: HumanBodies,
+        *,
+        trusted: bool = False,
+        rows: int | None = None,
+        every_part: bool = False,
     ) -> None:
         """Take the people's body parts for the next rows.
 
@@ -238,11 +244,15 @@ class HumanSeparationLimit(RowBlock):
             trusted: Skip :meth:`HumanBodies.checked` (the controller's own parts,
                 built by its compiled code, and ``others`` it checked already).
             rows: How many of the ``max_rows`` rows these parts may use (default all).
+            every_part: Give each tracked part's nearest pair a row before the others
+                (more than one hand: one hand's long path through the arm must not
+                take every row from the other; :func:`~.fused_rows.choose_rows_per_part`).
 
         Raises:
             DataError: Malformed parts (:meth:`HumanBodies.check`): the compiled
                 rows index without bounds checks, so they are refused here.
         """
+        self.every_part = bool(every_part)
         if trusted and bodies is self.bodies and rows == self._asked:
             return  # the last tick's value again: its arrays hold this tick's parts
         if not trusted:
@@ -319,7 +329,7 @@ class HumanSeparationLimit(RowBlock):
             detection = self._reach_override
         return (
             parts.start, parts.end, parts.radius, velocity, parts.uncertainty, parts.kind,
-            self._allowed, detection, MAX_UNCERTAINTY, params,
+            self._allowed, detection, MAX_UNCERTAINTY, self.every_part, params,
         )  # fmt: skip
 
     def rows_written(self, k: int) -> int:
