@@ -65,15 +65,23 @@ def choose_rows(key: FloatArray, count: int, chosen: IntArray) -> int:
     Returns:
         How many were chosen.
     """
-    k = min(count, chosen.shape[0])
-    used = np.zeros(count, dtype=np.bool_)
-    for r in range(k):
+    return _fill_by_key(key, count, np.zeros(count, dtype=np.bool_), chosen, 0)
+
+
+@numba.njit(cache=True, inline="always")
+def _fill_by_key(key: FloatArray, count: int, used: BoolArray, chosen: IntArray, k: int) -> int:
+    """``chosen[k:]`` from the smallest keys not ``used`` yet, ascending; the count chosen.
+
+    The first index first on ties (a stable sort's order); ``used`` is marked.
+    """
+    while k < min(count, chosen.shape[0]):
         best = -1
         for i in range(count):
             if not used[i] and (best < 0 or key[i] < key[best]):
                 best = i
         used[best] = True
-        chosen[r] = best
+        chosen[k] = best
+        k += 1
     return k
 
 
@@ -118,15 +126,7 @@ def choose_rows_per_part(
         used[best] = True
         chosen[k] = best
         k += 1
-    while k < min(count, budget):  # then the rest, ascending
-        best = -1
-        for i in range(count):
-            if not used[i] and (best < 0 or key[i] < key[best]):
-                best = i
-        used[best] = True
-        chosen[k] = best
-        k += 1
-    return k
+    return _fill_by_key(key, count, used, chosen, k)  # then the rest, ascending
 
 
 @numba.njit(cache=True)
