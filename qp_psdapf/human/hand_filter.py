@@ -41,23 +41,21 @@ T_ACCEPTED, T_SEEN, T_ARRIVAL = 9, 10, 11
 STARTED = 12
 #: Outliers in a row; accepted and rejected frames in all.
 REJECTIONS, ACCEPTED, REJECTED = 13, 14, 15
-#: How far off the last outlier was (within a hand's reach) [m].
-DOUBT = 16
-#: 1.0 while a gated frame is held: its capture time [s] and position [m].
-HAS_GATED, GATED_T, GATED_POS = 17, 18, 19
+#: 1.0 while a gated frame is held (:func:`_doubt`): its capture time [s], position [m].
+HAS_GATED, GATED_T, GATED_POS = 16, 17, 18
 #: The measured noise variance [m²]: the median of the window, at least 0.
-MEASURED_R = 22
+MEASURED_R = 21
 #: Innovations in the window; the ring's oldest entry.
-WINDOW_COUNT, WINDOW_HEAD = 23, 24
+WINDOW_COUNT, WINDOW_HEAD = 22, 23
 #: The delay window (:func:`~qp_psdapf.human.hand_delay.filter_delay`): its oldest
 #: entry, its entries.
-DELAY_HEAD, DELAY_COUNT = 25, 26
+DELAY_HEAD, DELAY_COUNT = 24, 25
 #: 1.0 while the track rests on one frame (started or found again there, none since).
-FRESH = 27
+FRESH = 26
 #: A lost track's reachable set kept after one frame found it again (until the next
 #: accepted frame): 1.0 while kept, its centre [m], radius [m] and time [s].
-HELD_ROOM, ROOM_POS, ROOM_RADIUS, ROOM_T = 28, 29, 32, 33
-STATE_SIZE = 34
+HELD_ROOM, ROOM_POS, ROOM_RADIUS, ROOM_T = 27, 28, 31, 32
+STATE_SIZE = 33
 
 # -- the parameters --------------------------------------------------------------------
 (
@@ -101,7 +99,6 @@ def _accepted(state: FloatArray, t: float) -> None:
     state[T_ACCEPTED] = t
     state[REJECTIONS] = 0.0
     state[HAS_GATED] = 0.0
-    state[DOUBT] = 0.0
     state[HELD_ROOM] = 0.0
     state[ACCEPTED] += 1.0
 
@@ -268,12 +265,7 @@ def filter_update(
     if squared / s > params[GATE] or not _within_reach(
         state, params, POS, state[T_ACCEPTED], t, zx, zy, zz, r
     ):
-        # Not believed, but not ignored either: until a frame is accepted again the
-        # hand may be as far off as that frame says, within a hand's reach.
-        # A track on one frame may be the phantom itself: then the hand is as far off
-        # as this frame says, however far that is.
-        offset = math.sqrt(squared)
-        state[DOUBT] = offset if state[FRESH] != 0.0 else py_min(offset, params[MAX_SPEED] * tau)
+        # Not believed, nor ignored: the hand may have gone on from it (_doubt).
         state[REJECTIONS] += 1.0
         state[REJECTED] += 1.0
         held = state[HAS_GATED] != 0.0
@@ -329,8 +321,32 @@ def _room(state: FloatArray, params: FloatArray, now: float) -> tuple[float, flo
         * params[MAX_ACCELERATION]
         * py_max(math.pow(seen_age, params[POW]) - params[NOMINAL_AGE_SQUARED], 0.0)
     )
-    unseen += state[DOUBT]
+    if state[HAS_GATED] != 0.0:
+        unseen += _doubt(state, params, now - lost_for, seen_age)
     return age, lost_for, seen_age, unseen
+
+
+@numba.njit(cache=True)
+def _doubt(state: FloatArray, params: FloatArray, until: float, seen_age: float) -> float:
+    r"""How far off the hand may be at ``until`` [s] while a gated frame is held [m].
+
+    .. math:: \min(\lVert z - p \rVert + v_{h,max} (t - t_z),\ (v_{h,max} + \lVert v \rVert)\,a)
+
+    The frame :math:`z`, captured at :math:`t_z`, may be the hand, gone on from it since;
+    :math:`p = x + v a` is the estimate, ``seen_age`` :math:`a` after the last accepted
+    frame. A track on one frame is not capped: that frame may be the phantom. ``until``
+    is the query time, or when the track was lost (its reachable set grows from there).
+    """
+    dx = state[GATED_POS] - (state[POS] + state[VEL] * seen_age)
+    dy = state[GATED_POS + 1] - (state[POS + 1] + state[VEL + 1] * seen_age)
+    dz = state[GATED_POS + 2] - (state[POS + 2] + state[VEL + 2] * seen_age)
+    far = math.sqrt(dx * dx + dy * dy + dz * dz)
+    far += params[MAX_SPEED] * py_max(until - state[GATED_T], 0.0)
+    if state[FRESH] != 0.0:
+        return far
+    vx, vy, vz = state[VEL], state[VEL + 1], state[VEL + 2]
+    reach = (params[MAX_SPEED] + math.sqrt(vx * vx + vy * vy + vz * vz)) * seen_age
+    return py_min(far, reach)
 
 
 @numba.njit(cache=True)

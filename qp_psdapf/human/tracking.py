@@ -16,13 +16,18 @@ operations per measurement.
 **Gating.** A measurement whose innovation :math:`y` has
 :math:`y^\top S^{-1} y > \gamma` (``gate``; 16.3 is the 99.9 % point of
 :math:`\chi^2_3`) is an outlier: it is not believed. Nor is it ignored: until a
-frame is accepted again, the hand's uncertainty grows by as far off as the outlier
-was, within what a hand moves in that time (:math:`v_{h,max}\tau`): a phantom
-costs a few centimetres of room for a frame, a strike the model lags is kept away
-from while the filter catches up. A frame is also an outlier when no hand could have
-reached it since the last accepted one (farther than :math:`v_{h,max}\tau` plus the
-gate on two frames' noise, :math:`\sqrt{2\gamma R}`): a track whose covariance has
-grown (new, or after gated frames) would otherwise take a phantom for the hand. After
+frame is accepted again, the outlier may have been the hand, which has gone on from
+it since: the hand's uncertainty grows to reach the outlier's position and as far
+again as a hand moves from it by the query time, :math:`\lVert z - p \rVert +
+v_{h,max}(t - t_z)`, within what a hand moves since the last accepted frame
+(:math:`(v_{h,max} + \lVert v \rVert)\,a` for an estimate :math:`a` after it). A
+phantom costs some centimetres of room for a frame or two; a strike the model lags
+is kept away from while the filter catches up (before, the room reached only as far
+as the outlier had been when it was captured, and a strike went on out of it). A
+frame is also an outlier when no hand could have reached it since the last accepted
+one (farther than :math:`v_{h,max}\tau` plus the gate on two frames' noise,
+:math:`\sqrt{2\gamma R}`): a track whose covariance has grown (new, or after gated
+frames) would otherwise take a phantom for the hand. After
 ``max_rejections`` outliers in a row the track restarts at the latest measurement
 (the hand may really be there), with the velocity of the last two (the gated frames
 were the hand moving faster than the model allowed), provided a hand could have gone
@@ -153,7 +158,8 @@ class TrackedHand(NamedTuple):
         velocity: Estimated hand velocity [m/s], shape (3,) (zero when lost).
         radius: How far the hand may be from ``position`` beyond the usual [m]: what
             it may have gained by accelerating unseen while tracked (0 at the usual
-            latency), the reachable set's radius when lost.
+            latency) and, while a gated frame is held, where it may have gone from
+            that frame (the module docstring); the reachable set's radius when lost.
         state: ``"none"`` (never seen), ``"tracking"`` or ``"lost"``.
         age: Time since the last accepted measurement [s] (``inf``: none).
         heading: The last tracked velocity, kept while lost: the way the hand was

@@ -254,6 +254,51 @@ def test_a_strike_from_rest_is_followed_even_when_its_frames_are_gated():
     assert worst > 0.5
 
 
+def _strike(start: np.ndarray, direction: np.ndarray, acceleration: float, t0: float):
+    """A hand at rest at ``start`` that strikes along ``direction`` from ``t0`` [s], at
+    ``acceleration`` [m/s²] up to 2 m/s."""
+    unit = direction / np.linalg.norm(direction)
+    ramp = 2.0 / acceleration
+
+    def at(t: float) -> np.ndarray:
+        s = max(t - t0, 0.0)
+        gone = 0.5 * acceleration * s * s if s < ramp else 0.5 * 2.0 * ramp + 2.0 * (s - ramp)
+        return start + unit * gone
+
+    return at
+
+
+@pytest.mark.parametrize("acceleration", [11.0, 20.0, 40.0])
+def test_while_a_strike_frame_is_gated_the_hand_stays_in_its_room(acceleration):
+    """A strike faster than the filter's model (at up to four times ``max_acceleration``)
+    seen through 3 mm and 1 cm of noise, 33 ms late, queried at 100 Hz: while the
+    newest frame was gated, the true hand is within the estimate's room, but for the
+    frame's own noise (twice it, plus 5 mm: the separation's human-uncertainty term
+    covers a frame's noise). The gated frame was the hand, and the hand went on from
+    it: 8 to 13 cm outside when the room was only how far off the frame had been."""
+    worst, gated_ticks = -math.inf, 0
+    for seed in range(8):
+        rng = np.random.default_rng(seed)
+        direction = rng.normal(size=3)
+        for noise in (0.003, 0.01):
+            tracker = HandTracker()
+            hand = _strike(np.array([0.6, 0.0, 0.8]), direction, acceleration, 1.0 + seed / 240)
+            frame, believed = 0, True
+            for tick in range(140):
+                now = tick / 100
+                while frame / RATE + 0.033 <= now + 1e-12:
+                    capture = frame / RATE
+                    believed = tracker.update(capture, hand(capture) + rng.normal(0, noise, 3), now)
+                    frame += 1
+                estimate = tracker.estimate(now)
+                if not believed and estimate.state == "tracking":
+                    gated_ticks += 1
+                    miss = np.linalg.norm(estimate.position - hand(now)) - estimate.radius
+                    worst = max(worst, miss - (2.0 * noise + 0.005))
+    assert gated_ticks > 0
+    assert worst < 0.0, worst
+
+
 def test_the_delay_is_the_largest_age_over_the_window():
     """The sliding maximum against the plain one, over an irregular stream."""
     rng = np.random.default_rng(6)
