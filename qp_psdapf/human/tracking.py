@@ -72,6 +72,9 @@ FloatArray = npt.NDArray[np.float64]
 TRACK_STATES = ("none", "tracking", "lost")
 #: The window over which :meth:`HandTracker.delay` takes the largest age [s].
 DELAY_WINDOW = 0.3
+#: :math:`a_{h,max}`, the largest hand acceleration [m/s²]. A minimum-jerk reach peaks
+#: at :math:`1.64\,v^2/D`: 20 m/s² for a 2 m/s strike from 33 cm away (11 from 60 cm).
+MAX_HAND_ACCELERATION = 20.0
 
 
 @dataclass(frozen=True)
@@ -98,7 +101,9 @@ class TrackerConfig:
         max_acceleration: :math:`a_{h,max}`, the largest hand acceleration [m/s²]:
             while tracked, a measurement older than ``nominal_age`` leaves the hand
             room to have sped up unseen, :math:`\tfrac12 a_{h,max} (\tau^2 -
-            \tau_0^2)` for an age :math:`\tau`. 10 m/s².
+            \tau_0^2)` for an age :math:`\tau`. 20 m/s²
+            (:data:`MAX_HAND_ACCELERATION`: a 2 m/s strike from 33 cm away; 10 m/s²,
+            a strike from 66 cm, left strikes from nearer out of the room).
         noise_window: Accepted innovations over which the measurement noise is
             measured (:attr:`HandTracker.noise`) [frames]; 30, a second at 30 Hz. The
             median is used, so neither a phantom accepted near the hand nor the start
@@ -123,7 +128,7 @@ class TrackerConfig:
     initial_velocity_std: float = 1.0
     lost_after: float = 0.1
     max_speed: float = 2.0
-    max_acceleration: float = 10.0
+    max_acceleration: float = MAX_HAND_ACCELERATION
     noise_window: int = 30
     maneuver_gate: float = 7.81
     max_inflation: float = 10.0

@@ -42,6 +42,7 @@ from mink.tasks import BaseTask
 from ..core.names import GRIPPER_SITE
 from ..human import FaceState
 from ..human.bodies import HumanBodies
+from ..human.tracking import MAX_HAND_ACCELERATION
 from ..speed_step import SpeedAndStep
 from .active_constraints import active_constraints
 from .config import ControllerConfig
@@ -153,7 +154,9 @@ class PsdapfController:
             gain=cfg.damper_gain,
             max_rows=2 * cfg.max_separation_rows,  # as many again for Observation.others
             max_robot_speed=cfg.max_robot_point_speed,
-            human_acceleration=(cfg.tracker.max_acceleration if cfg.tracker is not None else 10.0),
+            human_acceleration=(
+                MAX_HAND_ACCELERATION if cfg.tracker is None else cfg.tracker.max_acceleration
+            ),
         )
         blocks: list[RowBlock] = [self.separation_limit]
         self.environment_limit: EnvironmentClearanceLimit | None = None

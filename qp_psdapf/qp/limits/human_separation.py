@@ -21,6 +21,7 @@ import numpy.typing as npt
 
 from ...core.exceptions import ConfigError
 from ...human.bodies import PART_KINDS, HumanBodies
+from ...human.tracking import MAX_HAND_ACCELERATION
 from ...robot.arm_limits import dof_accelerations
 from ..geometry import pair_buffers
 from ..gradients import JointChains
@@ -105,7 +106,7 @@ class HumanSeparationLimit(RowBlock):
             [rad/s², m/s²] (default: the URDF's for TIAGo's controlled joints
             (:class:`~qp_psdapf.robot.arm_limits.ArmLimits`), none for other models).
         human_acceleration: :math:`a_{h,max}`, for the speed a part may gain during
-            the perception's extra delay [m/s²]; 10.
+            the perception's extra delay [m/s²]; 20 (the tracker's ``MAX_HAND_ACCELERATION``).
     """
 
     def __init__(
@@ -119,7 +120,7 @@ class HumanSeparationLimit(RowBlock):
         max_robot_speed: float = 1.0,
         speed_margin: float = 0.5,
         acceleration: npt.ArrayLike | None = None,
-        human_acceleration: float = 10.0,
+        human_acceleration: float = MAX_HAND_ACCELERATION,
     ) -> None:
         if not 0.0 < gain <= 1.0:
             raise ConfigError(f"HumanSeparationLimit gain must be in (0, 1], got {gain!r}")
