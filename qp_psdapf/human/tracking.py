@@ -72,9 +72,11 @@ FloatArray = npt.NDArray[np.float64]
 TRACK_STATES = ("none", "tracking", "lost")
 #: The window over which :meth:`HandTracker.delay` takes the largest age [s].
 DELAY_WINDOW = 0.3
-#: :math:`a_{h,max}`, the largest hand acceleration [m/s²]. A minimum-jerk reach peaks
-#: at :math:`1.64\,v^2/D`: 20 m/s² for a 2 m/s strike from 33 cm away (11 from 60 cm).
-MAX_HAND_ACCELERATION = 20.0
+#: :math:`a_{h,max}`, the largest hand acceleration [m/s²]. A minimum-jerk reach of length
+#: :math:`D` at peak speed :math:`v` peaks at :math:`1.64\,v^2/D`: 25 m/s² is a 2 m/s
+#: strike over 26 cm. The shortest 2 m/s strike of the ``strike`` scenario, a hand on
+#: the table rising through the gripper (29.5 cm), peaks at 22.3 m/s².
+MAX_HAND_ACCELERATION = 25.0
 
 
 @dataclass(frozen=True)
@@ -101,9 +103,9 @@ class TrackerConfig:
         max_acceleration: :math:`a_{h,max}`, the largest hand acceleration [m/s²]:
             while tracked, a measurement older than ``nominal_age`` leaves the hand
             room to have sped up unseen, :math:`\tfrac12 a_{h,max} (\tau^2 -
-            \tau_0^2)` for an age :math:`\tau`. 20 m/s²
-            (:data:`MAX_HAND_ACCELERATION`: a 2 m/s strike from 33 cm away; 10 m/s²,
-            a strike from 66 cm, left strikes from nearer out of the room).
+            \tau_0^2)` for an age :math:`\tau`. 25 m/s²
+            (:data:`MAX_HAND_ACCELERATION`: a 2 m/s strike over 26 cm; 10 m/s², a
+            strike over 66 cm, left the nearer ones out of the room).
         noise_window: Accepted innovations over which the measurement noise is
             measured (:attr:`HandTracker.noise`) [frames]; 30, a second at 30 Hz. The
             median is used, so neither a phantom accepted near the hand nor the start

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from qp_psdapf import ConfigError
+from qp_psdapf.human.tracking import TrackerConfig
 from qp_psdapf.safety.meter import SeparationMeter
 from qp_psdapf.sim.config import RANDOM_FAULTS, SimConfig, random_faults
 from qp_psdapf.sim.perception import Perception
@@ -26,6 +27,7 @@ from qp_psdapf.sim.strike import (
     STRIKE_AIMS,
     STRIKE_DIRECTIONS,
     plan_strike,
+    strike_person,
 )
 
 
@@ -113,6 +115,24 @@ def test_a_strike_is_tilted_by_at_most_its_tilt_and_a_wider_one_reaches_between(
     assert _tilts(0.0) == pytest.approx([0.0] * 40, abs=1e-6)
     # The default tilt is the old jitter's: the same strike as before for every seed.
     assert _tilts(10.0) == pytest.approx(default)
+
+
+def test_no_strike_at_up_to_2_m_s_accelerates_beyond_the_trackers_largest_hand_acceleration():
+    # The tracker's room for a hand that speeds up unseen is sized by a_h,max: a strike
+    # of the scenario that accelerates harder leaves it. Measured on the scripted hand.
+    a_max = TrackerConfig().max_acceleration
+    peak = 0.0
+    for direction in STRIKE_DIRECTIONS:
+        for aim in STRIKE_AIMS:
+            for seed in range(40):
+                jitter = None if seed == 0 else np.random.default_rng(seed)
+                strike = plan_strike(direction, aim, 2.0, jitter=jitter, tilt=math.radians(45))
+                person = strike_person(strike, strike.end + 0.1)
+                t = np.linspace(strike.start, strike.end, 201)
+                dt = t[1] - t[0]
+                v = np.array([person.sample(x).hand_velocity for x in t])
+                peak = max(peak, float(np.max(np.linalg.norm(np.diff(v, axis=0), axis=1))) / dt)
+    assert 15.0 < peak <= a_max
 
 
 @pytest.mark.parametrize("tilt", [-1.0, 91.0, math.nan, math.inf])

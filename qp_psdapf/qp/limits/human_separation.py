@@ -101,12 +101,12 @@ class HumanSeparationLimit(RowBlock):
         max_rows: Rows kept each tick (the closest pairs).
         max_robot_speed: Largest robot point speed [m/s], for the detection distance.
         speed_margin: Added to the fastest part's speed for the detection distance
-            [m/s]; 0.5 m/s covers a hand accelerating at 20 m/s² for 25 ms.
+            [m/s]; 0.5 m/s is what a hand gains in 20 ms at 25 m/s².
         acceleration: Acceleration limit per degree of freedom, for the evasion term
             [rad/s², m/s²] (default: the URDF's for TIAGo's controlled joints
             (:class:`~qp_psdapf.robot.arm_limits.ArmLimits`), none for other models).
         human_acceleration: :math:`a_{h,max}`, for the speed a part may gain during
-            the perception's extra delay [m/s²]; 20 (the tracker's ``MAX_HAND_ACCELERATION``).
+            the perception's extra delay [m/s²]; 25 (the tracker's ``MAX_HAND_ACCELERATION``).
     """
 
     def __init__(
