@@ -167,28 +167,24 @@ class EnvironmentClearanceLimit(RowBlock):
             self._arguments_data = data
         return self._arguments if shared else self._own_arguments
 
-    @property
-    def _pairs(self) -> list[tuple[int, int]]:
-        chosen = self._chosen[: self.n_active]
-        robot = self.capsules.geoms[self._part[chosen]].tolist()
-        other = self.shapes.geoms[self._shape[chosen]].tolist()
-        return list(zip(robot, other, strict=True))
+    def _pair(self, row: int) -> tuple[int, int]:
+        """``(robot geom, environment geom)`` of active row ``row``."""
+        i = int(self._chosen[row])
+        return int(self.capsules.geoms[self._part[i]]), int(self.shapes.geoms[self._shape[i]])
 
     @property
     def row_names(self) -> list[str]:
         """``"clearance:<robot geom>/<environment geom>"`` for each active row."""
-        names = self._geom_names
-        return [f"clearance:{names[r]}/{names[o]}" for r, o in self._pairs]
+        return [self.row_name(row) for row in range(self.n_active)]
 
     def row_name(self, row: int) -> str:
         """:attr:`row_names`' entry ``row``, made alone (the diagnostics name a few rows)."""
-        i = int(self._chosen[row])
-        robot, other = self.capsules.geoms[self._part[i]], self.shapes.geoms[self._shape[i]]
+        robot, other = self._pair(row)
         return f"clearance:{self._geom_names[robot]}/{self._geom_names[other]}"
 
     def row_geoms(self, row: int) -> tuple[int, int] | None:
         """``(robot geom, environment geom)`` of active row ``row``, or ``None``."""
-        return self._pairs[row] if row < self.n_active else None
+        return self._pair(row) if row < self.n_active else None
 
 
 __all__ = ["EnvironmentClearanceLimit"]
