@@ -42,7 +42,7 @@ from mink.tasks import BaseTask
 from ..core.names import GRIPPER_SITE
 from ..human import FaceState
 from ..human.bodies import HumanBodies
-from ..human.tracking import MAX_HAND_ACCELERATION
+from ..human.tracking import MAX_HAND_ACCELERATION, TrackerConfig
 from ..speed_step import SpeedAndStep
 from .active_constraints import active_constraints
 from .config import ControllerConfig
@@ -56,6 +56,7 @@ from .limits import (
 from .part_paths import with_paths
 from .perceived_person import PerceivedPerson
 from .psychological_limits import PsychologicalLimits
+from .remembered_parts import RememberedParts
 from .retreat import retreat
 from .solver import PsdapfQP
 from .solver_settings import SolveResult
@@ -106,6 +107,7 @@ class PsdapfController:
         self.model = model
         self.person = PerceivedPerson(model, cfg)
         self.tracker = self.person.tracker
+        self.others = RememberedParts((cfg.tracker or TrackerConfig()).max_speed)
         self._site = model.site(GRIPPER_SITE).id
 
         self.configuration = mink.Configuration(model)
@@ -212,6 +214,7 @@ class PsdapfController:
         # Then without others: the structures are made for the rows' usual budget now,
         # not at the first tick.
         dt = self.config.dt
+        self.others.reset()
         self.step(Observation(t=dt, q=q, goal=x, hand=TrackedPoint(dt, far), elbow=elbow))
         self.reset()
         if self.posture is not None:
@@ -225,6 +228,7 @@ class PsdapfController:
         self._t_prev: float | None = None
         self.fields.reset()
         self.person.reset()
+        self.others.reset()
         if self.smoothing is not None:
             self.smoothing.set_previous(None)
         self._commanded_qdot = np.zeros(self.model.nv)
@@ -281,7 +285,7 @@ class PsdapfController:
         # assembly's call (TickFields), which puts the forces into the tasks, the bounds
         # into the limits. 4. Solve, or fall back.
         hand = _PARKED if seen is None else seen  # where the forces see a hand never seen
-        self._take_parts(bodies, others)
+        self._take_parts(bodies, self.others.update(others, obs_t))
         self.separation_limit.set_robot_motion(measured_qdot, self._commanded_qdot)
         points = [(hand, self.person.hand_velocity)] + ([] if predicted is None else [predicted])
         fields = self.fields

@@ -47,7 +47,11 @@ class Observation(NamedTuple):
         others: Further body parts, already tracked (where they are at this tick,
             their velocities and uncertainties): the other hand, a second person.
             Each is guarded like the hand; ``hand``, ``elbow`` and ``head`` are the
-            shorthand for the first person's tracked hand.
+            shorthand for the first person's tracked hand. A measured part missing
+            from a later tick is taken as lost, not gone: it is kept where it was last
+            given, its uncertainty growing at the tracker's ``max_speed``, until it is
+            given again or ``controller.others.forget(person)`` says that person left
+            (:mod:`~qp_psdapf.qp.remembered_parts`).
         qdot: The joints' measured velocities, ``model.nv`` values [rad/s, m/s], or
             ``None``: the joints' change since the last tick over its period (the arm
             taken to move as commanded at the first tick, after a gap of more than
