@@ -292,7 +292,13 @@ class DaqpProblem:
         """Solve the problem last written (:meth:`write`) with DAQP; again, looser, on failure.
 
         A failure (DAQP reports a feasible problem infeasible on a degenerate vertex)
-        is tried again at primal tolerance ``retry_primal_tol`` [the rows' units].
+        is tried again at primal tolerance ``retry_primal_tol`` [the rows' units]; an
+        elastic problem that fails that too, a third time with each kept slack's cap
+        raised by ``retry_primal_tol``. Standing still with every slack at its cap is
+        the vertex where its rows and caps all bind at once, more of them than there
+        are variables when a lost or engulfing body covers the arm (13 rows and caps
+        over 21 variables, seen): raised caps part them, and each row's gap may then
+        close by at most ``retry_primal_tol`` in the tick.
         """
         arguments = self.arguments
         x, _, flag, info = daqp.solve(*arguments)
@@ -302,10 +308,17 @@ class DaqpProblem:
             first = flag
             x, _, flag, info = daqp.solve(*arguments, primal_tol=retry_primal_tol)
             iterations += _iterations(info)
+            flags = [first, flag]
+            if flag < 1 and self.elastic and self.n > self.nv:
+                H, f, C, upper, lower, sense = arguments
+                raised = upper.copy()
+                raised[self.nv : self.n] += retry_primal_tol
+                x, _, flag, info = daqp.solve(H, f, C, raised, lower, sense)
+                iterations += _iterations(info)
+                flags.append(flag)
             if flag < 1:
-                return DaqpAnswer(
-                    None, None, f"daqp exit flag {first}, then {flag}", iterations, True
-                )
+                status = "daqp exit flag " + ", then ".join(str(f) for f in flags)
+                return DaqpAnswer(None, None, status, iterations, True)
         lam = info.get("lam") if isinstance(info, dict) else None
         multipliers = None if lam is None else self.row_multipliers(np.asarray(lam))
         if self._work is not None and not self.elastic:

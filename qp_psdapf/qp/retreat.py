@@ -1,8 +1,13 @@
-"""The fall-back when the solver fails: move away from the person, within the box.
+r"""The fall-back when the solver fails: move away from the person, within the box.
 
 The robot's witness points are moved along the separation rows' gradients, each row
-weighted by the inverse of its distance (the closest pairs first), scaled to the
-largest step the joint box allows; with no row, or no room, the arm stands still.
+weighted by the inverse of its distance (the closest pairs first),
+
+.. math:: d = -\sum_i \frac{G_i}{\max(d_i, 10^{-3})},
+
+less the joints with no room its way (at a limit of the box: scaled as a whole, one
+such joint would hold the whole arm still), scaled to the largest step the joint box
+allows; with no row, or no room, the arm stands still.
 """
 
 from __future__ import annotations
@@ -26,6 +31,9 @@ def retreat(limit: HumanSeparationLimit, qp: PsdapfQP) -> FloatArray:
     weights = np.array([1.0 / max(r.distance, 1e-3) for r in limit.rows])
     direction = -(weights @ limit.G[: limit.n_active])
     lo, hi = qp.lower[:nv], qp.upper[:nv]
+    direction = np.where(
+        ((direction > 0) & (hi > 0)) | ((direction < 0) & (lo < 0)), direction, 0.0
+    )
     if not np.all(np.isfinite(direction)) or not np.any(direction):
         return np.zeros(nv)
     with np.errstate(divide="ignore", invalid="ignore"):

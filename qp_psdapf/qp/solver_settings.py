@@ -51,8 +51,11 @@ class SolverSettings:
             units]. The elastic problem is feasible by construction (standing still,
             each slack at its cap), but its caps make that point a degenerate vertex
             on which DAQP, at its default 1e-6, can report infeasibility; at 1e-5 it
-            solves them, and 10 µm on a separation row is far inside the bound's
-            margins (and tighter than the OSQP workspace tried next).
+            solves most of them, and 10 µm on a separation row is far inside the
+            bound's margins (and tighter than the OSQP workspace tried next). An
+            elastic problem it fails too (an arm cornered with its shoulder at its
+            limits, 13 rows and caps binding at once) is tried a third time with each
+            cap raised by this much: a gap may then close by 10 µm in the tick.
         check_termination: OSQP checks convergence every this many iterations in the
             hard problem's workspace, warm-started each tick (the elastic workspace
             and a refinement, which start from far, check every 5 with OSQP's own

@@ -282,3 +282,26 @@ def test_a_track_started_on_a_far_phantom_still_keeps_the_arm_from_the_hand(scen
         assert command.fallback is None
         q = command.q_target
         assert gripper(scene, q)[0] - x0[0] <= 0.0  # towards the hand, never
+
+
+def test_a_joint_at_its_limit_does_not_hold_the_retreat_still(scene, ready, monkeypatch):
+    """The retreat leaves out a joint with no room its way; the others still move away."""
+    from qp_psdapf.qp.retreat import retreat
+
+    controller = PsdapfController(scene)
+    controller.reset(ready)
+    x = gripper(scene, ready)
+    hand = x + np.array([0.0, 0.0, 0.12])
+    controller.step(observation(0.0, ready, hand))
+    monkeypatch.setattr(controller.qp, "_solve_osqp", lambda: (None, "forced failure", 0))
+    controller.step(observation(0.01, ready, hand))
+    limit, qp = controller.separation_limit, controller.qp
+    free = retreat(limit, qp)
+    joint = int(np.argmax(np.abs(free)))
+    side = qp.lower if free[joint] < 0.0 else qp.upper
+    side[joint] = 0.0  # that joint at its limit, the way the retreat took it
+    held = retreat(limit, qp)
+    assert held[joint] == 0.0 and np.any(held != 0.0)
+    assert np.all(held <= qp.upper[:8] + 1e-12) and np.all(held >= qp.lower[:8] - 1e-12)
+    weights = np.array([1.0 / max(r.distance, 1e-3) for r in limit.rows])
+    assert weights @ limit.G[: limit.n_active] @ held < 0.0  # still away from the person

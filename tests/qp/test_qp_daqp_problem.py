@@ -191,3 +191,61 @@ def test_a_degenerate_elastic_tick_that_daqp_takes_for_infeasible_is_solved_on_t
         return 0.5 * v @ problem.P @ v + problem.q @ v
 
     assert objective(x) <= objective(reference.x) + 1e-6 * abs(objective(reference.x))
+
+
+def _cornered_problem():
+    """The recorded cornered arm's elastic QP (``_cornered_elastic``) in the controller's layout."""
+    import _cornered_elastic as recorded
+
+    nv, k = recorded.NV, recorded.N_SEP
+    nx, m = nv + k, nv + 2 * k
+    P = np.zeros((nx, nx))
+    P[:nv, :nv] = np.reshape(recorded.P_JOINTS, (nv, nv))
+    P[nv:, nv:] = recorded.SLACK_QUADRATIC * np.eye(k)
+    A = np.zeros((m, nx))
+    A[:nv, :nv] = np.eye(nv)
+    A[nv : nv + k, :nv] = np.reshape(recorded.G, (k, nv))
+    A[nv : nv + k, nv:] = -np.eye(k)
+    A[nv + k :, nv:] = np.eye(k)
+    lower = np.concatenate([recorded.BOX_LOWER, np.full(k, -NO_BOUND), np.zeros(k)])
+    upper = np.concatenate([recorded.BOX_UPPER, recorded.H, recorded.CAPS])
+    return P, np.array(recorded.Q), A, lower, upper, nv, k
+
+
+def test_an_elastic_tick_daqp_fails_twice_is_solved_with_its_caps_raised():
+    """A cornered arm (2026-12-25): every row and every cap binds at standing still, 26
+    constraints on 21 variables, and DAQP fails at 1e-6 and 1e-5. The third try raises
+    each cap by the retry tolerance: solved, no row closing by more than it, at an
+    objective no worse than an interior-point solver's on the recorded problem."""
+    import warnings
+
+    import qpsolvers
+
+    from qp_psdapf.qp.dense_problem import as_qpsolvers_problem
+
+    P, q, A, lower, upper, nv, k = _cornered_problem()
+    tolerance = 1e-5
+    compact = DaqpProblem(nv, 0, k)
+    compact.write(P, q, A, lower, upper, elastic=True)
+    assert (compact.n, compact.m) == (nv + k, k)
+    arguments = compact.arguments
+    flags = [daqp.solve(*arguments)[2], daqp.solve(*arguments, primal_tol=tolerance)[2]]
+    answer = compact.solve(retry_primal_tol=tolerance)
+    assert answer.x is not None and answer.status == "solved"
+    assert answer.retried == (flags[0] < 1)
+    dq, slack = answer.x[:nv], answer.x[nv:]
+    G, h = A[nv : nv + k, :nv], upper[nv : nv + k]
+    assert np.max(G @ dq) <= tolerance + 1e-9  # no gap closes by more than the tolerance
+    assert np.max(G @ dq - slack - h) <= 1e-9
+    assert np.all(slack >= -1e-9) and np.all(slack <= upper[nv + k :] + tolerance + 1e-9)
+    assert np.all(dq >= lower[:nv] - 1e-9) and np.all(dq <= upper[:nv] + 1e-9)
+    problem = as_qpsolvers_problem(P, q, A, lower, upper, nv, 0, k, True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reference = qpsolvers.solve_problem(problem, solver="clarabel")
+    assert reference.found
+
+    def objective(v):
+        return 0.5 * v @ problem.P @ v + problem.q @ v
+
+    assert objective(answer.x) <= objective(reference.x) + 1e-6 * abs(objective(reference.x))
