@@ -115,11 +115,11 @@ class RememberedParts:
             return others
         lost = HumanBodies.of(
             [
-                lost.part._replace(
+                kept.part._replace(
                     velocity=np.zeros(3),
-                    uncertainty=lost.part.uncertainty + lost.rate * max(now - lost.t, 0.0),
+                    uncertainty=kept.part.uncertainty + kept.rate * max(now - kept.t, 0.0),
                 )
-                for lost in self._lost.values()
+                for kept in self._lost.values()
             ]
         )
         return lost if others is None else others.merged(lost)

@@ -30,11 +30,13 @@ def retreat(limit: HumanSeparationLimit, qp: PsdapfQP) -> FloatArray:
         return np.zeros(nv)
     weights = np.array([1.0 / max(r.distance, 1e-3) for r in limit.rows])
     direction = -(weights @ limit.G[: limit.n_active])
+    if not np.all(np.isfinite(direction)):
+        return np.zeros(nv)
     lo, hi = qp.lower[:nv], qp.upper[:nv]
     direction = np.where(
         ((direction > 0) & (hi > 0)) | ((direction < 0) & (lo < 0)), direction, 0.0
     )
-    if not np.all(np.isfinite(direction)) or not np.any(direction):
+    if not np.any(direction):
         return np.zeros(nv)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratios = np.where(

@@ -94,6 +94,14 @@ def one_part_pairs(model, data, geoms, start, end, radius, reach=10.0, allowed=T
     return count, distance[:count], point[:count], normal[:count]
 
 
+def sphere_distance(model, data, geoms, q, centre, radius=0.045) -> float:
+    """The least surface distance [m] between ``geoms`` at joints ``q`` and a sphere."""
+    data.qpos[:] = q
+    mujoco.mj_kinematics(model, data)
+    _, distance, _, _ = one_part_pairs(model, data, geoms, centre, centre, radius)
+    return float(distance.min())
+
+
 def solve_from_scratch(problem: qpsolvers.Problem, solver: str) -> np.ndarray:
     """The problem solved from scratch by a qpsolvers back end (OSQP: tight tolerances)."""
     options = {"eps_abs": 1e-10, "eps_rel": 1e-10, "polish": True, "max_iter": 200000}

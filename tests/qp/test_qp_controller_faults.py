@@ -56,14 +56,18 @@ def test_bad_hand_measurements_never_raise_and_unknown_means_dangerous(scene, re
     assert command.hand_state == "lost" and np.all(np.isfinite(command.dq))
 
 
-def test_solver_failure_returns_a_retreat_and_counts_it(scene, ready, monkeypatch):
+def _failed_tick(scene, ready, monkeypatch):
+    """A controller whose second tick's solver failed, a hand 12 cm above the gripper."""
     controller = PsdapfController(scene)
     controller.reset(ready)
-    x = gripper(scene, ready)
-    hand = x + np.array([0.0, 0.0, 0.12])
+    hand = gripper(scene, ready) + np.array([0.0, 0.0, 0.12])
     controller.step(observation(0.0, ready, hand))
     monkeypatch.setattr(controller.qp, "_solve_osqp", lambda: (None, "forced failure", 0))
-    command = controller.step(observation(0.01, ready, hand))
+    return controller, controller.step(observation(0.01, ready, hand))
+
+
+def test_solver_failure_returns_a_retreat_and_counts_it(scene, ready, monkeypatch):
+    controller, command = _failed_tick(scene, ready, monkeypatch)
     assert command.fallback == "solver: forced failure"
     assert controller.fallbacks == 1
     assert np.all(np.isfinite(command.dq)) and np.any(command.dq != 0.0)
@@ -288,13 +292,7 @@ def test_a_joint_at_its_limit_does_not_hold_the_retreat_still(scene, ready, monk
     """The retreat leaves out a joint with no room its way; the others still move away."""
     from qp_psdapf.qp.retreat import retreat
 
-    controller = PsdapfController(scene)
-    controller.reset(ready)
-    x = gripper(scene, ready)
-    hand = x + np.array([0.0, 0.0, 0.12])
-    controller.step(observation(0.0, ready, hand))
-    monkeypatch.setattr(controller.qp, "_solve_osqp", lambda: (None, "forced failure", 0))
-    controller.step(observation(0.01, ready, hand))
+    controller, _ = _failed_tick(scene, ready, monkeypatch)
     limit, qp = controller.separation_limit, controller.qp
     free = retreat(limit, qp)
     joint = int(np.argmax(np.abs(free)))

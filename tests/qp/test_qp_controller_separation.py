@@ -8,7 +8,7 @@ import mink
 import mujoco
 import numpy as np
 import pytest
-from _qp_helpers import GOAL, gripper, observation, one_part_pairs, run
+from _qp_helpers import GOAL, gripper, observation, run, sphere_distance
 
 from qp_psdapf.qp import (
     ControllerConfig,
@@ -139,10 +139,7 @@ def test_a_second_hand_is_guarded_like_the_first(scene, ready):
         command = controller.step(obs)
         assert command.fallback is None
         q = command.q_target
-        data.qpos[:] = q
-        mujoco.mj_kinematics(scene, data)
-        _, distance, _, _ = one_part_pairs(scene, data, geoms, other, other, 0.045)
-        closest = min(closest, float(distance.min()))
+        closest = min(closest, sphere_distance(scene, data, geoms, q, other))
     assert closest >= 0.05
     assert "left_hand" in controller.separation_limit.bodies.names
 

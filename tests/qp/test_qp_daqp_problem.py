@@ -158,10 +158,8 @@ def test_a_degenerate_elastic_tick_that_daqp_takes_for_infeasible_is_solved_on_t
     at its cap is feasible, but it is a degenerate vertex and DAQP at its default primal
     tolerance reports the problem infeasible. The retry solves it, within its tolerance,
     at an objective no worse than an interior-point solver's on the whole problem."""
-    import warnings
 
     import _degenerate_elastic as recorded
-    import qpsolvers
 
     from qp_psdapf.qp.dense_problem import as_qpsolvers_problem
 
@@ -182,15 +180,7 @@ def test_a_degenerate_elastic_tick_that_daqp_takes_for_infeasible_is_solved_on_t
     x = answer.x
     assert np.max(problem.G @ x - problem.h) <= 1e-5
     assert np.all(x >= problem.lb - 1e-5) and np.all(x <= problem.ub + 1e-5)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        reference = qpsolvers.solve_problem(problem, solver="clarabel")
-    assert reference.found
-
-    def objective(v):
-        return 0.5 * v @ problem.P @ v + problem.q @ v
-
-    assert objective(x) <= objective(reference.x) + 1e-6 * abs(objective(reference.x))
+    _assert_no_worse_than_clarabel(problem, x)
 
 
 def _cornered_problem():
@@ -217,9 +207,6 @@ def test_an_elastic_tick_daqp_fails_twice_is_solved_with_its_caps_raised():
     constraints on 21 variables, and DAQP fails at 1e-6 and 1e-5. The third try raises
     each cap by the retry tolerance: solved, no row closing by more than it, at an
     objective no worse than an interior-point solver's on the recorded problem."""
-    import warnings
-
-    import qpsolvers
 
     from qp_psdapf.qp.dense_problem import as_qpsolvers_problem
 
@@ -240,6 +227,15 @@ def test_an_elastic_tick_daqp_fails_twice_is_solved_with_its_caps_raised():
     assert np.all(slack >= -1e-9) and np.all(slack <= upper[nv + k :] + tolerance + 1e-9)
     assert np.all(dq >= lower[:nv] - 1e-9) and np.all(dq <= upper[:nv] + 1e-9)
     problem = as_qpsolvers_problem(P, q, A, lower, upper, nv, 0, k, True)
+    _assert_no_worse_than_clarabel(problem, answer.x)
+
+
+def _assert_no_worse_than_clarabel(problem, x):
+    """``x``'s objective is no worse than an interior-point solver's on ``problem``."""
+    import warnings
+
+    import qpsolvers
+
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         reference = qpsolvers.solve_problem(problem, solver="clarabel")
@@ -248,4 +244,4 @@ def test_an_elastic_tick_daqp_fails_twice_is_solved_with_its_caps_raised():
     def objective(v):
         return 0.5 * v @ problem.P @ v + problem.q @ v
 
-    assert objective(answer.x) <= objective(reference.x) + 1e-6 * abs(objective(reference.x))
+    assert objective(x) <= objective(reference.x) + 1e-6 * abs(objective(reference.x))

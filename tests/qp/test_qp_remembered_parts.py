@@ -5,7 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-from _qp_helpers import gripper, observation, one_part_pairs
+from _qp_helpers import gripper, observation, sphere_distance
 
 from qp_psdapf.human.bodies import BodyPart, HumanBodies
 from qp_psdapf.qp import PsdapfController
@@ -116,10 +116,7 @@ def test_a_second_hand_the_caller_loses_is_still_kept_from(scene, ready, directi
             observation(t, q, far, goal=x0)._replace(others=given if t < 0.1 else None)
         )
         q = command.q_target
-        data.qpos[:] = q
-        mujoco.mj_kinematics(scene, data)
-        _, distance, _, _ = one_part_pairs(scene, data, geoms, other, other, 0.045)
-        closest = min(closest, float(distance.min()))
+        closest = min(closest, sphere_distance(scene, data, geoms, q, other))
     assert closest >= 0.05
     assert controller.others.lost == ((0, "left_hand", 0),)
     assert "left_hand" in controller.separation_limit.bodies.names
