@@ -120,3 +120,33 @@ def test_a_second_hand_the_caller_loses_is_still_kept_from(scene, ready, directi
     assert closest >= 0.05
     assert controller.others.lost == ((0, "left_hand", 0),)
     assert "left_hand" in controller.separation_limit.bodies.names
+
+
+def test_every_part_once_given_is_guarded_until_forgotten_in_any_order():
+    """Random ticks: each of six parts given or not, people forgotten now and then. Every
+    part given once and not forgotten since is in the output, where it was last given and
+    at least as uncertain as then plus the largest speed times its age; no other is."""
+    rng = np.random.default_rng(7)
+    names = [(person, name) for person in (1, 2) for name in ("hand", "forearm", "head")]
+    memory = RememberedParts(2.0)
+    last: dict[tuple[int, str], tuple[float, np.ndarray, float]] = {}
+    for k in range(300):
+        now = 0.01 * k
+        if rng.random() < 0.03:
+            person = int(rng.integers(1, 3))
+            memory.forget(person)
+            last = {key: value for key, value in last.items() if key[0] != person}
+        given = [key for key in names if rng.random() < 0.6]
+        parts = []
+        for person, name in given:
+            position = rng.normal(size=3)
+            uncertainty = float(rng.uniform(0.0, 0.05))
+            parts.append(_hand(position, person=person, name=name, uncertainty=uncertainty))
+            last[(person, name)] = (now, position, uncertainty)
+        out = memory.update(_bodies(*parts) if parts else None, now)
+        seen = {} if out is None else {(p.person, p.name): p for p in out.parts}
+        assert set(seen) == set(last)
+        for key, (t, position, uncertainty) in last.items():
+            part = seen[key]
+            np.testing.assert_allclose(part.start, position)
+            assert part.uncertainty >= uncertainty + 2.0 * (now - t) - 1e-12
