@@ -15,7 +15,7 @@ distance to the arm is measured over 1.5 s, twice:
 
 Usage::
 
-    python experiments/lost_others.py --jobs 2 --out results/lost_others     # ~2 min
+    python experiments/lost_others.py --jobs 2 --out results/lost_others     # ~10 s
 
 Writes ``summary.json`` (one row per case) and prints the worst case per speed.
 """
